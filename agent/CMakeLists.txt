@@ -1,0 +1,1 @@
+# Library target of this folder: added by its issue (see README.md).

@@ -1,0 +1,37 @@
+# Every third-party dependency of Adit, found the way PLATFORM.md records for Debian 12.
+# deploy/bootstrap.sh installs the packages that provide them.
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)          # Eigen3::Eigen
+find_package(fastcdr REQUIRED)                        # fastcdr
+find_package(fastrtps REQUIRED)                       # fastrtps (Fast DDS 2.9)
+find_package(octomap REQUIRED)                        # octomap, octomath
+find_package(dynamicEDT3D REQUIRED)                   # dynamicedt3d (distance maps over OctoMap)
+find_package(SQLite3 REQUIRED)                        # SQLite::SQLite3
+find_package(nanoflann REQUIRED)                      # nanoflann::nanoflann (kd-tree)
+find_package(liblzf REQUIRED)                         # liblzf::liblzf (PCD binary_compressed)
+find_package(nlohmann_json 3 REQUIRED)                # nlohmann_json::nlohmann_json
+find_package(embree 3 REQUIRED)                       # embree (simulator ray casting)
+
+# OMPL: Debian's ${OMPL_LIBRARIES} lists boost libraries no package provides, so build our
+# own INTERFACE target from the library and include directories.
+find_package(ompl REQUIRED)
+find_library(ADIT_OMPL_LIBRARY NAMES ompl PATHS ${OMPL_LIBRARY_DIRS} NO_DEFAULT_PATH REQUIRED)
+add_library(adit_ompl INTERFACE)
+add_library(adit::ompl ALIAS adit_ompl)
+target_include_directories(adit_ompl SYSTEM INTERFACE ${OMPL_INCLUDE_DIRS})
+target_link_libraries(adit_ompl INTERFACE ${ADIT_OMPL_LIBRARY} Eigen3::Eigen)
+
+# OctoMap's exported targets carry no include directory on Debian; give them one.
+add_library(adit_octomap INTERFACE)
+add_library(adit::octomap ALIAS adit_octomap)
+target_include_directories(adit_octomap SYSTEM INTERFACE ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(adit_octomap INTERFACE octomap octomath)
+
+find_program(ADIT_FASTDDSGEN fastddsgen REQUIRED)
+
+if(ADIT_BUILD_TESTS)
+  find_package(GTest REQUIRED)                        # GTest::gtest_main, GTest::gmock
+  find_package(benchmark REQUIRED)                    # benchmark::benchmark
+  include(GoogleTest)
+endif()

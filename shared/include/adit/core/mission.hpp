@@ -1,0 +1,143 @@
+#pragma once
+
+#include "adit/core/camera.hpp"
+#include "adit/core/geometry.hpp"
+#include "adit/core/platform.hpp"
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+// Domain records exchanged between server and agents and kept in storage. They are plain
+// values in core types; the wire layer converts them to and from IDL, storage to rows.
+
+namespace adit::core {
+
+/// Which plan the robot tracks this tick (METHOD.md §5.5).
+enum class TrackingMode { kGlobal, kAdaptive };
+
+/// Where a robot is in its task.
+enum class TaskPhase { kIdle, kNavigating, kInspecting, kReturning, kPaused, kDone };
+
+/// How a task ended.
+enum class ResultStatus { kCompleted, kUnreachable, kAborted, kFailed, kRefused };
+
+/// Operator / server control of an agent.
+enum class CommandKind { kPause, kResume, kAbort, kReturnHome };
+
+/// Reply codes on the wire (command acknowledgements, refusals).
+enum class ErrorCode { kOk, kInvalidArgument, kStaleEpoch, kUnknownMap, kBusy, kInternal };
+
+[[nodiscard]] std::string_view to_string(TrackingMode v);
+[[nodiscard]] std::string_view to_string(TaskPhase v);
+[[nodiscard]] std::string_view to_string(ResultStatus v);
+[[nodiscard]] std::string_view to_string(CommandKind v);
+[[nodiscard]] std::string_view to_string(ErrorCode v);
+
+/// What a robot announces about itself (agent -> server, latched).
+struct RobotInfo {
+  std::string robot_id;
+  PlatformLimits limits;
+  std::string sensors;           ///< free text, e.g. "lidar:32x512 depth:80x50"
+  std::string software_version;  ///< adit-agent version
+};
+
+/// A robot's periodic state (agent -> server, ~5-10 Hz).
+struct RobotState {
+  std::string robot_id;
+  double stamp_s{0.0};  ///< robot clock, seconds
+  ViewPose pose;
+  TaskPhase phase{TaskPhase::kIdle};
+  TrackingMode mode{TrackingMode::kGlobal};
+  double battery{1.0};  ///< state of charge, [0, 1]
+  std::string assignment_id;
+  std::uint64_t epoch{0};
+};
+
+/// A task given to one robot (server -> agent, latched per robot).
+///
+/// `epoch` is a fencing token: the server raises it whenever it takes the task away or
+/// re-issues it, and both sides ignore anything that carries an older epoch.
+struct Assignment {
+  std::string robot_id;
+  std::string assignment_id;
+  std::uint64_t epoch{0};
+  std::int64_t task_id{0};
+  std::string task_name;
+  std::string map_id;
+  std::uint64_t map_version{0};
+  std::vector<Vec3> roi;  ///< ROI polygon vertices (validated by core::Polygon when used)
+  CameraModel camera;
+  PoseSequence view_plan;           ///< global view plan Z of the ROI
+  double deviation_threshold{0.5};  ///< Gamma_t
+  int horizon{8};                   ///< N
+  bool revoked{false};              ///< true: stop working on this assignment
+};
+
+/// One progress sample (agent -> server, per tick or decimated); METHOD.md §6 measures.
+struct ProgressSample {
+  std::string robot_id;
+  std::string assignment_id;
+  std::uint64_t epoch{0};
+  std::uint64_t seq{0};  ///< per assignment, from 0, no gaps
+  double stamp_s{0.0};
+  TaskPhase phase{TaskPhase::kIdle};
+  ViewPose pose;
+  TrackingMode mode{TrackingMode::kGlobal};
+  double gamma_s{0.0};                 ///< deviation score, [0, 1)
+  double viewing_distance{0.0};        ///< m; NaN when no surface is in view
+  double viewing_distance_error{0.0};  ///< |r - d_view|, m; NaN when no surface is in view
+  double utility{0.0};                 ///< viewpoint utility, [0, 1]; NaN when no valid pixel
+  double rmse_before{0.0};             ///< RMSE Pi_GVP vs Pi_LVP before alignment, m
+  double rmse_after{0.0};              ///< after alignment, m
+  std::uint32_t views_visited{0};
+  std::uint32_t views_planned{0};
+  double path_length{0.0};  ///< travelled so far in this assignment, m
+};
+
+/// How an assignment ended (agent -> server, latched).
+struct TaskResult {
+  std::string robot_id;
+  std::string assignment_id;
+  std::uint64_t epoch{0};
+  std::int64_t task_id{0};
+  ResultStatus status{ResultStatus::kFailed};
+  std::string reason;  ///< human-readable; empty on success
+  double duration_s{0.0};
+  double path_length{0.0};
+  std::uint32_t views_visited{0};
+  std::uint32_t views_planned{0};
+  double mean_utility{0.0};
+  double min_utility{0.0};
+  double rms_distance_error{0.0};
+  double adaptive_share{0.0};  ///< share of ticks in adaptive mode, [0, 1]
+};
+
+/// A control command (server -> agent).
+struct Command {
+  std::string robot_id;
+  std::uint64_t command_id{0};
+  CommandKind kind{CommandKind::kPause};
+  std::uint64_t epoch{0};
+};
+
+/// Acknowledgement of a command or a refusal of an assignment (agent -> server).
+struct CommandAck {
+  std::string robot_id;
+  std::uint64_t command_id{0};  ///< 0 when it answers an assignment
+  std::string assignment_id;
+  ErrorCode code{ErrorCode::kOk};
+  std::string message;
+};
+
+/// A whole serialised map version (bytes of an OctoMap `.bt`/`.ot`).
+struct MapBlob {
+  std::string map_id;
+  std::uint64_t version{0};
+  std::string format;  ///< "bt" or "ot"
+  std::vector<std::uint8_t> bytes;
+  std::uint64_t checksum{0};  ///< core::checksum64 of `bytes`
+};
+
+}  // namespace adit::core

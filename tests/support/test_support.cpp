@@ -1,0 +1,82 @@
+#include "test_support.hpp"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <random>
+#include <stdexcept>
+#include <system_error>
+
+namespace adit::test {
+
+namespace fs = std::filesystem;
+
+std::optional<fs::path> data_dir() {
+  if (const char* env = std::getenv("ADIT_DATA_DIR"); env != nullptr && *env != '\0') {
+    if (fs::is_directory(env)) return fs::path(env);
+  }
+#ifdef ADIT_DATA_DIR
+  if (fs::is_directory(ADIT_DATA_DIR)) return fs::path(ADIT_DATA_DIR);
+#endif
+  return std::nullopt;
+}
+
+std::optional<fs::path> data_file(const std::string& relative) {
+  const auto dir = data_dir();
+  if (!dir) return std::nullopt;
+  const fs::path p = *dir / relative;
+  if (!fs::exists(p)) return std::nullopt;
+  return p;
+}
+
+TempDir::TempDir() {
+  std::random_device rd;
+  const fs::path base = fs::temp_directory_path();
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    const fs::path candidate =
+        base / ("adit-test-" + std::to_string(::getpid()) + "-" + std::to_string(rd()));
+    std::error_code ec;
+    if (fs::create_directory(candidate, ec)) {
+      path_ = candidate;
+      return;
+    }
+  }
+  throw std::runtime_error("cannot create a temporary directory under " + base.string());
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  fs::remove_all(path_, ec);
+}
+
+DdsDomain::DdsDomain() {
+  ::unsetenv("ROS_DISCOVERY_SERVER");
+  ::unsetenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+  const fs::path dir = fs::temp_directory_path() / "adit-dds-domains";
+  fs::create_directories(dir);
+  // Start at a pid-dependent offset so that concurrent processes rarely contend.
+  const int start = static_cast<int>(::getpid() % 200);
+  for (int k = 0; k < 200; ++k) {
+    const int id = 20 + (start + k) % 200;  // 20..219
+    const fs::path lock = dir / (std::to_string(id) + ".lock");
+    const int fd = ::open(lock.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0666);
+    if (fd < 0) continue;
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+      id_ = id;
+      fd_ = fd;
+      return;
+    }
+    ::close(fd);
+  }
+  throw std::runtime_error("no free DDS domain id for this test in " + dir.string());
+}
+
+DdsDomain::~DdsDomain() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+fs::path self_executable() { return fs::read_symlink("/proc/self/exe"); }
+
+}  // namespace adit::test

@@ -1,0 +1,63 @@
+#pragma once
+
+// Helpers shared by every test executable: real data, temporary directories, DDS domains.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+namespace adit::test {
+
+/// Folder of the real test data (`../shared/data` beside the checkout, or ADIT_DATA_DIR at
+/// configure time, or the ADIT_DATA_DIR environment variable); nullopt when absent.
+[[nodiscard]] std::optional<std::filesystem::path> data_dir();
+
+/// Path of `relative` under the data folder, or nullopt when the folder or file is absent.
+[[nodiscard]] std::optional<std::filesystem::path> data_file(const std::string& relative);
+
+/// A fresh directory for one test, removed with everything in it on destruction.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+  [[nodiscard]] std::filesystem::path operator/(const std::string& name) const {
+    return path_ / name;
+  }
+
+ private:
+  std::filesystem::path path_;
+};
+
+/// A DDS domain id held exclusively by this process for its lifetime (an flock'ed file per
+/// id in the temp folder), so that concurrent test processes (`ctest -j`) never share a
+/// domain (PLATFORM.md trap 3). Also clears ROS_DISCOVERY_SERVER (trap 9).
+class DdsDomain {
+ public:
+  DdsDomain();
+  ~DdsDomain();
+  DdsDomain(const DdsDomain&) = delete;
+  DdsDomain& operator=(const DdsDomain&) = delete;
+  [[nodiscard]] int id() const { return id_; }
+
+ private:
+  int id_{-1};
+  int fd_{-1};
+};
+
+/// Path of the running test executable (to re-launch it as a child process).
+[[nodiscard]] std::filesystem::path self_executable();
+
+}  // namespace adit::test
+
+/// Skips the current test with a message when the real data file is absent.
+#define ADIT_REQUIRE_DATA(var, relative)                                                 \
+  const auto var##_opt = ::adit::test::data_file(relative);                              \
+  if (!var##_opt) {                                                                      \
+    GTEST_SKIP() << "real data '" << (relative)                                          \
+                 << "' not found (set ADIT_DATA_DIR or place ../shared/data beside the " \
+                    "checkout)";                                                         \
+  }                                                                                      \
+  const std::filesystem::path var = *var##_opt
