@@ -10,3 +10,7 @@ add_library(adit_core
 add_library(adit::core ALIAS adit_core)
 target_include_directories(adit_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(adit_core PUBLIC Eigen3::Eigen PUBLIC adit::options)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mapping/CMakeLists.txt)
+  add_subdirectory(mapping)
+endif()

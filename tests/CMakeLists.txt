@@ -18,6 +18,7 @@ endif()
 function(adit_add_test name)
   cmake_parse_arguments(T "OWN_MAIN" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   target_link_libraries(${name} PRIVATE adit_test_support ${T_LIBS} adit::options GTest::gmock)
   if(NOT T_OWN_MAIN)
     target_link_libraries(${name} PRIVATE GTest::gtest_main)
@@ -25,17 +26,22 @@ function(adit_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
-adit_add_test(test_core
-  SOURCES core/types_test.cpp
-  LIBS adit::core)
+# adit_add_bench(NAME SOURCES... LIBS ...): Google Benchmark executables in tests/bench/,
+# built with the tests and never run by ctest.
+function(adit_add_bench name)
+  cmake_parse_arguments(B "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${B_SOURCES})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/bench)
+  target_link_libraries(${name} PRIVATE ${B_LIBS} adit_test_support adit::options
+                                        benchmark::benchmark)
+endfunction()
 
-adit_add_test(test_wire_config
-  SOURCES wire/participant_config_test.cpp
-  LIBS adit::wire adit::idl fastrtps)
-
-adit_add_test(test_wire_dds OWN_MAIN
-  SOURCES wire/dds_round_trip_test.cpp
-  LIBS adit::wire adit::idl fastrtps)
+# Each module's tests (and its benchmarks in tests/bench/) are declared in its own folder.
+foreach(_module core mapping storage wire agent server)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_module}/CMakeLists.txt)
+    add_subdirectory(${_module})
+  endif()
+endforeach()
 
 # Source formatting is part of the suite.
 find_program(ADIT_CLANG_FORMAT clang-format)
@@ -45,4 +51,3 @@ if(ADIT_CLANG_FORMAT)
                    -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -P ${CMAKE_SOURCE_DIR}/cmake/FormatCheck.cmake)
 endif()
 
-add_subdirectory(bench)
