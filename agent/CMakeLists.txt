@@ -1,1 +1,5 @@
-# Library target of this folder: added by its issue (see README.md).
+# agent/sim/: the built-in simulator robot backend (adit::sim).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
+  add_subdirectory(sim)
+endif()
+# adit::agent (mission executor, tracker) and adit-agent: added by issue 7.
