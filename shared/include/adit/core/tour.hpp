@@ -8,7 +8,8 @@
 #include <vector>
 
 // Visiting order of a set of view poses (METHOD.md §4): simulated annealing over 2-opt and
-// or-opt moves with geometric cooling, polished by 2-opt / or-opt local search.
+// or-opt moves with geometric cooling on neighbour lists, polished by 2-opt / or-opt local
+// search with don't-look bits and a few double-bridge kicks per node (iterated local search).
 
 namespace adit::core {
 
@@ -45,12 +46,13 @@ class TourCostMatrix {
   std::vector<double> costs_;
 };
 
-/// Search budget and seed of the tour solver. The search stops at whichever budget runs out
-/// first; with the same seed and the iteration budget binding, the result is deterministic.
+/// Search budget and seed of the tour solver. The annealing stops at whichever budget runs
+/// out first (it may use 80% of the time budget, the polish the rest); while the time budget
+/// does not bind, the result is deterministic for a seed.
 struct TourOptions {
-  std::uint64_t seed{1};                    ///< random seed of the annealing
-  std::uint64_t max_iterations{1'000'000};  ///< annealing move trials, > 0
-  double time_budget_s{1.0};                ///< wall-clock cap on the search, s, > 0 (inf: none)
+  std::uint64_t seed{1};                  ///< random seed of the search
+  std::uint64_t max_iterations{500'000};  ///< annealing move trials, > 0
+  double time_budget_s{1.0};              ///< wall-clock cap on the search, s, > 0 (inf: none)
 
   /// Throws std::invalid_argument naming the field when a budget is 0, negative or NaN.
   void validate() const;
