@@ -7,6 +7,7 @@ add_library(adit_core
   src/platform.cpp
   src/polygon.cpp
   src/tour.cpp
+  src/allocation.cpp
 )
 add_library(adit::core ALIAS adit_core)
 target_include_directories(adit_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,6 +1,7 @@
 adit_add_test(test_core
   SOURCES types_test.cpp
           tour_test.cpp
+          allocation_test.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/../support/tsplib.cpp
   LIBS adit::core)
 
