@@ -241,18 +241,15 @@ class Allocator {
     return saved;
   }
 
-  // Change of robot r's route cost when position `at` holds task t instead.
-  [[nodiscard]] double replacement_delta(std::size_t r, std::size_t at, std::size_t t) const {
+  // Cost of the legs into and out of position `at` of robot r's route, and of the task there,
+  // if that position held task t (+inf when r cannot do t).
+  [[nodiscard]] double cost_at(std::size_t r, std::size_t at, std::size_t t) const {
     const auto& route = routes_[r];
     if (entry(r, t) == kInf) return kInf;
     const std::size_t prev = at == 0 ? kNone : route[at - 1];
-    const std::size_t old = route[at];
-    double delta =
-        step(r, prev, t) + tasks_[t].duration - step(r, prev, old) - tasks_[old].duration;
-    if (at + 1 < route.size()) {
-      delta += legs_(r, t, route[at + 1]) - legs_(r, old, route[at + 1]);
-    }
-    return delta;
+    double cost = step(r, prev, t) + tasks_[t].duration;
+    if (at + 1 < route.size()) cost += legs_(r, t, route[at + 1]);
+    return cost;
   }
 
   // Tasks that no robot could take next from its route end: cheapest insertion anywhere.
@@ -308,22 +305,29 @@ class Allocator {
     std::vector<std::size_t> reduced;
     for (std::size_t i = 0; i < route.size(); ++i) {
       const std::size_t t = route[i];
-      const double crit_after = finish_[crit] - removal_saving(crit, i);
-      // Relocate to another robot.
+      const double saving = removal_saving(crit, i);
+      const double crit_after = finish_[crit] - saving;
+      // Relocate to another robot. With costs that obey the triangle inequality (shortest
+      // paths do) an insertion adds at least the task's duration, which prunes most robots.
       for (std::size_t q = 0; q < n_robots_ && crit_after < limit; ++q) {
-        if (q == crit) continue;
+        if (q == crit || finish_[q] + tasks_[t].duration >= std::min(limit, best.worst)) continue;
         const auto [added, at] = best_insertion(q, routes_[q], t);
         const double q_after = finish_[q] + added;
         consider(best, {Move::Kind::kRelocate, q, i, at, std::max(crit_after, q_after),
                         crit_after + q_after});
       }
-      // Swap with a task of another robot.
+      // Swap with a task of another robot. Under the triangle inequality the incoming task's
+      // duration must be below what taking t out saves.
+      const double crit_here = cost_at(crit, i, t);
+      const double max_duration = std::isfinite(saving) ? saving : kInf;
       for (std::size_t q = 0; q < n_robots_; ++q) {
         if (q == crit || entry(q, t) == kInf) continue;
         for (std::size_t k = 0; k < routes_[q].size(); ++k) {
-          const double c_after = finish_[crit] + replacement_delta(crit, i, routes_[q][k]);
+          const std::size_t u = routes_[q][k];
+          if (tasks_[u].duration >= max_duration) continue;
+          const double c_after = finish_[crit] + cost_at(crit, i, u) - crit_here;
           if (c_after >= limit) continue;
-          const double q_after = finish_[q] + replacement_delta(q, k, t);
+          const double q_after = finish_[q] + cost_at(q, k, t) - cost_at(q, k, u);
           consider(best,
                    {Move::Kind::kSwap, q, i, k, std::max(c_after, q_after), c_after + q_after});
         }

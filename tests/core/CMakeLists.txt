@@ -6,3 +6,7 @@ adit_add_test(test_core
   LIBS adit::core)
 
 adit_add_bench(bench_core SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../bench/bench_core.cpp LIBS adit::core)
+adit_add_bench(bench_tour_allocation
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../bench/bench_tour_allocation.cpp
+          ${CMAKE_CURRENT_SOURCE_DIR}/../support/tsplib.cpp
+  LIBS adit::core)

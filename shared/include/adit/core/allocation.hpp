@@ -38,7 +38,9 @@ struct AllocationTask {
 /// `allocate`; in any unit (metres of traversable path, seconds) as long as it is one unit
 /// with `AllocationTask::duration`. nullopt means unreachable. Values must be finite and >= 0.
 /// Called only from the thread running `allocate`, which asks `robot_to_task` once per pair
-/// and `task_to_task` as often as its search needs (cache there if it is costly).
+/// and `task_to_task` as often as its search needs (cache there if it is costly). The search
+/// prunes with the triangle inequality, which shortest-path distances obey; other costs stay
+/// valid but may leave some improving moves unfound.
 class TravelCost {
  public:
   virtual ~TravelCost() = default;
