@@ -68,7 +68,7 @@ class CycleSolver {
     eps_ = kRelativeEpsilon * std::max(scale_, 1.0);
   }
 
-  // Anneals within the budget, keeps the best cycle seen, then descends to a local optimum.
+  // Anneals (keeping the best cycle seen), then polishes it; returns the annealing trials.
   std::uint64_t run() {
     if (n_ < 4) return 0;
     const auto start = Clock::now();
