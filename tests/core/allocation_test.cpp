@@ -354,6 +354,11 @@ double brute_force_makespan(const PlaneWorld& w, const std::vector<AllocationTas
 }
 
 TEST(Allocation, MakespanIsCloseToTheOptimumOnSmallInstances) {
+  // 3 robots, 6 tasks: the construction alone is up to 30% above the optimum on these seeds,
+  // the improvement moves bring every one within 5% (most to the optimum).
+  AllocationOptions construction_only;
+  construction_only.max_improvement_moves = 0;
+  int improved_by_moves = 0;
   for (unsigned seed = 1; seed <= 6; ++seed) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(0.0, 20.0);
@@ -368,8 +373,12 @@ TEST(Allocation, MakespanIsCloseToTheOptimumOnSmallInstances) {
     const Allocation a = allocate(ground_robots(3), tasks, w);
     expect_consistent(a, tasks, w);
     EXPECT_GE(a.makespan, optimum - 1e-9);
-    EXPECT_LE(a.makespan, 1.15 * optimum) << "seed " << seed;
+    EXPECT_LE(a.makespan, 1.05 * optimum) << "seed " << seed;
+    const double greedy = allocate(ground_robots(3), tasks, w, construction_only).makespan;
+    EXPECT_LE(a.makespan, greedy);
+    improved_by_moves += a.makespan < greedy - 1e-9 ? 1 : 0;
   }
+  EXPECT_GE(improved_by_moves, 3);
 }
 
 TEST(Allocation, RejectsInvalidInputNamingTheField) {
