@@ -190,6 +190,17 @@ TEST(Tour, EveryResultIsAValidOrderFromItsStart) {
   }
 }
 
+TEST(Tour, CoincidentPointsCostNothing) {
+  // Most stops at one place (zero-cost edges), two elsewhere.
+  Path points(30, Vec3(1, 1, 1));
+  points[4] = Vec3(5, 1, 1);
+  points[17] = Vec3(6, 1, 1);
+  const Tour tour = plan_visiting_tour(Vec3(1, 1, 1), points, deterministic_options());
+  ASSERT_TRUE(is_permutation_of_indices(tour.order, points.size()));
+  EXPECT_NEAR(tour.cost, 5.0, 1e-12);
+  EXPECT_EQ(tour.order.back(), 17U);
+}
+
 TEST(Tour, SameSeedSameTourAndOtherSeedsStillValid) {
   const Path points = random_points(90, 42);
   const Vec3 start(5, 5, 0);
