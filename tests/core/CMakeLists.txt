@@ -1,5 +1,13 @@
 adit_add_test(test_core
-  SOURCES types_test.cpp
-  LIBS adit::core)
+  SOURCES
+    adaptive_planner_test.cpp
+    alignment_test.cpp
+    frechet_test.cpp
+    local_planner_test.cpp
+    nearest_point_test.cpp
+    types_test.cpp
+    utility_test.cpp
+    view_plan_test.cpp
+  LIBS adit::core nlohmann_json::nlohmann_json)
 
 adit_add_bench(bench_core SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../bench/bench_core.cpp LIBS adit::core)

@@ -4,6 +4,8 @@
 #include "adit/core/platform.hpp"
 #include "adit/core/polygon.hpp"
 
+#include "core_test_helpers.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,16 +18,7 @@
 namespace adit::core {
 namespace {
 
-// Expects `f` to throw std::invalid_argument whose message contains `needle`.
-template <typename F>
-void expect_invalid(F&& f, const std::string& needle) {
-  try {
-    f();
-    ADD_FAILURE() << "no exception; expected one mentioning '" << needle << "'";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-  }
-}
+using test::expect_invalid;
 
 const std::vector<Vec3> kWall{{0, 0, 0}, {10, 0, 0}, {10, 0, 4}, {0, 0, 4}};
 

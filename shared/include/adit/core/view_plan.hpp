@@ -31,7 +31,7 @@ struct PlannedView {
   bool clamped{false};        ///< moved into the ground robot's camera height range
   bool moved{false};          ///< moved out of collision (METHOD.md §1.7)
   /// Share of the intended footprint (W x H at d_view) no longer covered, [0, 1]; 0 unless
-  /// clamped.
+  /// clamped or moved.
   double lost_coverage{0.0};
 };
 

@@ -1,0 +1,71 @@
+#include "adit/core/frechet.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace adit::core {
+
+double discrete_frechet(const Path& p, const Path& q) {
+  require_valid_path(p, "frechet path P");
+  require_valid_path(q, "frechet path Q");
+  // Iterate over the longer path, keep one row over the shorter: O(min(n, m)) memory.
+  const Path& outer = p.size() >= q.size() ? p : q;
+  const Path& inner = p.size() >= q.size() ? q : p;
+  std::vector<double> row(inner.size());
+  row[0] = (outer[0] - inner[0]).norm();
+  for (std::size_t j = 1; j < inner.size(); ++j) {
+    row[j] = std::max(row[j - 1], (outer[0] - inner[j]).norm());
+  }
+  for (std::size_t i = 1; i < outer.size(); ++i) {
+    double diagonal = row[0];  // row[i-1][j-1] for the next j
+    row[0] = std::max(row[0], (outer[i] - inner[0]).norm());
+    for (std::size_t j = 1; j < inner.size(); ++j) {
+      const double up = row[j];  // row[i-1][j]
+      const double best = std::min({diagonal, up, row[j - 1]});
+      row[j] = std::max(best, (outer[i] - inner[j]).norm());
+      diagonal = up;
+    }
+  }
+  return row.back();
+}
+
+double deviation_score(double frechet_distance) {
+  require_finite(frechet_distance, "frechet distance");
+  if (frechet_distance < 0.0) {
+    throw std::invalid_argument("frechet distance must be >= 0 m, got " +
+                                std::to_string(frechet_distance));
+  }
+  return frechet_distance / (1.0 + frechet_distance);
+}
+
+Path resample_by_arc_length(const Path& path, double step) {
+  require_valid_path(path, "resampled path");
+  require_finite(step, "resampling step");
+  if (step <= 0.0) {
+    throw std::invalid_argument("resampling step must be > 0 m, got " + std::to_string(step));
+  }
+  constexpr double kEndTolerance = 1e-9;
+  Path out{path.front()};
+  std::size_t k = 1;     // index of the next sample, at arc length k * step
+  double covered = 0.0;  // arc length at the start of the current segment
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const Vec3 seg = path[i] - path[i - 1];
+    const double len = seg.norm();
+    while (len > 0.0 && static_cast<double>(k) * step <= covered + len) {
+      out.push_back(path[i - 1] + seg * ((static_cast<double>(k) * step - covered) / len));
+      ++k;
+    }
+    covered += len;
+  }
+  if ((out.back() - path.back()).norm() > kEndTolerance) out.push_back(path.back());
+  return out;
+}
+
+double resampled_frechet(const Path& p, const Path& q, double step) {
+  return discrete_frechet(resample_by_arc_length(p, step), resample_by_arc_length(q, step));
+}
+
+}  // namespace adit::core

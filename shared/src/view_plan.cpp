@@ -1,0 +1,193 @@
+#include "adit/core/view_plan.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace adit::core {
+namespace {
+
+using Vec2 = Eigen::Vector2d;
+
+// Even-odd point-in-polygon test; points on an edge (within `eps`) count as inside.
+bool inside_polygon(const std::vector<Vec2>& poly, const Vec2& p, double eps) {
+  bool inside = false;
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    const Vec2& a = poly[i];
+    const Vec2& b = poly[j];
+    const Vec2 ab = b - a;
+    const double len = ab.norm();
+    const double t = std::clamp((p - a).dot(ab) / (len * len), 0.0, 1.0);
+    if ((a + t * ab - p).norm() <= eps) return true;
+    if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < a.x() + (p.y() - a.y()) * ab.x() / ab.y()) {
+      inside = !inside;
+    }
+  }
+  return inside;
+}
+
+// Share of the intended footprint (W x H centred on the target, seen from d_view) that a camera
+// at `position` looking along -n no longer covers.
+double lost_coverage(const Vec3& position, const Vec3& target, const GlobalViewPlan& plan,
+                     double width, double height, double d_view) {
+  const Vec3 rel = position - target;
+  const double r = rel.dot(plan.normal);
+  if (r <= 0.0) return 1.0;
+  const double scale = r / d_view;
+  const auto overlap = [](double centre, double half, double half_ref) {
+    return std::max(0.0, std::min(centre + half, half_ref) - std::max(centre - half, -half_ref));
+  };
+  const double ou = overlap(rel.dot(plan.axis_u), 0.5 * width * scale, 0.5 * width);
+  const double ow = overlap(rel.dot(plan.axis_w), 0.5 * height * scale, 0.5 * height);
+  return std::clamp(1.0 - (ou * ow) / (width * height), 0.0, 1.0);
+}
+
+// Orients the Newell normal toward free space by probing both sides of the centroid.
+NormalSource orient_normal(const Polygon& roi, const ViewPlanOptions& options, double d_view,
+                           Vec3& normal) {
+  normal = roi.normal();
+  if (!options.is_free) return NormalSource::kVertexOrder;
+  int score = 0;  // > 0: +n side freer
+  for (const double k : {0.25, 0.5, 1.0}) {
+    score += options.is_free(roi.centroid() + normal * (k * d_view)) ? 1 : 0;
+    score -= options.is_free(roi.centroid() - normal * (k * d_view)) ? 1 : 0;
+  }
+  if (score == 0) return NormalSource::kVertexOrder;
+  if (score < 0) normal = -normal;
+  return NormalSource::kFreeSpace;
+}
+
+}  // namespace
+
+PoseSequence GlobalViewPlan::poses() const {
+  PoseSequence out;
+  out.reserve(views.size());
+  for (const auto& v : views) out.push_back(v.pose);
+  return out;
+}
+
+GlobalViewPlan plan_global_views(const Polygon& roi, const CameraModel& camera,
+                                 const PlatformLimits& platform, const ViewPlanOptions& options) {
+  platform.validate();
+  require_finite(options.floor_z, "view plan floor_z");
+  const double d = camera.d_view();
+  GlobalViewPlan plan;
+  plan.normal_source = orient_normal(roi, options, d, plan.normal);
+  const Vec3& n = plan.normal;
+  const Vec3 up = Vec3::UnitZ();
+  constexpr double kParallel = 1e-6;
+  if (up.cross(n).norm() < kParallel) {  // floor or ceiling: u = world x
+    plan.axis_u = (Vec3::UnitX() - Vec3::UnitX().dot(n) * n).normalized();
+  } else {
+    plan.axis_u = up.cross(n).normalized();
+  }
+  plan.axis_w = n.cross(plan.axis_u);
+  const double width = camera.footprint_width(d);
+  const double height = camera.footprint_height(d);
+  plan.spacing_u = width * (1.0 - camera.gamma_h());
+  plan.spacing_w = height * (1.0 - camera.gamma_v());
+
+  // Polygon in in-plane coordinates about the centroid.
+  const Vec3& origin = roi.centroid();
+  std::vector<Vec2> poly;
+  poly.reserve(roi.vertices().size());
+  Vec2 lo = Vec2::Constant(INFINITY);
+  Vec2 hi = Vec2::Constant(-INFINITY);
+  for (const auto& v : roi.vertices()) {
+    const Vec3 rel = v - origin;
+    poly.emplace_back(rel.dot(plan.axis_u), rel.dot(plan.axis_w));
+    lo = lo.cwiseMin(poly.back());
+    hi = hi.cwiseMax(poly.back());
+  }
+  const double extent = (hi - lo).norm();
+  const double eps = 1e-9 * std::max(1.0, extent);
+  // Grid lines centred on the bounding box: as many whole spacings as fit, equal margins.
+  const auto lines = [eps](double a, double b, double spacing) {
+    const auto count = static_cast<int>(std::floor((b - a) / spacing + eps)) + 1;
+    std::vector<double> out(static_cast<std::size_t>(count));
+    const double centre = 0.5 * (a + b);
+    for (int i = 0; i < count; ++i)
+      out[static_cast<std::size_t>(i)] = centre + (i - 0.5 * (count - 1)) * spacing;
+    return out;
+  };
+  const std::vector<double> us = lines(lo.x(), hi.x(), plan.spacing_u);
+  const std::vector<double> ws = lines(lo.y(), hi.y(), plan.spacing_w);
+  std::vector<Vec3> targets;
+  for (std::size_t row = 0; row < ws.size(); ++row) {
+    for (std::size_t k = 0; k < us.size(); ++k) {
+      const std::size_t col = row % 2 == 0 ? k : us.size() - 1 - k;  // serpentine
+      const Vec2 g(us[col], ws[row]);
+      if (inside_polygon(poly, g, eps)) {
+        targets.push_back(origin + plan.axis_u * g.x() + plan.axis_w * g.y());
+      }
+    }
+  }
+  if (targets.empty()) targets.push_back(origin);  // smaller than one grid cell
+
+  const bool horizontal = std::hypot(n.x(), n.y()) < kParallel;
+  const double yaw =
+      horizontal ? std::atan2(plan.axis_u.y(), plan.axis_u.x()) : std::atan2(-n.y(), -n.x());
+  const bool ground = platform.kind == PlatformKind::kGround;
+  const double z_lo = options.floor_z + platform.camera_z_min;
+  const double z_hi = options.floor_z + platform.camera_z_max;
+  double lost_sum = 0.0;
+  for (const Vec3& g : targets) {
+    PlannedView view;
+    view.target = g;
+    view.pose.yaw = yaw;
+    Vec3 p = g + n * d;
+    if (ground && (p.z() < z_lo || p.z() > z_hi)) {
+      p.z() = std::clamp(p.z(), z_lo, z_hi);
+      view.clamped = true;
+    }
+    if (options.is_free && !options.is_free(p)) {
+      // Nearest free position within 0.5 d_view: along n first, then sideways.
+      const std::array<Vec3, 6> dirs{n, -n, plan.axis_u, -plan.axis_u, plan.axis_w, -plan.axis_w};
+      bool freed = false;
+      constexpr int kSteps = 5;
+      for (int s = 1; s <= kSteps && !freed; ++s) {
+        for (const Vec3& dir : dirs) {
+          Vec3 c = p + dir * (0.5 * d * s / kSteps);
+          if (ground && (c.z() < z_lo || c.z() > z_hi)) continue;
+          if (options.is_free(c)) {
+            p = c;
+            freed = true;
+            break;
+          }
+        }
+      }
+      if (!freed) {
+        plan.dropped.push_back(g);
+        continue;
+      }
+      view.moved = true;
+    }
+    view.pose.position = p;
+    if (view.clamped || view.moved) {
+      view.lost_coverage = lost_coverage(p, g, plan, width, height, d);
+    }
+    plan.clamped_count += view.clamped ? 1 : 0;
+    lost_sum += view.lost_coverage;
+    plan.views.push_back(view);
+  }
+  plan.lost_coverage = plan.views.empty() ? 0.0 : lost_sum / static_cast<double>(plan.views.size());
+  return plan;
+}
+
+Vec3 viewing_direction(const Polygon& roi, const PoseSequence& plan) {
+  if (plan.empty()) {
+    throw std::invalid_argument("viewing_direction needs a non-empty view plan, got none");
+  }
+  double side = 0.0;
+  for (std::size_t i = 0; i < plan.size(); ++i) {
+    require_finite(plan[i].position, "view plan pose " + std::to_string(i));
+    side += (plan[i].position - roi.centroid()).dot(roi.normal());
+  }
+  return side >= 0.0 ? Vec3(-roi.normal()) : Vec3(roi.normal());
+}
+
+}  // namespace adit::core

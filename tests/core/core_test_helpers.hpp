@@ -1,0 +1,50 @@
+#pragma once
+
+// Helpers shared by the core tests and benchmarks: error-message checks and synthetic scenes.
+
+#include "adit/core/geometry.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace adit::core::test {
+
+/// Expects `f` to throw std::invalid_argument whose message contains `needle`.
+template <typename F>
+void expect_invalid(F&& f, const std::string& needle) {
+  try {
+    f();
+    ADD_FAILURE() << "no exception; expected one mentioning '" << needle << "'";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+/// Points of the vertical wall y = `wall_y`, x in [x0, x1], z in [0, height], on a grid of
+/// `spacing` (grid nodes at integer multiples of `spacing`), plus, when `floor_depth` > 0, the
+/// floor z = 0 in front of it (y in [wall_y - floor_depth, wall_y)).
+inline std::vector<Vec3> wall_scene(double wall_y, double x0, double x1, double height,
+                                    double spacing, double floor_depth = 0.0) {
+  std::vector<Vec3> pts;
+  const auto range = [spacing](double a, double b) {
+    std::vector<double> out;
+    for (auto i = static_cast<long>(std::ceil(a / spacing - 1e-9));
+         static_cast<double>(i) * spacing <= b + 1e-9; ++i) {
+      out.push_back(static_cast<double>(i) * spacing);
+    }
+    return out;
+  };
+  for (const double x : range(x0, x1)) {
+    for (const double z : range(0.0, height)) pts.emplace_back(x, wall_y, z);
+    if (floor_depth > 0.0) {
+      for (const double d : range(spacing, floor_depth)) pts.emplace_back(x, wall_y - d, 0.0);
+    }
+  }
+  return pts;
+}
+
+}  // namespace adit::core::test
