@@ -15,14 +15,9 @@ using test::expect_invalid;
 
 constexpr double kPi = std::numbers::pi;
 const CameraModel kCamera;
-const double kSpacingU = kCamera.footprint_width(2.0) * (1.0 - kCamera.gamma_h());
 
 // Z*: ten poses 2 m in front of the historical wall y = 0, camera at 1 m.
-PoseSequence wall_tour() {
-  PoseSequence out;
-  for (int k = 0; k < 10; ++k) out.push_back({Vec3(k * kSpacingU, -2.0, 1.0), kPi / 2});
-  return out;
-}
+PoseSequence wall_tour() { return test::wall_poses(0, 10, 1.0); }
 
 // Ticks with ideal tracking (the robot reaches the first pose of the chosen path each tick)
 // until the task completes; returns every tick's result.
@@ -72,7 +67,7 @@ TEST(AdaptivePlanner, RecedingWallSwitchesToTheLocalPathAndAlignsTheGlobalSegmen
   EXPECT_EQ(first.alignment_kind, AlignmentKind::kYawOnly);
   // The local path closes the 1.5 m offset at once; the first step also stretches sideways.
   EXPECT_NEAR(first.local_path.front().position.y(), -0.5, 1e-12);
-  EXPECT_NEAR(first.local_path.front().position.x(), 1.75 * kSpacingU, 1e-9);
+  EXPECT_NEAR(first.local_path.front().position.x(), 1.75 * test::paper_spacing_u(), 1e-9);
   ASSERT_EQ(first.path.size(), first.local_path.size());
   EXPECT_TRUE(first.path.front().position.isApprox(first.local_path.front().position));
   // The aligned global segment lies on the local path.

@@ -2,11 +2,13 @@
 
 // Helpers shared by the core tests and benchmarks: error-message checks and synthetic scenes.
 
+#include "adit/core/camera.hpp"
 #include "adit/core/geometry.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -45,6 +47,22 @@ inline std::vector<Vec3> wall_scene(double wall_y, double x0, double x1, double 
     }
   }
   return pts;
+}
+
+/// Grid spacing along u of the paper's camera at d_view = 2 m: W (1 - gamma_H), m.
+inline double paper_spacing_u() {
+  const CameraModel camera;
+  return camera.footprint_width(camera.d_view()) * (1.0 - camera.gamma_h());
+}
+
+/// View poses 2 m in front of the wall y = 0 facing it, camera at height `z`:
+/// x = k * paper_spacing_u() for k = first .. first + count - 1.
+inline PoseSequence wall_poses(int first, int count, double z) {
+  PoseSequence out;
+  for (int k = first; k < first + count; ++k) {
+    out.push_back({Vec3(k * paper_spacing_u(), -2.0, z), std::numbers::pi / 2});
+  }
+  return out;
 }
 
 }  // namespace adit::core::test

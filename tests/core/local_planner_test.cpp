@@ -14,23 +14,15 @@ using test::expect_invalid;
 
 constexpr double kPi = std::numbers::pi;
 const CameraModel kCamera;
-const double kSpacingU = kCamera.footprint_width(2.0) * (1.0 - kCamera.gamma_h());
+const double kSpacingU = test::paper_spacing_u();
 
 double d_hov(double r) { return kCamera.footprint_width(r) * (1.0 - kCamera.gamma_h()); }
-
-// Global segment along the wall y = 0 at d_view: x = k s_u, k = first..first+count-1.
-PoseSequence wall_segment(int first, int count, double z) {
-  PoseSequence out;
-  for (int k = first; k < first + count; ++k)
-    out.push_back({Vec3(k * kSpacingU, -2.0, z), kPi / 2});
-  return out;
-}
 
 TEST(LocalViewPlanner, FlatWallAtThreeMetresClosesToDviewAndMovesSidewaysByDhov) {
   const KdTreeCloud cloud(test::wall_scene(0.0, -2.0, 14.0, 3.0, 0.05, 4.0));
   const LocalViewPlanner planner(kCamera, PlatformLimits::quadruped(), Vec3(0, 1, 0));
   const ViewPose robot{Vec3(0, -3, 1.0), kPi / 2};
-  const LocalPrediction pred = planner.predict(robot, wall_segment(1, 8, 1.0), 0.0, cloud);
+  const LocalPrediction pred = planner.predict(robot, test::wall_poses(1, 8, 1.0), 0.0, cloud);
   ASSERT_EQ(pred.steps.size(), 8u);
   const LocalStep& first = pred.steps[0];
   EXPECT_NEAR(first.range, 3.0, 1e-12);
@@ -101,14 +93,14 @@ TEST(LocalViewPlanner, PredictionStopsWhereNoSurfaceIsInRange) {
   const KdTreeCloud empty({});
   const LocalViewPlanner planner(kCamera, PlatformLimits::quadruped(), Vec3(0, 1, 0));
   const ViewPose robot{Vec3(0, -3, 1.0), kPi / 2};
-  EXPECT_TRUE(planner.predict(robot, wall_segment(1, 8, 1.0), 0.0, empty).steps.empty());
+  EXPECT_TRUE(planner.predict(robot, test::wall_poses(1, 8, 1.0), 0.0, empty).steps.empty());
   // A wall that ends at x = 3 m: the prediction runs out of surface after a few steps.
   const KdTreeCloud short_wall(test::wall_scene(0.0, -2.0, 3.0, 3.0, 0.05));
   LocalPlannerOptions near;
   near.max_range = 2.5;
   const LocalViewPlanner limited(kCamera, PlatformLimits::quadruped(), Vec3(0, 1, 0), near);
   const auto pred =
-      limited.predict({Vec3(0, -2, 1.0), kPi / 2}, wall_segment(1, 8, 1.0), 0.0, short_wall);
+      limited.predict({Vec3(0, -2, 1.0), kPi / 2}, test::wall_poses(1, 8, 1.0), 0.0, short_wall);
   EXPECT_GE(pred.steps.size(), 2u);
   EXPECT_LT(pred.steps.size(), 8u);
 }
