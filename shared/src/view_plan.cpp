@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -21,6 +22,7 @@ bool inside_polygon(const std::vector<Vec2>& poly, const Vec2& p, double eps) {
     const Vec2& b = poly[j];
     const Vec2 ab = b - a;
     const double len = ab.norm();
+    if (len <= 0.0) continue;  // repeated vertex
     const double t = std::clamp((p - a).dot(ab) / (len * len), 0.0, 1.0);
     if ((a + t * ab - p).norm() <= eps) return true;
     if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < a.x() + (p.y() - a.y()) * ab.x() / ab.y()) {
@@ -61,36 +63,9 @@ NormalSource orient_normal(const Polygon& roi, const ViewPlanOptions& options, d
   return NormalSource::kFreeSpace;
 }
 
-}  // namespace
-
-PoseSequence GlobalViewPlan::poses() const {
-  PoseSequence out;
-  out.reserve(views.size());
-  for (const auto& v : views) out.push_back(v.pose);
-  return out;
-}
-
-GlobalViewPlan plan_global_views(const Polygon& roi, const CameraModel& camera,
-                                 const PlatformLimits& platform, const ViewPlanOptions& options) {
-  platform.validate();
-  require_finite(options.floor_z, "view plan floor_z");
-  const double d = camera.d_view();
-  GlobalViewPlan plan;
-  plan.normal_source = orient_normal(roi, options, d, plan.normal);
-  const Vec3& n = plan.normal;
-  const Vec3 up = Vec3::UnitZ();
-  constexpr double kParallel = 1e-6;
-  if (up.cross(n).norm() < kParallel) {  // floor or ceiling: u = world x
-    plan.axis_u = (Vec3::UnitX() - Vec3::UnitX().dot(n) * n).normalized();
-  } else {
-    plan.axis_u = up.cross(n).normalized();
-  }
-  plan.axis_w = n.cross(plan.axis_u);
-  const double width = camera.footprint_width(d);
-  const double height = camera.footprint_height(d);
-  plan.spacing_u = width * (1.0 - camera.gamma_h());
-  plan.spacing_w = height * (1.0 - camera.gamma_v());
-
+// Grid points of the overlap spacing inside the polygon (METHOD.md §1.4), rows along w,
+// serpentine along u; the centroid alone when no grid point falls inside.
+std::vector<Vec3> grid_targets(const Polygon& roi, const GlobalViewPlan& plan) {
   // Polygon in in-plane coordinates about the centroid.
   const Vec3& origin = roi.centroid();
   std::vector<Vec2> poly;
@@ -127,43 +102,81 @@ GlobalViewPlan plan_global_views(const Polygon& roi, const CameraModel& camera,
     }
   }
   if (targets.empty()) targets.push_back(origin);  // smaller than one grid cell
+  return targets;
+}
+
+// Nearest free position within 0.5 d_view of `p` (METHOD.md §1.7): along the normal first,
+// then sideways, in steps of 0.1 d_view, inside the camera height range [z_lo, z_hi].
+std::optional<Vec3> nearest_free(const Vec3& p, const GlobalViewPlan& plan,
+                                 const ViewPlanOptions& options, double d_view, double z_lo,
+                                 double z_hi) {
+  const std::array<Vec3, 6> dirs{plan.normal,  -plan.normal, plan.axis_u,
+                                 -plan.axis_u, plan.axis_w,  -plan.axis_w};
+  constexpr int kSteps = 5;
+  for (int s = 1; s <= kSteps; ++s) {
+    for (const Vec3& dir : dirs) {
+      const Vec3 c = p + dir * (0.5 * d_view * s / kSteps);
+      if (c.z() >= z_lo && c.z() <= z_hi && options.is_free(c)) return c;
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+PoseSequence GlobalViewPlan::poses() const {
+  PoseSequence out;
+  out.reserve(views.size());
+  for (const auto& v : views) out.push_back(v.pose);
+  return out;
+}
+
+GlobalViewPlan plan_global_views(const Polygon& roi, const CameraModel& camera,
+                                 const PlatformLimits& platform, const ViewPlanOptions& options) {
+  platform.validate();
+  require_finite(options.floor_z, "view plan floor_z");
+  const double d = camera.d_view();
+  GlobalViewPlan plan;
+  plan.normal_source = orient_normal(roi, options, d, plan.normal);
+  const Vec3& n = plan.normal;
+  const Vec3 up = Vec3::UnitZ();
+  constexpr double kParallel = 1e-6;
+  if (up.cross(n).norm() < kParallel) {  // floor or ceiling: u = world x
+    plan.axis_u = (Vec3::UnitX() - Vec3::UnitX().dot(n) * n).normalized();
+  } else {
+    plan.axis_u = up.cross(n).normalized();
+  }
+  plan.axis_w = n.cross(plan.axis_u);
+  const double width = camera.footprint_width(d);
+  const double height = camera.footprint_height(d);
+  plan.spacing_u = width * (1.0 - camera.gamma_h());
+  plan.spacing_w = height * (1.0 - camera.gamma_v());
+
+  const std::vector<Vec3> targets = grid_targets(roi, plan);
 
   const bool horizontal = std::hypot(n.x(), n.y()) < kParallel;
   const double yaw =
       horizontal ? std::atan2(plan.axis_u.y(), plan.axis_u.x()) : std::atan2(-n.y(), -n.x());
   const bool ground = platform.kind == PlatformKind::kGround;
-  const double z_lo = options.floor_z + platform.camera_z_min;
-  const double z_hi = options.floor_z + platform.camera_z_max;
+  const double z_lo = ground ? options.floor_z + platform.camera_z_min : -INFINITY;
+  const double z_hi = ground ? options.floor_z + platform.camera_z_max : INFINITY;
   double lost_sum = 0.0;
   for (const Vec3& g : targets) {
     PlannedView view;
     view.target = g;
     view.pose.yaw = yaw;
     Vec3 p = g + n * d;
-    if (ground && (p.z() < z_lo || p.z() > z_hi)) {
+    if (p.z() < z_lo || p.z() > z_hi) {
       p.z() = std::clamp(p.z(), z_lo, z_hi);
       view.clamped = true;
     }
     if (options.is_free && !options.is_free(p)) {
-      // Nearest free position within 0.5 d_view: along n first, then sideways.
-      const std::array<Vec3, 6> dirs{n, -n, plan.axis_u, -plan.axis_u, plan.axis_w, -plan.axis_w};
-      bool freed = false;
-      constexpr int kSteps = 5;
-      for (int s = 1; s <= kSteps && !freed; ++s) {
-        for (const Vec3& dir : dirs) {
-          Vec3 c = p + dir * (0.5 * d * s / kSteps);
-          if (ground && (c.z() < z_lo || c.z() > z_hi)) continue;
-          if (options.is_free(c)) {
-            p = c;
-            freed = true;
-            break;
-          }
-        }
-      }
+      const auto freed = nearest_free(p, plan, options, d, z_lo, z_hi);
       if (!freed) {
         plan.dropped.push_back(g);
         continue;
       }
+      p = *freed;
       view.moved = true;
     }
     view.pose.position = p;

@@ -4,23 +4,22 @@
 
 #include <gtest/gtest.h>
 
-#include <functional>
 #include <memory>
 #include <numbers>
 #include <random>
+#include <string>
 
 namespace adit::core {
 namespace {
 
 using test::expect_invalid;
 
-using CloudFactory = std::function<std::unique_ptr<NearestPointQuery>(std::vector<Vec3>)>;
-
-// The same contract, run against every implementation.
-class NearestPointContract : public ::testing::TestWithParam<CloudFactory> {
+// The same contract, run against every implementation (parameter: its name).
+class NearestPointContract : public ::testing::TestWithParam<std::string> {
  protected:
   [[nodiscard]] std::unique_ptr<NearestPointQuery> make(std::vector<Vec3> pts) const {
-    return GetParam()(std::move(pts));
+    if (GetParam() == "KdTree") return std::make_unique<KdTreeCloud>(std::move(pts));
+    return std::make_unique<BruteForceCloud>(std::move(pts));
   }
 };
 
@@ -105,17 +104,11 @@ TEST_P(NearestPointContract, RejectsInvalidInputNamingTheField) {
   expect_invalid([&] { (void)cloud->nearest(Vec3::Zero(), f); }, "min_z");
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Implementations, NearestPointContract,
-    ::testing::Values(CloudFactory([](std::vector<Vec3> p) -> std::unique_ptr<NearestPointQuery> {
-                        return std::make_unique<KdTreeCloud>(std::move(p));
-                      }),
-                      CloudFactory([](std::vector<Vec3> p) -> std::unique_ptr<NearestPointQuery> {
-                        return std::make_unique<BruteForceCloud>(std::move(p));
-                      })),
-    [](const ::testing::TestParamInfo<CloudFactory>& info) {
-      return info.index == 0 ? std::string("KdTree") : std::string("BruteForce");
-    });
+INSTANTIATE_TEST_SUITE_P(Implementations, NearestPointContract,
+                         ::testing::Values("KdTree", "BruteForce"),
+                         [](const ::testing::TestParamInfo<std::string>& info) {
+                           return info.param;
+                         });
 
 }  // namespace
 }  // namespace adit::core
