@@ -24,7 +24,7 @@ struct PointFilter {
   /// Throws std::invalid_argument naming the bad field (non-finite or zero direction, cone
   /// half-angle outside (0, pi], non-positive range, NaN min_z).
   void validate() const;
-  /// True when `p` passes the filter for a query at `q`.
+  /// True when `p` passes the filter for a query at `q`; throws as `validate()`.
   [[nodiscard]] bool accepts(const Vec3& q, const Vec3& p) const;
 };
 
@@ -37,8 +37,8 @@ struct NearestPoint {
 
 /// Nearest point of a point cloud among the points passing a filter.
 ///
-/// Implementations are immutable after construction: `nearest` may be called concurrently from
-/// several threads. The cloud must outlive nothing: implementations own their points.
+/// Implementations own their points and are immutable after construction: `nearest` may be
+/// called concurrently from several threads.
 class NearestPointQuery {
  public:
   virtual ~NearestPointQuery() = default;
