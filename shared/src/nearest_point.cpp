@@ -2,6 +2,7 @@
 
 #include <nanoflann.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
@@ -60,15 +61,37 @@ struct CloudAdaptor {
   }
 };
 
-using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, CloudAdaptor>,
-                                                 CloudAdaptor, 3, std::uint32_t>;
+// Squared distances beyond this are never accepted; kPrunedDistance exceeds any of them.
+constexpr double kMaxSearchDistanceSq = 1e300;
+constexpr double kPrunedDistance = 1e306;
+
+// Squared Euclidean metric whose per-axis subtree bound also prunes every subtree lying wholly
+// below the ground cut `min_z` of the running query, so that a quadruped's query never walks the
+// floor points under it. nanoflann calls accum_dist(query, cut, axis) for the other child of a
+// split: a cut below the query on axis z bounds a child whose points all lie at or below it.
+// The cut is per thread (each query sets its own), so concurrent queries stay independent.
+struct GroundPrunedL2 : nanoflann::L2_Simple_Adaptor<double, CloudAdaptor> {
+  using L2_Simple_Adaptor::L2_Simple_Adaptor;
+  static thread_local double min_z;
+
+  template <typename U, typename V>
+  [[nodiscard]] double accum_dist(const U a, const V b, const std::size_t axis) const {
+    if (axis == 2 && b < a && b < min_z) return kPrunedDistance;
+    return (a - b) * (a - b);
+  }
+};
+thread_local double GroundPrunedL2::min_z = -INFINITY;
+
+using Tree = nanoflann::KDTreeSingleIndexAdaptor<GroundPrunedL2, CloudAdaptor, 3, std::uint32_t>;
 
 // nanoflann result set keeping the nearest point that passes the filter; its worst distance
 // shrinks to the best accepted one, so the tree prunes every farther subtree.
 class FilteredNearest {
  public:
   FilteredNearest(const std::vector<Vec3>& points, const PreparedFilter& filter)
-      : points_(points), filter_(filter), worst_sq_(std::nextafter(filter.range_sq(), INFINITY)) {}
+      : points_(points),
+        filter_(filter),
+        worst_sq_(std::min(std::nextafter(filter.range_sq(), INFINITY), kMaxSearchDistanceSq)) {}
 
   [[nodiscard]] double worstDist() const { return worst_sq_; }
   [[nodiscard]] bool full() const { return found_; }
@@ -145,6 +168,7 @@ std::optional<NearestPoint> KdTreeCloud::nearest(const Vec3& query,
   const PreparedFilter prepared(query, filter);
   if (impl_->points.empty()) return std::nullopt;
   FilteredNearest result(impl_->points, prepared);
+  GroundPrunedL2::min_z = filter.min_z;
   impl_->tree.findNeighbors(result, query.data(), nanoflann::SearchParams());
   return result.result();
 }

@@ -60,7 +60,10 @@ void BM_AdaptiveTick(benchmark::State& state) {
   const adit::core::CameraModel camera;
   const double s_u = camera.footprint_width(2.0) * (1.0 - camera.gamma_h());
   adit::core::PoseSequence tour;
-  for (int k = 0; k < 14; ++k) tour.push_back({Vec3(k * s_u, -2.0, 1.0), std::numbers::pi / 2});
+  // Mid-wall (x from 2 m), so that the floor around the robot is there in full.
+  for (int k = 0; k < 14; ++k) {
+    tour.push_back({Vec3(2.0 + k * s_u, -2.0, 1.0), std::numbers::pi / 2});
+  }
   adit::core::AdaptivePlanner planner(tour, camera, adit::core::PlatformLimits::quadruped(),
                                       Vec3(0, 1, 0));
   const adit::core::ViewPose robot = tour.front();

@@ -104,6 +104,33 @@ TEST_P(NearestPointContract, RejectsInvalidInputNamingTheField) {
   expect_invalid([&] { (void)cloud->nearest(Vec3::Zero(), f); }, "min_z");
 }
 
+// The kd-tree prunes whole subtrees below the ground cut: on a floor-and-wall scene, where
+// many splits fall near the cut, it must still agree with the linear scan.
+TEST(KdTreeCloud, GroundPruningAgreesWithTheLinearScanOnAFloorAndWall) {
+  const std::vector<Vec3> scene = test::wall_scene(1.5, -2.0, 8.0, 3.0, 0.1, 4.0);
+  const KdTreeCloud tree(scene);
+  const BruteForceCloud scan(scene);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> x(-3.0, 9.0);
+  std::uniform_real_distribution<double> y(-3.0, 1.4);
+  std::uniform_real_distribution<double> z(0.05, 2.5);
+  std::uniform_real_distribution<double> cut(-0.2, 1.0);
+  for (int i = 0; i < 400; ++i) {
+    const Vec3 q(x(rng), y(rng), z(rng));
+    PointFilter f;
+    f.direction = Vec3(0, 1, -0.2 * (i % 3));
+    f.cone_half_angle = 0.6;
+    f.max_range = 6.0;
+    f.min_z = cut(rng);
+    const auto a = tree.nearest(q, f);
+    const auto b = scan.nearest(q, f);
+    ASSERT_EQ(a.has_value(), b.has_value()) << i;
+    if (a) {
+      EXPECT_NEAR(a->distance, b->distance, 1e-12) << i;
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Implementations, NearestPointContract,
                          ::testing::Values("KdTree", "BruteForce"),
                          [](const ::testing::TestParamInfo<std::string>& info) {
