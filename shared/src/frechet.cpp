@@ -14,22 +14,27 @@ double discrete_frechet(const Path& p, const Path& q) {
   // Iterate over the longer path, keep one row over the shorter: O(min(n, m)) memory.
   const Path& outer = p.size() >= q.size() ? p : q;
   const Path& inner = p.size() >= q.size() ? q : p;
+  // The programme runs on squared distances (max and min commute with the square root); each
+  // row's distances are computed first so that the dependent min/max chain runs alone.
   std::vector<double> row(inner.size());
-  row[0] = (outer[0] - inner[0]).norm();
-  for (std::size_t j = 1; j < inner.size(); ++j) {
-    row[j] = std::max(row[j - 1], (outer[0] - inner[j]).norm());
-  }
+  std::vector<double> dist(inner.size());
+  const auto distances_to = [&](const Vec3& x) {
+    for (std::size_t j = 0; j < inner.size(); ++j) dist[j] = (x - inner[j]).squaredNorm();
+  };
+  distances_to(outer[0]);
+  row[0] = dist[0];
+  for (std::size_t j = 1; j < inner.size(); ++j) row[j] = std::max(row[j - 1], dist[j]);
   for (std::size_t i = 1; i < outer.size(); ++i) {
+    distances_to(outer[i]);
     double diagonal = row[0];  // row[i-1][j-1] for the next j
-    row[0] = std::max(row[0], (outer[i] - inner[0]).norm());
+    row[0] = std::max(row[0], dist[0]);
     for (std::size_t j = 1; j < inner.size(); ++j) {
       const double up = row[j];  // row[i-1][j]
-      const double best = std::min({diagonal, up, row[j - 1]});
-      row[j] = std::max(best, (outer[i] - inner[j]).norm());
+      row[j] = std::max(std::min({diagonal, up, row[j - 1]}), dist[j]);
       diagonal = up;
     }
   }
-  return row.back();
+  return std::sqrt(row.back());
 }
 
 double deviation_score(double frechet_distance) {
