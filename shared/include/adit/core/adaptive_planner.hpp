@@ -29,10 +29,13 @@ struct AdaptiveOptions {
 /// The decision of one planning tick.
 struct TickResult {
   TrackingMode mode{TrackingMode::kGlobal};  ///< which path to track
-  PoseSequence path;             ///< path to track: Pi_LVP (adaptive) or hat Pi_GVP (global)
-  PoseSequence global_segment;   ///< Pi_GVP: the next N unvisited tour poses
-  PoseSequence local_path;       ///< Pi_LVP (may be shorter than N, or empty)
-  PoseSequence aligned_segment;  ///< hat Pi_GVP
+  /// Path to track: Pi_LVP in adaptive mode; hat Pi_GVP otherwise (= Pi_GVP in global mode, the
+  /// last alignment applied when adaptive mode holds over a too-short prediction); empty when
+  /// complete.
+  PoseSequence path;
+  PoseSequence global_segment;               ///< Pi_GVP: the next N unvisited tour poses
+  PoseSequence local_path;                   ///< Pi_LVP (may be shorter than N, or empty)
+  PoseSequence aligned_segment;              ///< hat Pi_GVP
   std::vector<std::size_t> segment_indices;  ///< tour index of each pose of Pi_GVP
   double frechet{0.0};      ///< F_D on the common length, m (0 when it is under 2 poses)
   double gamma_s{0.0};      ///< deviation score, [0, 1)
