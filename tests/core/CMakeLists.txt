@@ -8,6 +8,6 @@ adit_add_test(test_core
     types_test.cpp
     utility_test.cpp
     view_plan_test.cpp
-  LIBS adit::core nlohmann_json::nlohmann_json)
+  LIBS adit::core nlohmann_json::nlohmann_json Threads::Threads)
 
 adit_add_bench(bench_core SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../bench/bench_core.cpp LIBS adit::core)

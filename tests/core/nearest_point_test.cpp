@@ -8,6 +8,7 @@
 #include <numbers>
 #include <random>
 #include <string>
+#include <thread>
 
 namespace adit::core {
 namespace {
@@ -129,6 +130,35 @@ TEST(KdTreeCloud, GroundPruningAgreesWithTheLinearScanOnAFloorAndWall) {
       EXPECT_NEAR(a->distance, b->distance, 1e-12) << i;
     }
   }
+}
+
+// Concurrent queries with different ground cuts do not disturb each other (the cut is per
+// query thread).
+TEST(KdTreeCloud, ConcurrentQueriesWithDifferentGroundCutsStayIndependent) {
+  const std::vector<Vec3> scene = test::wall_scene(1.5, -2.0, 8.0, 3.0, 0.1, 4.0);
+  const KdTreeCloud tree(scene);
+  const BruteForceCloud scan(scene);
+  const auto worker = [&](double min_z, int& mismatches) {
+    PointFilter f;
+    f.direction = Vec3(0, 1, -0.3);
+    f.min_z = min_z;
+    for (int i = 0; i < 300; ++i) {
+      const Vec3 q(0.02 * i, -1.0, 1.0);
+      const auto a = tree.nearest(q, f);
+      const auto b = scan.nearest(q, f);
+      if (a.has_value() != b.has_value() || (a && std::abs(a->distance - b->distance) > 1e-12)) {
+        ++mismatches;
+      }
+    }
+  };
+  int low = 0;
+  int high = 0;
+  std::thread t1(worker, -1.0, std::ref(low));
+  std::thread t2(worker, 0.5, std::ref(high));
+  t1.join();
+  t2.join();
+  EXPECT_EQ(low, 0);
+  EXPECT_EQ(high, 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Implementations, NearestPointContract,

@@ -145,6 +145,15 @@ TEST(GlobalViewPlan, LShapedFloorKeepsOnlyGridPointsInsideTheConcavePolygon) {
   EXPECT_EQ(mapped.normal_source, NormalSource::kFreeSpace);
   EXPECT_TRUE(mapped.normal.isApprox(Vec3(0, 0, 1), 1e-12));
   EXPECT_EQ(mapped.views.size(), 45u);
+  // A quadruped can hold its camera 1.2 m above the floor, not 2 m: every pose is clamped and
+  // its footprint shrinks to (1.2 / 2)^2 of the planned one.
+  const GlobalViewPlan low = plan_global_views(floor_l, CameraModel(), PlatformLimits::quadruped());
+  ASSERT_EQ(low.views.size(), 45u);
+  EXPECT_EQ(low.clamped_count, 45u);
+  for (const auto& v : low.views) {
+    EXPECT_NEAR(v.pose.position.z(), 1.2, 1e-12);
+    EXPECT_NEAR(v.lost_coverage, 1.0 - 0.6 * 0.6, 1e-12);
+  }
 }
 
 TEST(GlobalViewPlan, TiltedWallPosesSitAtDviewAlongItsNormal) {
