@@ -1,0 +1,258 @@
+#include "schema.hpp"
+
+#include <array>
+#include <string>
+
+namespace adit::storage::internal {
+namespace {
+
+// Migration k (1-based) takes a database from user_version k-1 to k. Never edit a released
+// migration: add a new one (and its fixture in tests/storage/fixtures/).
+constexpr const char* kMigration1 = R"sql(
+PRAGMA application_id = 1094994260;
+CREATE TABLE maps (
+  map_id TEXT PRIMARY KEY,
+  created_s REAL NOT NULL
+);
+CREATE TABLE map_versions (
+  id INTEGER PRIMARY KEY,
+  map_id TEXT NOT NULL REFERENCES maps(map_id),
+  version INTEGER NOT NULL,
+  format TEXT NOT NULL,
+  resolution REAL NOT NULL,
+  checksum INTEGER NOT NULL,
+  size_bytes INTEGER NOT NULL,
+  source_file TEXT NOT NULL,
+  source_mission INTEGER REFERENCES missions(id),
+  created_s REAL NOT NULL,
+  bytes BLOB NOT NULL,
+  UNIQUE (map_id, version)
+);
+CREATE TABLE pathway_graphs (
+  map_version_id INTEGER NOT NULL REFERENCES map_versions(id),
+  platform INTEGER NOT NULL,
+  format TEXT NOT NULL,
+  checksum INTEGER NOT NULL,
+  created_s REAL NOT NULL,
+  bytes BLOB NOT NULL,
+  PRIMARY KEY (map_version_id, platform)
+);
+CREATE TABLE tasks (
+  id INTEGER PRIMARY KEY,
+  map_id TEXT NOT NULL REFERENCES maps(map_id),
+  name TEXT NOT NULL,
+  roi BLOB NOT NULL,
+  alpha_deg REAL NOT NULL,
+  beta_deg REAL NOT NULL,
+  d_view REAL NOT NULL,
+  gamma_h REAL NOT NULL,
+  gamma_v REAL NOT NULL,
+  priority INTEGER NOT NULL,
+  platform INTEGER,
+  deviation_threshold REAL NOT NULL,
+  horizon INTEGER NOT NULL,
+  status INTEGER NOT NULL,
+  deleted_s REAL,
+  created_s REAL NOT NULL,
+  updated_s REAL NOT NULL
+);
+CREATE TABLE view_plans (
+  task_id INTEGER NOT NULL REFERENCES tasks(id),
+  map_version INTEGER NOT NULL,
+  created_s REAL NOT NULL,
+  poses BLOB NOT NULL,
+  PRIMARY KEY (task_id, map_version)
+);
+CREATE TABLE robots (
+  robot_id TEXT PRIMARY KEY,
+  platform INTEGER NOT NULL,
+  camera_z_min REAL NOT NULL,
+  camera_z_max REAL NOT NULL,
+  max_speed REAL NOT NULL,
+  max_accel REAL NOT NULL,
+  max_yaw_rate REAL NOT NULL,
+  radius REAL NOT NULL,
+  height REAL NOT NULL,
+  sensors TEXT NOT NULL,
+  software_version TEXT NOT NULL,
+  first_seen_s REAL NOT NULL,
+  last_seen_s REAL NOT NULL
+);
+CREATE TABLE missions (
+  id INTEGER PRIMARY KEY,
+  name TEXT NOT NULL,
+  map_id TEXT NOT NULL,
+  map_version INTEGER NOT NULL,
+  status INTEGER NOT NULL,
+  requested_by TEXT NOT NULL,
+  created_s REAL NOT NULL,
+  started_s REAL,
+  ended_s REAL,
+  FOREIGN KEY (map_id, map_version) REFERENCES map_versions(map_id, version)
+);
+CREATE INDEX missions_created ON missions(created_s, id);
+CREATE INDEX missions_status ON missions(status, created_s, id);
+CREATE TABLE mission_tasks (
+  mission_id INTEGER NOT NULL REFERENCES missions(id),
+  position INTEGER NOT NULL,
+  task_id INTEGER NOT NULL REFERENCES tasks(id),
+  PRIMARY KEY (mission_id, position)
+) WITHOUT ROWID;
+CREATE TABLE assignments (
+  id INTEGER PRIMARY KEY,
+  assignment_id TEXT NOT NULL UNIQUE,
+  mission_id INTEGER NOT NULL REFERENCES missions(id),
+  task_id INTEGER NOT NULL REFERENCES tasks(id),
+  robot_id TEXT NOT NULL REFERENCES robots(robot_id),
+  epoch INTEGER NOT NULL,
+  rank INTEGER NOT NULL,
+  distance REAL NOT NULL,
+  status INTEGER NOT NULL,
+  created_s REAL NOT NULL,
+  started_s REAL,
+  ended_s REAL,
+  reason TEXT NOT NULL
+);
+CREATE INDEX assignments_task ON assignments(task_id, created_s, id);
+CREATE INDEX assignments_robot ON assignments(robot_id, created_s, id);
+CREATE INDEX assignments_mission ON assignments(mission_id, rank, id);
+CREATE INDEX assignments_status ON assignments(status, id);
+CREATE TABLE progress (
+  id INTEGER PRIMARY KEY,
+  assignment INTEGER NOT NULL REFERENCES assignments(id),
+  task_id INTEGER NOT NULL,
+  epoch INTEGER NOT NULL,
+  seq INTEGER NOT NULL,
+  stamp_s REAL NOT NULL,
+  phase INTEGER NOT NULL,
+  x REAL NOT NULL,
+  y REAL NOT NULL,
+  z REAL NOT NULL,
+  yaw REAL NOT NULL,
+  mode INTEGER NOT NULL,
+  gamma_s REAL,
+  viewing_distance REAL,
+  viewing_distance_error REAL,
+  utility REAL,
+  rmse_before REAL,
+  rmse_after REAL,
+  views_visited INTEGER NOT NULL,
+  views_planned INTEGER NOT NULL,
+  path_length REAL,
+  UNIQUE (assignment, seq)
+);
+CREATE INDEX progress_task_time ON progress(task_id, stamp_s, id);
+CREATE TABLE results (
+  assignment INTEGER PRIMARY KEY REFERENCES assignments(id),
+  epoch INTEGER NOT NULL,
+  status INTEGER NOT NULL,
+  reason TEXT NOT NULL,
+  duration_s REAL,
+  path_length REAL,
+  views_visited INTEGER NOT NULL,
+  views_planned INTEGER NOT NULL,
+  mean_utility REAL,
+  min_utility REAL,
+  rms_distance_error REAL,
+  adaptive_share REAL,
+  recorded_s REAL NOT NULL
+);
+CREATE TABLE events (
+  id INTEGER PRIMARY KEY,
+  stamp_s REAL NOT NULL,
+  actor TEXT NOT NULL,
+  action TEXT NOT NULL,
+  subject TEXT NOT NULL,
+  detail TEXT NOT NULL
+);
+CREATE INDEX events_time ON events(stamp_s, id);
+)sql";
+
+// v2: spatial index of progress poses (x, y, z, time) kept by a trigger, and the change
+// summaries between map versions.
+constexpr const char* kMigration2 = R"sql(
+CREATE VIRTUAL TABLE progress_rtree USING rtree(id, min_x, max_x, min_y, max_y, min_z, max_z,
+                                                min_t, max_t);
+INSERT INTO progress_rtree SELECT id, x, x, y, y, z, z, stamp_s, stamp_s FROM progress;
+CREATE TRIGGER progress_rtree_insert AFTER INSERT ON progress BEGIN
+  INSERT INTO progress_rtree VALUES (NEW.id, NEW.x, NEW.x, NEW.y, NEW.y, NEW.z, NEW.z,
+                                     NEW.stamp_s, NEW.stamp_s);
+END;
+CREATE TABLE map_changes (
+  from_version_id INTEGER NOT NULL REFERENCES map_versions(id),
+  to_version_id INTEGER NOT NULL REFERENCES map_versions(id),
+  added INTEGER NOT NULL,
+  removed INTEGER NOT NULL,
+  changed INTEGER NOT NULL,
+  regions BLOB NOT NULL,
+  PRIMARY KEY (from_version_id, to_version_id)
+);
+)sql";
+
+constexpr std::array<const char*, SqliteStore::kSchemaVersion> kMigrations{kMigration1,
+                                                                           kMigration2};
+
+[[noreturn]] void refuse(StorageErrorKind kind, const std::filesystem::path& path,
+                         const std::string& why) {
+  throw StorageError(kind, "refusing database " + path.string() + ": " + why);
+}
+
+}  // namespace
+
+void open_schema(Connection& writer, const std::filesystem::path& path, bool wal) {
+  std::int64_t application_id = 0;
+  std::int64_t version = 0;
+  try {
+    // The first read of the header: a file that is not a database fails here.
+    application_id = writer.scalar("PRAGMA application_id");
+    version = writer.scalar("PRAGMA user_version");
+  } catch (const StorageError& e) {
+    refuse(e.kind(), path, e.what());
+  }
+  if (application_id != 0 && application_id != kApplicationId) {
+    refuse(StorageErrorKind::kCorrupt, path,
+           "it belongs to another application (application_id " + std::to_string(application_id) +
+               ")");
+  }
+  if (version > SqliteStore::kSchemaVersion) {
+    refuse(StorageErrorKind::kNewerSchema, path,
+           "its schema version " + std::to_string(version) +
+               " is newer than this binary supports (" +
+               std::to_string(SqliteStore::kSchemaVersion) + "); upgrade adit to open it");
+  }
+  if (version < 0) {
+    refuse(StorageErrorKind::kCorrupt, path,
+           "its schema version " + std::to_string(version) + " is invalid");
+  }
+  if (wal) {
+    Query q(writer.prepare("PRAGMA journal_mode=WAL"));
+    if (!q.step() || q.text(0) != "wal") {
+      refuse(StorageErrorKind::kIo, path, "cannot switch it to WAL journal mode");
+    }
+  }
+  if (version > 0) {
+    std::string problems;
+    try {
+      Query q(writer.prepare("PRAGMA integrity_check"));
+      while (q.step()) {
+        const std::string line = q.text(0);
+        if (line != "ok") problems += (problems.empty() ? "" : "; ") + line;
+      }
+    } catch (const StorageError& e) {
+      refuse(StorageErrorKind::kCorrupt, path,
+             std::string("integrity_check could not complete: ") + e.what());
+    }
+    if (!problems.empty()) {
+      refuse(StorageErrorKind::kCorrupt, path,
+             "integrity_check failed: " + problems.substr(0, 2000) + " (restore it from a backup)");
+    }
+  }
+  for (auto v = version; v < SqliteStore::kSchemaVersion; ++v) {
+    Transaction tx(writer);
+    writer.exec(kMigrations[static_cast<std::size_t>(v)]);
+    writer.exec("PRAGMA user_version = " + std::to_string(v + 1));
+    tx.commit();
+  }
+}
+
+}  // namespace adit::storage::internal

@@ -1,0 +1,150 @@
+#pragma once
+
+#include "adit/storage/sqlite_store.hpp"
+#include "sqlite.hpp"
+
+#include <atomic>
+#include <cstddef>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace adit::storage {
+
+/// State behind SqliteStore: the writer connection, the read pool, options and clock.
+struct SqliteStore::Impl {
+  struct Reader {
+    std::mutex mutex;
+    std::unique_ptr<internal::Connection> connection;
+  };
+
+  StoreOptions options;
+  std::mutex write_mutex;
+  std::unique_ptr<internal::Connection> writer;
+  std::vector<std::unique_ptr<Reader>> readers;  // empty for ":memory:"
+  mutable std::atomic<std::size_t> next_reader{0};
+
+  /// Now on the configured clock, s.
+  [[nodiscard]] double now() const;
+
+  /// Runs `f(connection)` in one BEGIN IMMEDIATE transaction on the writer; commits when
+  /// it returns an ok Result (or anything that is not a Result), rolls back otherwise.
+  template <typename F>
+  auto write(F&& f) {
+    const std::lock_guard lock(write_mutex);
+    internal::Transaction tx(*writer);
+    auto result = f(*writer);
+    if constexpr (requires { result.ok(); }) {
+      if (!result.ok()) return result;
+    }
+    tx.commit();
+    return result;
+  }
+
+  /// Runs `f(connection)` on a free read connection (or the writer for ":memory:").
+  template <typename F>
+  auto read(F&& f) {
+    if (readers.empty()) {
+      const std::lock_guard lock(write_mutex);
+      return f(*writer);
+    }
+    const std::size_t start = next_reader.fetch_add(1) % readers.size();
+    for (std::size_t i = 0; i < readers.size(); ++i) {
+      Reader& r = *readers[(start + i) % readers.size()];
+      std::unique_lock lock(r.mutex, std::try_to_lock);
+      if (lock.owns_lock()) return f(*r.connection);
+    }
+    Reader& r = *readers[start];
+    const std::lock_guard lock(r.mutex);
+    return f(*r.connection);
+  }
+
+  /// Appends an audit event inside the current write transaction; returns its id.
+  std::int64_t event(internal::Connection& c, std::string_view actor, std::string_view action,
+                     std::string_view subject, std::string_view detail) const;
+  /// kTooLarge result when `size` exceeds max_blob_bytes.
+  [[nodiscard]] std::optional<std::string> blob_too_large(std::string_view what,
+                                                          std::size_t size) const;
+};
+
+namespace internal {
+
+/// Throws std::invalid_argument unless the page limit is in 1..Page::kMaxLimit.
+void check_page(const Page& page);
+
+/// Binds LIMIT (page.limit + 1, to learn whether more follow) and OFFSET at `index`, +1.
+void bind_page(Query& q, int index, const Page& page);
+
+/// Steps `q` to the end of the page, converting each row with `row(q)`.
+template <typename T, typename Row>
+PageOf<T> collect(Query& q, const Page& page, Row&& row) {
+  PageOf<T> out;
+  while (q.step()) {
+    if (out.items.size() == page.limit) {
+      out.more = true;
+      break;
+    }
+    out.items.push_back(row(q));
+  }
+  return out;
+}
+
+/// A failure result with a reason.
+template <typename T = std::monostate>
+Result<T> refuse(Outcome outcome, std::string reason) {
+  Result<T> r;
+  r.outcome = outcome;
+  r.reason = std::move(reason);
+  return r;
+}
+
+/// Packs doubles little-endian into a BLOB.
+[[nodiscard]] std::vector<std::uint8_t> pack(std::span<const double> values);
+/// Unpacks a BLOB of doubles in groups of `stride`; StorageError(kCorrupt) naming `what`.
+[[nodiscard]] std::vector<double> unpack(const std::vector<std::uint8_t>& blob, std::size_t stride,
+                                         std::string_view what);
+[[nodiscard]] std::vector<std::uint8_t> pack_points(const std::vector<core::Vec3>& points);
+[[nodiscard]] std::vector<core::Vec3> unpack_points(const std::vector<std::uint8_t>& blob);
+[[nodiscard]] std::vector<std::uint8_t> pack_poses(const core::PoseSequence& poses);
+[[nodiscard]] core::PoseSequence unpack_poses(const std::vector<std::uint8_t>& blob);
+[[nodiscard]] std::vector<std::uint8_t> pack_boxes(const std::vector<Box>& boxes);
+[[nodiscard]] std::vector<Box> unpack_boxes(const std::vector<std::uint8_t>& blob);
+
+/// Reads an enum stored as its integer value; StorageError(kCorrupt) outside [0, count).
+template <typename E>
+E enum_column(const Query& q, int col, int count) {
+  const int v = q.integer(col);
+  if (v < 0 || v >= count) {
+    throw StorageError(StorageErrorKind::kCorrupt,
+                       "stored enum value " + std::to_string(v) + " out of range");
+  }
+  return static_cast<E>(v);
+}
+
+/// A nullable REAL column as double: NULL reads as NaN (SQLite stores NaN as NULL).
+[[nodiscard]] double nan_column(const Query& q, int col);
+
+/// Column list and reader of an assignment row (alias `a`, 13 columns from `first`).
+inline constexpr const char* kAssignmentColumns =
+    "a.assignment_id, a.mission_id, a.task_id, a.robot_id, a.epoch, a.rank, a.distance, "
+    "a.status, a.created_s, a.started_s, a.ended_s, a.reason";
+[[nodiscard]] AssignmentRecord assignment_row(const Query& q, int first);
+
+/// Column list and reader of a progress row (alias `p`, joined with assignments `a`).
+inline constexpr const char* kProgressColumns =
+    "a.robot_id, a.assignment_id, p.epoch, p.seq, p.stamp_s, p.phase, p.x, p.y, p.z, p.yaw, "
+    "p.mode, p.gamma_s, p.viewing_distance, p.viewing_distance_error, p.utility, "
+    "p.rmse_before, p.rmse_after, p.views_visited, p.views_planned, p.path_length";
+[[nodiscard]] core::ProgressSample progress_row(const Query& q, int first);
+
+/// Column list and reader of a result row (alias `r`; NULL status column: no result).
+inline constexpr const char* kResultColumns =
+    "r.status, r.epoch, r.reason, r.duration_s, r.path_length, r.views_visited, "
+    "r.views_planned, r.mean_utility, r.min_utility, r.rms_distance_error, r.adaptive_share";
+[[nodiscard]] std::optional<core::TaskResult> result_row(const Query& q, int first,
+                                                         const AssignmentRecord& a);
+
+}  // namespace internal
+}  // namespace adit::storage
