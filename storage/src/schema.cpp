@@ -192,14 +192,13 @@ CREATE TABLE map_changes (
 constexpr std::array<const char*, SqliteStore::kSchemaVersion> kMigrations{kMigration1,
                                                                            kMigration2};
 
-[[noreturn]] void refuse(StorageErrorKind kind, const std::filesystem::path& path,
-                         const std::string& why) {
-  throw StorageError(kind, "refusing database " + path.string() + ": " + why);
+[[noreturn]] void refuse(StorageErrorKind kind, const std::string& why) {
+  throw StorageError(kind, why);
 }
 
 }  // namespace
 
-void open_schema(Connection& writer, const std::filesystem::path& path, bool wal) {
+void open_schema(Connection& writer, bool wal) {
   std::int64_t application_id = 0;
   std::int64_t version = 0;
   try {
@@ -207,27 +206,26 @@ void open_schema(Connection& writer, const std::filesystem::path& path, bool wal
     application_id = writer.scalar("PRAGMA application_id");
     version = writer.scalar("PRAGMA user_version");
   } catch (const StorageError& e) {
-    refuse(e.kind(), path, e.what());
+    refuse(e.kind(), e.what());
   }
   if (application_id != 0 && application_id != kApplicationId) {
-    refuse(StorageErrorKind::kCorrupt, path,
-           "it belongs to another application (application_id " + std::to_string(application_id) +
-               ")");
+    refuse(StorageErrorKind::kCorrupt, "it belongs to another application (application_id " +
+                                           std::to_string(application_id) + ")");
   }
   if (version > SqliteStore::kSchemaVersion) {
-    refuse(StorageErrorKind::kNewerSchema, path,
-           "its schema version " + std::to_string(version) +
-               " is newer than this binary supports (" +
-               std::to_string(SqliteStore::kSchemaVersion) + "); upgrade adit to open it");
+    refuse(StorageErrorKind::kNewerSchema, "its schema version " + std::to_string(version) +
+                                               " is newer than this binary supports (" +
+                                               std::to_string(SqliteStore::kSchemaVersion) +
+                                               "); upgrade adit to open it");
   }
   if (version < 0) {
-    refuse(StorageErrorKind::kCorrupt, path,
+    refuse(StorageErrorKind::kCorrupt,
            "its schema version " + std::to_string(version) + " is invalid");
   }
   if (wal) {
     Query q(writer.prepare("PRAGMA journal_mode=WAL"));
     if (!q.step() || q.text(0) != "wal") {
-      refuse(StorageErrorKind::kIo, path, "cannot switch it to WAL journal mode");
+      refuse(StorageErrorKind::kIo, "cannot switch it to WAL journal mode");
     }
   }
   if (version > 0) {
@@ -239,11 +237,11 @@ void open_schema(Connection& writer, const std::filesystem::path& path, bool wal
         if (line != "ok") problems += (problems.empty() ? "" : "; ") + line;
       }
     } catch (const StorageError& e) {
-      refuse(StorageErrorKind::kCorrupt, path,
+      refuse(StorageErrorKind::kCorrupt,
              std::string("integrity_check could not complete: ") + e.what());
     }
     if (!problems.empty()) {
-      refuse(StorageErrorKind::kCorrupt, path,
+      refuse(StorageErrorKind::kCorrupt,
              "integrity_check failed: " + problems.substr(0, 2000) + " (restore it from a backup)");
     }
   }

@@ -157,16 +157,28 @@ SqliteStore::SqliteStore(StoreOptions options) : impl_(std::make_unique<Impl>())
   impl_->options = std::move(options);
   const auto& path = impl_->options.path;
   const bool in_memory = path == kMemory;
-  impl_->writer = std::make_unique<Connection>(path, false, impl_->options.busy_timeout_ms);
-  internal::open_schema(*impl_->writer, path, !in_memory);
-  if (!in_memory) {
-    for (std::size_t i = 0; i < impl_->options.read_connections; ++i) {
-      auto reader = std::make_unique<Impl::Reader>();
-      reader->connection = std::make_unique<Connection>(path, true, impl_->options.busy_timeout_ms);
-      impl_->readers.push_back(std::move(reader));
+  try {
+    impl_->writer = std::make_unique<Connection>(path, false, impl_->options.busy_timeout_ms);
+    internal::open_schema(*impl_->writer, !in_memory);
+    if (!in_memory) {
+      for (std::size_t i = 0; i < impl_->options.read_connections; ++i) {
+        auto reader = std::make_unique<Impl::Reader>();
+        reader->connection =
+            std::make_unique<Connection>(path, true, impl_->options.busy_timeout_ms);
+        impl_->readers.push_back(std::move(reader));
+      }
     }
+  } catch (const StorageError& e) {
+    throw StorageError(e.kind(), "refusing database " + path.string() + ": " + e.what());
   }
 }
+
+SqliteStore::SqliteStore(const std::filesystem::path& path)
+    : SqliteStore([&] {
+        StoreOptions o;
+        o.path = path;
+        return o;
+      }()) {}
 
 SqliteStore::~SqliteStore() = default;
 

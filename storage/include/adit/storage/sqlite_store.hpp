@@ -69,6 +69,8 @@ class SqliteStore {
   /// sound database, kNewerSchema when it was written by a newer binary, kIo when it cannot
   /// be opened; std::invalid_argument on bad options.
   explicit SqliteStore(StoreOptions options);
+  /// Opens `path` with default options; throws like the constructor above.
+  explicit SqliteStore(const std::filesystem::path& path);
   ~SqliteStore();
   SqliteStore(const SqliteStore&) = delete;
   SqliteStore& operator=(const SqliteStore&) = delete;

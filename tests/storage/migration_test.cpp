@@ -1,0 +1,120 @@
+// Migration from every earlier schema version (SQL fixtures in fixtures/) to the current one.
+
+#include "adit/storage/sqlite_store.hpp"
+#include "sqlite_util.hpp"
+#include "storage_fixture.hpp"
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace adit::storage {
+namespace {
+
+const std::filesystem::path kFixtures = ADIT_STORAGE_FIXTURES;
+
+// Expects opening `path` to throw StorageError of `kind` with `needle` in its message.
+void expect_refused(const std::filesystem::path& path, StorageErrorKind kind,
+                    const std::string& needle) {
+  try {
+    SqliteStore s(path);
+    ADD_FAILURE() << "opened " << path;
+  } catch (const StorageError& e) {
+    EXPECT_EQ(e.kind(), kind) << e.what();
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+  }
+}
+
+TEST(Migration, EveryEarlierVersionHasAFixture) {
+  for (int v = 1; v < SqliteStore::kSchemaVersion; ++v) {
+    EXPECT_TRUE(std::filesystem::exists(kFixtures / ("v" + std::to_string(v) + ".sql"))) << v;
+  }
+}
+
+TEST(Migration, FromV1KeepsEveryRecordAndIndexesOldProgressSpatially) {
+  adit::test::TempDir dir;
+  const auto path = dir / "v1.db";
+  test::exec_sql(path, test::read_text(kFixtures / "v1.sql"));
+  ASSERT_EQ(test::query_int(path, "PRAGMA user_version"), 1);
+  {
+    SqliteStore s(path);
+    EXPECT_EQ(s.schema_version(), SqliteStore::kSchemaVersion);
+    EXPECT_EQ(s.integrity_check(), "ok");
+
+    const auto task = s.task(1);
+    ASSERT_TRUE(task);
+    EXPECT_EQ(task->task.name, "pillar 'P7' — Nord");
+    EXPECT_EQ(task->task.roi.size(), 4U);
+    EXPECT_EQ(task->task.priority, 3);
+    EXPECT_EQ(s.map_blob("mine", 1)->bytes, (std::vector<std::uint8_t>{1, 2, 3, 4}));
+    EXPECT_EQ(s.pathway_graph("mine", 1, core::PlatformKind::kGround)->bytes.size(), 2U);
+    EXPECT_EQ(s.view_plan(1, 1)->poses.size(), 2U);
+    EXPECT_EQ(s.mission(1)->status, MissionStatus::kCompleted);
+    const auto runs = s.task_runs(1, {});
+    ASSERT_EQ(runs.items.size(), 1U);
+    ASSERT_TRUE(runs.items[0].result);
+    EXPECT_DOUBLE_EQ(runs.items[0].result->mean_utility, 0.71);
+    EXPECT_EQ(s.assignment_progress("a-1", {}).items.size(), 3U);
+    EXPECT_EQ(s.events(0, 1e9, {}).items.size(), 1U);
+
+    // v2 indexed the v1 progress rows: x = 1, 2, 3 at y = 3, z = 1.
+    const auto views = s.views_in(SpatialQuery::in_box({{1.5, 0, 0}, {3.5, 5, 5}}, 0, 1e9), {});
+    ASSERT_EQ(views.items.size(), 2U);
+    EXPECT_EQ(views.items[0].sample.seq, 1U);
+    // And new rows are indexed by the trigger; new v2 tables work.
+    EXPECT_EQ(s.reissue_assignment("a-1", 2, "spot-1", "ops").outcome, Outcome::kConflict);
+    const auto m = test::expect_ok(s.create_mission({"again", "mine", 1, {1}, "ops"}, "ops"), "m");
+    test::expect_ok(s.create_assignment({"a-2", m, 1, "spot-1", 1, 0, 3.0}, "ops"), "a-2");
+    const std::vector<core::ProgressSample> fresh_samples{
+        test::make_sample("spot-1", "a-2", 1, 0, 500, 2.0)};
+    EXPECT_EQ(s.append_progress(fresh_samples).stored, 1U);
+    EXPECT_EQ(s.views_in(SpatialQuery::in_box({{1.5, 0, 0}, {3.5, 5, 5}}, 0, 1e9), {}).items.size(),
+              3U);
+    test::expect_ok(s.put_map_version({test::make_map("mine", 2, 64), 0.1, {}}, "ops"), "v2");
+    test::expect_ok(s.put_map_change({"mine", 1, 2, 1, 2, 3, {}}), "change");
+  }
+  // The migrated file has exactly the schema of a fresh one.
+  const auto fresh = dir / "fresh.db";
+  { SqliteStore s(fresh); }
+  EXPECT_EQ(test::schema_of(path), test::schema_of(fresh));
+}
+
+TEST(Migration, AFailingMigrationLeavesTheOldVersionIntact) {
+  adit::test::TempDir dir;
+  const auto path = dir / "v1.db";
+  // An object that migration 2 would create already exists: the migration fails midway.
+  test::exec_sql(path, test::read_text(kFixtures / "v1.sql") + "CREATE TABLE map_changes (x);");
+  try {
+    SqliteStore s(path);
+    ADD_FAILURE() << "migration should have failed";
+  } catch (const StorageError& e) {
+    EXPECT_NE(std::string(e.what()).find("map_changes"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(test::query_int(path, "PRAGMA user_version"), 1);
+  EXPECT_EQ(
+      test::query_int(path, "SELECT count(*) FROM sqlite_master WHERE name LIKE 'progress_rtree%'"),
+      0);
+  EXPECT_EQ(test::query_int(path, "SELECT count(*) FROM progress"), 3);
+}
+
+TEST(Migration, NewerDatabaseIsRefusedWithAClearMessage) {
+  adit::test::TempDir dir;
+  const auto path = dir / "new.db";
+  { SqliteStore s(path); }
+  test::exec_sql(path, "PRAGMA user_version = 99;");
+  expect_refused(path, StorageErrorKind::kNewerSchema,
+                 "schema version 99 is newer than this binary");
+  EXPECT_EQ(test::query_int(path, "PRAGMA user_version"), 99);
+}
+
+TEST(Migration, ADatabaseOfAnotherApplicationIsRefused) {
+  adit::test::TempDir dir;
+  const auto path = dir / "other.db";
+  test::exec_sql(path, "PRAGMA application_id = 42; CREATE TABLE t (x);");
+  expect_refused(path, StorageErrorKind::kCorrupt, "another application");
+}
+
+}  // namespace
+}  // namespace adit::storage

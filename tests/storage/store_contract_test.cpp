@@ -1,0 +1,635 @@
+// Contract suite of SqliteStore, run against a file database and ":memory:".
+
+#include "adit/storage/sqlite_store.hpp"
+#include "storage_fixture.hpp"
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace adit::storage {
+namespace {
+
+using test::expect_ok;
+using test::make_map;
+using test::make_sample;
+using test::make_task;
+
+enum class Backing { kFile, kMemory };
+
+class StoreContract : public ::testing::TestWithParam<Backing> {
+ protected:
+  StoreOptions options() {
+    StoreOptions o;
+    o.path = GetParam() == Backing::kFile ? dir_ / "adit.db" : std::filesystem::path(":memory:");
+    o.max_blob_bytes = 1 << 20;
+    o.clock = [this] { return clock_ += 1.0; };  // every call one second later
+    return o;
+  }
+  SqliteStore& store() {
+    if (!store_) store_ = std::make_unique<SqliteStore>(options());
+    return *store_;
+  }
+  // A mission over `task_ids` with one assignment per task for robot "spot-1".
+  std::int64_t mission_with_runs(const std::vector<std::int64_t>& task_ids,
+                                 const std::string& prefix) {
+    const auto m = expect_ok(store().create_mission({"routine", "mine", 1, task_ids, "ops"}, "ops"),
+                             "mission");
+    int rank = 0;
+    for (const auto t : task_ids) {
+      expect_ok(store().create_assignment(
+                    {prefix + std::to_string(t), m, t, "spot-1", 1, rank++, 12.5}, "server"),
+                "assignment");
+    }
+    return m;
+  }
+
+  adit::test::TempDir dir_;
+  double clock_{1000.0};
+  std::unique_ptr<SqliteStore> store_;
+};
+
+TEST_P(StoreContract, OpensAtCurrentSchemaAndPassesIntegrityCheck) {
+  EXPECT_EQ(store().schema_version(), SqliteStore::kSchemaVersion);
+  EXPECT_EQ(store().integrity_check(), "ok");
+}
+
+TEST_P(StoreContract, MapVersionsRoundTripWithProvenanceAndRefuseOldVersions) {
+  auto& s = store();
+  const auto v1 = make_map("mine", 1, 5000);
+  const auto info =
+      expect_ok(s.put_map_version({v1, 0.1, {"scan 'A'.bt", std::nullopt}}, "ops"), "v1");
+  EXPECT_EQ(info.size_bytes, 5000U);
+  EXPECT_EQ(info.checksum, v1.checksum);
+
+  const auto again = s.put_map_version({v1, 0.1, {}}, "ops");
+  EXPECT_EQ(again.outcome, Outcome::kConflict);
+  EXPECT_NE(again.reason.find("not above the latest stored version 1"), std::string::npos);
+
+  const auto ghost = s.put_map_version({make_map("mine", 2, 10), 0.1, {"", 77}}, "ops");
+  EXPECT_EQ(ghost.outcome, Outcome::kNotFound);
+  EXPECT_EQ(s.latest_map_version("mine")->version, 1U);
+}
+
+TEST_P(StoreContract, MapBlobsAreReturnedVerbatimAndListedInOrder) {
+  auto& s = store();
+  const auto tasks = test::seed(s, 1);
+  const auto m = expect_ok(s.create_mission({"m", "mine", 1, tasks, "ops"}, "ops"), "mission");
+  const auto v2 = make_map("mine", 2, 7000);
+  expect_ok(s.put_map_version({v2, 0.05, {"", m}}, "agent"), "v2");
+  expect_ok(s.put_map_version({make_map("mine", 5, 10), 0.05, {}}, "agent"), "v5");
+
+  const auto blob = s.map_blob("mine", 2);
+  ASSERT_TRUE(blob);
+  EXPECT_EQ(blob->bytes, v2.bytes);
+  EXPECT_EQ(blob->format, "bt");
+  EXPECT_FALSE(s.map_blob("mine", 3));
+  EXPECT_FALSE(s.map_blob("other", 1));
+
+  const auto latest = s.latest_map_version("mine");
+  ASSERT_TRUE(latest);
+  EXPECT_EQ(latest->version, 5U);
+
+  const auto first = s.map_versions("mine", {0, 2});
+  ASSERT_EQ(first.items.size(), 2U);
+  EXPECT_TRUE(first.more);
+  EXPECT_EQ(first.items[0].version, 1U);
+  EXPECT_EQ(first.items[0].provenance.imported_file, "mine.bt");
+  EXPECT_EQ(first.items[1].version, 2U);
+  EXPECT_EQ(first.items[1].provenance.mission, m);
+  EXPECT_DOUBLE_EQ(first.items[1].resolution, 0.05);
+  const auto rest = s.map_versions("mine", {2, 2});
+  ASSERT_EQ(rest.items.size(), 1U);
+  EXPECT_FALSE(rest.more);
+  EXPECT_EQ(rest.items[0].version, 5U);
+  EXPECT_EQ(s.maps({}).items, std::vector<std::string>{"mine"});
+}
+
+TEST_P(StoreContract, RefusesOversizeBlobsWithAReasonAndBadBlobsAsArguments) {
+  auto& s = store();
+  const auto big = s.put_map_version({make_map("big", 1, (1 << 20) + 1), 0.1, {}}, "ops");
+  EXPECT_EQ(big.outcome, Outcome::kTooLarge);
+  EXPECT_NE(big.reason.find("exceeds the limit of 1048576 bytes"), std::string::npos) << big.reason;
+  EXPECT_FALSE(s.latest_map_version("big"));
+
+  auto bad = make_map("m", 1, 100);
+  bad.checksum ^= 1;
+  EXPECT_THROW(static_cast<void>(s.put_map_version({bad, 0.1, {}}, "ops")), std::invalid_argument);
+  EXPECT_THROW(static_cast<void>(s.put_map_version({make_map("m", 1, 100), 0.0, {}}, "ops")),
+               std::invalid_argument);
+  EXPECT_THROW(static_cast<void>(s.put_map_version({make_map("", 1, 100), 0.1, {}}, "ops")),
+               std::invalid_argument);
+}
+
+TEST_P(StoreContract, MapChangesAreStoredVerbatimPerVersionPair) {
+  auto& s = store();
+  test::seed(s, 0);
+  expect_ok(s.put_map_version({make_map("mine", 2, 100), 0.1, {}}, "ops"), "v2");
+  const MapChange change{
+      "mine", 1, 2, 120, 45, 3, {Box{{1, 2, 0}, {3, 4, 2}}, Box{{-5, -5, -1}, {-4, -4, 0.5}}}};
+  expect_ok(s.put_map_change(change), "change");
+  EXPECT_EQ(s.put_map_change(change).outcome, Outcome::kConflict);
+  EXPECT_EQ(s.put_map_change({"mine", 2, 3, 1, 1, 1, {}}).outcome, Outcome::kNotFound);
+  EXPECT_THROW(static_cast<void>(s.put_map_change({"mine", 2, 1, 0, 0, 0, {}})),
+               std::invalid_argument);
+
+  const auto got = s.map_change("mine", 1, 2);
+  ASSERT_TRUE(got);
+  EXPECT_EQ(got->added, 120U);
+  EXPECT_EQ(got->removed, 45U);
+  EXPECT_EQ(got->changed, 3U);
+  ASSERT_EQ(got->regions.size(), 2U);
+  EXPECT_EQ(got->regions[1].min, core::Vec3(-5, -5, -1));
+  EXPECT_EQ(got->regions[1].max, core::Vec3(-4, -4, 0.5));
+  EXPECT_FALSE(s.map_change("mine", 2, 1));
+}
+
+TEST_P(StoreContract, PathwayGraphsAreKeptPerMapVersionAndPlatform) {
+  auto& s = store();
+  test::seed(s, 0);
+  PathwayGraph g{"mine", 1, core::PlatformKind::kGround, "adit-graph-1", {1, 2, 3, 4}, 0};
+  g.checksum = core::checksum64(g.bytes);
+  expect_ok(s.put_pathway_graph(g), "ground");
+  PathwayGraph a = g;
+  a.platform = core::PlatformKind::kAerial;
+  a.bytes = {9, 9};
+  a.checksum = core::checksum64(a.bytes);
+  expect_ok(s.put_pathway_graph(a), "aerial");
+  g.bytes = {5, 6};
+  g.checksum = core::checksum64(g.bytes);
+  expect_ok(s.put_pathway_graph(g), "replace");
+
+  EXPECT_EQ(s.pathway_graph("mine", 1, core::PlatformKind::kGround)->bytes,
+            (std::vector<std::uint8_t>{5, 6}));
+  EXPECT_EQ(s.pathway_graph("mine", 1, core::PlatformKind::kAerial)->bytes,
+            (std::vector<std::uint8_t>{9, 9}));
+  EXPECT_FALSE(s.pathway_graph("mine", 2, core::PlatformKind::kGround));
+  g.map_version = 7;
+  EXPECT_EQ(s.put_pathway_graph(g).outcome, Outcome::kNotFound);
+}
+
+TEST_P(StoreContract, NamesWithQuotesUnicodeAndSqlAreStoredVerbatim) {
+  auto& s = store();
+  test::seed(s, 0);
+  const std::vector<std::string> names{"O'Brien \"pillar\" 7", "Stoß — Ортсбрust 北 🚧",
+                                       "x'); DROP TABLE tasks; --", "%_\\ wildcard",
+                                       std::string("nul\0inside", 10)};
+  for (const auto& name : names) {
+    const auto id = expect_ok(s.add_task(make_task("mine", name, 0), name), "task");
+    const auto t = s.task(id);
+    ASSERT_TRUE(t);
+    EXPECT_EQ(t->task.name, name);
+  }
+  EXPECT_EQ(s.tasks({}).items.size(), names.size());
+  core::RobotInfo r;
+  r.robot_id = "robot 'quoted' ü";
+  r.sensors = "lidar; DELETE FROM robots;";
+  expect_ok(s.upsert_robot(r), "robot");
+  EXPECT_EQ(s.robot(r.robot_id)->info.sensors, r.sensors);
+  const auto events = s.events(0, 1e12, {0, 1000});
+  std::set<std::string> actors;
+  for (const auto& e : events.items) actors.insert(e.actor);
+  for (const auto& name : names) EXPECT_TRUE(actors.count(name)) << name;
+}
+
+TEST_P(StoreContract, TasksKeepTheirParametersStatusAndSoftDeletion) {
+  auto& s = store();
+  test::seed(s, 0);
+  NewTask t = make_task("mine", "face", 2);
+  t.camera = core::CameraModel(60, 40, 1.5, 0.5, 0.7);
+  t.priority = 7;
+  t.platform = core::PlatformKind::kAerial;
+  t.deviation_threshold = 0.4;
+  t.horizon = 5;
+  const auto id = expect_ok(s.add_task(t, "ops"), "task");
+  const auto got = s.task(id);
+  ASSERT_TRUE(got);
+  EXPECT_EQ(got->task.roi, t.roi);
+  EXPECT_DOUBLE_EQ(got->task.camera.alpha_deg(), 60);
+  EXPECT_DOUBLE_EQ(got->task.camera.d_view(), 1.5);
+  EXPECT_DOUBLE_EQ(got->task.camera.gamma_v(), 0.7);
+  EXPECT_EQ(got->task.priority, 7);
+  EXPECT_EQ(got->task.platform, core::PlatformKind::kAerial);
+  EXPECT_DOUBLE_EQ(got->task.deviation_threshold, 0.4);
+  EXPECT_EQ(got->task.horizon, 5);
+  EXPECT_EQ(got->status, TaskStatus::kActive);
+
+  expect_ok(s.set_task_status(id, TaskStatus::kSuspended, "ops"), "status");
+  EXPECT_EQ(s.task(id)->status, TaskStatus::kSuspended);
+  expect_ok(s.delete_task(id, "ops"), "delete");
+  EXPECT_EQ(s.delete_task(id, "ops").outcome, Outcome::kNotFound);
+  EXPECT_EQ(s.set_task_status(id, TaskStatus::kActive, "ops").outcome, Outcome::kNotFound);
+  EXPECT_TRUE(s.task(id)->deleted_s);
+  EXPECT_TRUE(s.tasks({}).items.empty());
+  EXPECT_EQ(s.tasks({}, true).items.size(), 1U);
+  EXPECT_EQ(s.create_mission({"m", "mine", 1, {id}, "ops"}, "ops").outcome, Outcome::kNotFound);
+
+  EXPECT_EQ(s.add_task(make_task("nowhere", "x", 0), "ops").outcome, Outcome::kNotFound);
+  auto bad = make_task("mine", "line", 0);
+  bad.roi = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
+  EXPECT_THROW(static_cast<void>(s.add_task(bad, "ops")), std::invalid_argument);
+  EXPECT_THROW(static_cast<void>(s.add_task(make_task("mine", "", 0), "ops")),
+               std::invalid_argument);
+}
+
+TEST_P(StoreContract, ViewPlansArePerTaskAndMapVersion) {
+  auto& s = store();
+  const auto tasks = test::seed(s, 1);
+  const core::PoseSequence plan{{core::Vec3(1, 2, 1), 0.5}, {core::Vec3(2, 2, 1), -3.0}};
+  expect_ok(s.put_view_plan(tasks[0], 1, plan), "plan");
+  const auto got = s.view_plan(tasks[0], 1);
+  ASSERT_TRUE(got);
+  ASSERT_EQ(got->poses.size(), 2U);
+  EXPECT_EQ(got->poses[1].position, core::Vec3(2, 2, 1));
+  EXPECT_DOUBLE_EQ(got->poses[1].yaw, -3.0);
+  EXPECT_FALSE(s.view_plan(tasks[0], 2));
+  EXPECT_EQ(s.put_view_plan(999, 1, plan).outcome, Outcome::kNotFound);
+  EXPECT_THROW(static_cast<void>(s.put_view_plan(tasks[0], 1, {})), std::invalid_argument);
+}
+
+TEST_P(StoreContract, RobotsAreUpsertedKeepingFirstSeen) {
+  auto& s = store();
+  core::RobotInfo r;
+  r.robot_id = "drone-2";
+  r.limits = core::PlatformLimits::aerial();
+  r.software_version = "0.1";
+  expect_ok(s.upsert_robot(r), "first");
+  r.software_version = "0.2";
+  expect_ok(s.upsert_robot(r), "second");
+  const auto got = s.robot("drone-2");
+  ASSERT_TRUE(got);
+  EXPECT_EQ(got->info.software_version, "0.2");
+  EXPECT_EQ(got->info.limits.kind, core::PlatformKind::kAerial);
+  EXPECT_LT(got->first_seen_s, got->last_seen_s);
+  EXPECT_FALSE(s.robot("nobody"));
+  r.limits.max_speed = -1;
+  EXPECT_THROW(static_cast<void>(s.upsert_robot(r)), std::invalid_argument);
+}
+
+TEST_P(StoreContract, MissionsAreQueriedByTimeRangeAndStatusWithStablePaging) {
+  auto& s = store();
+  const auto tasks = test::seed(s, 2);
+  std::vector<std::int64_t> ids;
+  for (int i = 0; i < 7; ++i) {
+    ids.push_back(expect_ok(
+        s.create_mission({"m" + std::to_string(i), "mine", 1, tasks, "ops"}, "ops"), "mission"));
+  }
+  expect_ok(s.set_mission_status(ids[2], MissionStatus::kRunning, "server"), "run");
+  expect_ok(s.set_mission_status(ids[2], MissionStatus::kCompleted, "server"), "done");
+  expect_ok(s.set_mission_status(ids[4], MissionStatus::kAborted, "ops"), "abort");
+  EXPECT_EQ(s.set_mission_status(999, MissionStatus::kRunning, "ops").outcome, Outcome::kNotFound);
+
+  const auto m2 = s.mission(ids[2]);
+  ASSERT_TRUE(m2);
+  EXPECT_EQ(m2->status, MissionStatus::kCompleted);
+  ASSERT_TRUE(m2->started_s && m2->ended_s);
+  EXPECT_LT(*m2->started_s, *m2->ended_s);
+  EXPECT_EQ(m2->mission.task_ids, tasks);
+
+  std::vector<std::int64_t> seen;
+  Page page{0, 3};
+  for (;;) {
+    const auto p = s.missions({0, 1e12, std::nullopt}, page);
+    for (const auto& m : p.items) seen.push_back(m.id);
+    if (!p.more) break;
+    page.offset += page.limit;
+  }
+  EXPECT_EQ(seen, ids);
+
+  const auto done = s.missions({0, 1e12, MissionStatus::kCompleted}, {});
+  ASSERT_EQ(done.items.size(), 1U);
+  EXPECT_EQ(done.items[0].id, ids[2]);
+  const double t3 = s.mission(ids[3])->created_s;
+  const double t5 = s.mission(ids[5])->created_s;
+  const auto window = s.missions({t3, t5, std::nullopt}, {});
+  ASSERT_EQ(window.items.size(), 3U);
+  EXPECT_EQ(window.items.front().id, ids[3]);
+  EXPECT_EQ(window.items.back().id, ids[5]);
+  EXPECT_THROW(static_cast<void>(s.missions({0, 1, std::nullopt}, {0, 0})), std::invalid_argument);
+  EXPECT_THROW(static_cast<void>(s.missions({0, 1, std::nullopt}, {0, Page::kMaxLimit + 1})),
+               std::invalid_argument);
+}
+
+TEST_P(StoreContract, AssignmentsFenceByEpoch) {
+  auto& s = store();
+  const auto tasks = test::seed(s, 1);
+  const auto m = mission_with_runs(tasks, "a-");
+  const std::string id = "a-" + std::to_string(tasks[0]);
+  EXPECT_EQ(s.create_assignment({id, m, tasks[0], "spot-1", 1, 0, 1.0}, "server").outcome,
+            Outcome::kConflict);
+  EXPECT_EQ(s.create_assignment({"b", m, tasks[0], "ghost", 1, 0, 1.0}, "server").outcome,
+            Outcome::kNotFound);
+  EXPECT_EQ(s.create_assignment({"b", 999, tasks[0], "spot-1", 1, 0, 1.0}, "server").outcome,
+            Outcome::kNotFound);
+  EXPECT_THROW(
+      static_cast<void>(s.create_assignment({"b", m, tasks[0], "spot-1", 0, 0, 1.0}, "server")),
+      std::invalid_argument);
+
+  const auto rec = s.assignment(id);
+  ASSERT_TRUE(rec);
+  EXPECT_EQ(rec->status, AssignmentStatus::kPending);
+  EXPECT_DOUBLE_EQ(rec->assignment.traversable_distance, 12.5);
+  EXPECT_EQ(s.open_assignments({}).items.size(), 1U);
+
+  EXPECT_EQ(s.revoke_assignment(id, 1, "rockfall", "server").outcome, Outcome::kStaleEpoch);
+  expect_ok(s.revoke_assignment(id, 2, "rockfall", "server"), "revoke");
+  EXPECT_EQ(s.assignment(id)->status, AssignmentStatus::kRevoked);
+  EXPECT_EQ(s.assignment(id)->reason, "rockfall");
+  EXPECT_TRUE(s.open_assignments({}).items.empty());
+
+  // Progress and results under the old epoch are stale.
+  const std::vector<core::ProgressSample> old{make_sample("spot-1", id, 1, 0, 0, 0)};
+  EXPECT_EQ(s.append_progress(old).stale, 1U);
+  core::TaskResult result;
+  result.robot_id = "spot-1";
+  result.assignment_id = id;
+  result.epoch = 1;
+  result.task_id = tasks[0];
+  EXPECT_EQ(s.record_result(result).outcome, Outcome::kStaleEpoch);
+
+  EXPECT_EQ(s.reissue_assignment(id, 2, "spot-1", "server").outcome, Outcome::kStaleEpoch);
+  expect_ok(s.reissue_assignment(id, 3, "spot-1", "server"), "reissue");
+  EXPECT_EQ(s.assignment(id)->status, AssignmentStatus::kPending);
+  EXPECT_EQ(s.assignment(id)->assignment.epoch, 3U);
+  result.epoch = 3;
+  expect_ok(s.record_result(result), "result");
+  EXPECT_EQ(s.record_result(result).outcome, Outcome::kConflict);
+  EXPECT_EQ(s.reissue_assignment(id, 4, "spot-1", "server").outcome, Outcome::kConflict);
+  result.assignment_id = "nope";
+  EXPECT_EQ(s.record_result(result).outcome, Outcome::kNotFound);
+}
+
+TEST_P(StoreContract, ProgressIsBatchedDeduplicatedAndKeepsNaN) {
+  auto& s = store();
+  const auto tasks = test::seed(s, 1);
+  mission_with_runs(tasks, "p-");
+  const std::string id = "p-" + std::to_string(tasks[0]);
+  std::vector<core::ProgressSample> batch;
+  for (std::uint64_t i = 0; i < 50; ++i) batch.push_back(make_sample("spot-1", id, 1, i, 100, 0));
+  batch[3].utility = std::numeric_limits<double>::quiet_NaN();
+  batch[3].viewing_distance = std::numeric_limits<double>::quiet_NaN();
+  batch.push_back(make_sample("spot-1", "unknown", 1, 0, 100, 0));
+  batch.push_back(make_sample("spot-1", id, 7, 99, 100, 0));  // epoch never issued
+
+  const auto r = s.append_progress(batch);
+  EXPECT_EQ(r.stored, 50U);
+  EXPECT_EQ(r.unknown, 2U);
+  const auto again = s.append_progress(std::span(batch).first(20));
+  EXPECT_EQ(again.duplicates, 20U);
+  EXPECT_EQ(again.stored, 0U);
+  EXPECT_EQ(s.assignment(id)->status, AssignmentStatus::kActive);
+  EXPECT_TRUE(s.assignment(id)->started_s);
+
+  const auto p = s.assignment_progress(id, {0, 100});
+  ASSERT_EQ(p.items.size(), 50U);
+  EXPECT_FALSE(p.more);
+  for (std::size_t i = 0; i < 50; ++i) EXPECT_EQ(p.items[i].seq, i);
+  EXPECT_TRUE(std::isnan(p.items[3].utility));
+  EXPECT_TRUE(std::isnan(p.items[3].viewing_distance));
+  EXPECT_DOUBLE_EQ(p.items[4].utility, batch[4].utility);
+  EXPECT_EQ(p.items[4].mode, batch[4].mode);
+  EXPECT_EQ(p.items[4].pose.position, batch[4].pose.position);
+  EXPECT_EQ(p.items[4].robot_id, "spot-1");
+
+  auto bad = batch[0];
+  bad.pose.position.x() = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(static_cast<void>(s.append_progress(std::vector{bad})), std::invalid_argument);
+}
+
+TEST_P(StoreContract, TaskAndRobotHistoryListRunsNewestFirstWithResults) {
+  auto& s = store();
+  const auto tasks = test::seed(s, 2);
+  for (int run = 0; run < 3; ++run) {
+    mission_with_runs(tasks, "r" + std::to_string(run) + "-");
+    core::TaskResult res;
+    res.robot_id = "spot-1";
+    res.assignment_id = "r" + std::to_string(run) + "-" + std::to_string(tasks[0]);
+    res.epoch = 1;
+    res.task_id = tasks[0];
+    res.status = run == 1 ? core::ResultStatus::kUnreachable : core::ResultStatus::kCompleted;
+    res.reason = run == 1 ? "drift blocked" : "";
+    res.duration_s = 30.0 + run;
+    res.mean_utility = 0.71;
+    res.min_utility = 0.4;
+    res.rms_distance_error = 0.12;
+    res.adaptive_share = 0.25;
+    expect_ok(s.record_result(res), "result");
+  }
+  const auto runs = s.task_runs(tasks[0], {});
+  ASSERT_EQ(runs.items.size(), 3U);
+  EXPECT_EQ(runs.items[0].assignment.assignment.assignment_id, "r2-" + std::to_string(tasks[0]));
+  ASSERT_TRUE(runs.items[0].result);
+  EXPECT_DOUBLE_EQ(runs.items[0].result->duration_s, 32.0);
+  EXPECT_DOUBLE_EQ(runs.items[0].result->adaptive_share, 0.25);
+  EXPECT_EQ(runs.items[1].assignment.status, AssignmentStatus::kUnreachable);
+  EXPECT_EQ(runs.items[1].result->reason, "drift blocked");
+  EXPECT_EQ(runs.items[0].assignment.assignment.robot_id, "spot-1");
+
+  const auto other = s.task_runs(tasks[1], {});
+  ASSERT_EQ(other.items.size(), 3U);
+  EXPECT_FALSE(other.items[0].result);
+
+  EXPECT_EQ(s.robot_runs("spot-1", false, {}).items.size(), 6U);
+  const auto failures = s.robot_runs("spot-1", true, {});
+  ASSERT_EQ(failures.items.size(), 1U);
+  EXPECT_EQ(failures.items[0].result->status, core::ResultStatus::kUnreachable);
+  const auto page = s.task_runs(tasks[0], {1, 1});
+  ASSERT_EQ(page.items.size(), 1U);
+  EXPECT_TRUE(page.more);
+  EXPECT_EQ(page.items[0].assignment.assignment.assignment_id, "r1-" + std::to_string(tasks[0]));
+}
+
+TEST_P(StoreContract, TaskSeriesSpansRunsInTimeOrderWithinTheWindow) {
+  auto& s = store();
+  const auto tasks = test::seed(s, 1);
+  std::vector<core::ProgressSample> all;
+  for (int run = 0; run < 3; ++run) {
+    mission_with_runs(tasks, "s" + std::to_string(run) + "-");
+    const std::string id = "s" + std::to_string(run) + "-" + std::to_string(tasks[0]);
+    for (std::uint64_t i = 0; i < 20; ++i) {
+      all.push_back(make_sample("spot-1", id, 1, i, 1000.0 * (3 - run), 0));
+    }
+  }
+  EXPECT_EQ(s.append_progress(all).stored, 60U);
+  const auto series = s.task_series(tasks[0], 0, 1e9, {0, 1000});
+  ASSERT_EQ(series.items.size(), 60U);
+  for (std::size_t i = 1; i < series.items.size(); ++i) {
+    EXPECT_LE(series.items[i - 1].stamp_s, series.items[i].stamp_s);
+  }
+  EXPECT_EQ(series.items.front().assignment_id, "s2-" + std::to_string(tasks[0]));
+  const auto window = s.task_series(tasks[0], 2000.0, 2000.95, {0, 1000});
+  ASSERT_EQ(window.items.size(), 10U);
+  EXPECT_EQ(window.items[0].assignment_id, "s1-" + std::to_string(tasks[0]));
+  const auto p1 = s.task_series(tasks[0], 0, 1e9, {0, 25});
+  const auto p2 = s.task_series(tasks[0], 0, 1e9, {25, 25});
+  EXPECT_TRUE(p1.more);
+  EXPECT_EQ(p2.items.front().stamp_s, series.items[25].stamp_s);
+  EXPECT_EQ(p2.items.front().assignment_id, series.items[25].assignment_id);
+}
+
+TEST_P(StoreContract, SpatialQueriesFindViewsAndRunsInABoxOrNearAPointBetweenTimes) {
+  auto& s = store();
+  const auto tasks = test::seed(s, 2);
+  mission_with_runs(tasks, "g-");
+  std::vector<core::ProgressSample> samples;
+  // Run on task 0: x from 0 to 9.9 at t 100..109.9; run on task 1: x from 20 at t 500.
+  for (std::uint64_t i = 0; i < 100; ++i) {
+    samples.push_back(make_sample("spot-1", "g-" + std::to_string(tasks[0]), 1, i, 100, 0));
+    samples.push_back(make_sample("spot-1", "g-" + std::to_string(tasks[1]), 1, i, 500, 20));
+  }
+  s.append_progress(samples);
+
+  // Box x in [2, 3] (y = 3, z = 1 for every sample): seq 20..30 of the first run only.
+  const auto box = SpatialQuery::in_box({{2, 0, 0}, {3, 5, 5}}, 0, 1e9);
+  const auto views = s.views_in(box, {0, 1000});
+  ASSERT_EQ(views.items.size(), 11U);
+  EXPECT_EQ(views.items.front().task_id, tasks[0]);
+  EXPECT_NEAR(views.items.front().sample.pose.position.x(), 2.0, 1e-9);
+  const auto runs = s.runs_in(box, {});
+  ASSERT_EQ(runs.items.size(), 1U);
+  EXPECT_EQ(runs.items[0].samples, 11U);
+  EXPECT_NEAR(runs.items[0].first_s, 102.0, 1e-9);
+  EXPECT_NEAR(runs.items[0].last_s, 103.0, 1e-9);
+
+  // Time window cuts the box hits.
+  EXPECT_EQ(s.views_in(SpatialQuery::in_box({{2, 0, 0}, {3, 5, 5}}, 102.45, 1e9), {}).items.size(),
+            6U);
+  // Near a point: radius 0.55 around (25, 3, 1) holds x in [24.45, 25.55] of the second run.
+  const auto near = s.views_in(SpatialQuery::near({25, 3, 1}, 0.55, 0, 1e9), {});
+  ASSERT_EQ(near.items.size(), 11U);
+  EXPECT_EQ(near.items[0].task_id, tasks[1]);
+  // The ball is tighter than its bounding box: 0.5 off the axis in y and z, radius 0.8, it
+  // holds |x - 25| <= 0.374 (7 samples) where its box would hold 17.
+  EXPECT_EQ(s.views_in(SpatialQuery::near({25, 3.5, 1.5}, 0.8, 0, 1e9), {}).items.size(), 7U);
+  // A box spanning both runs: two runs ordered by first match.
+  const auto both = s.runs_in(SpatialQuery::in_box({{0, 0, 0}, {30, 5, 5}}, 0, 1e9), {});
+  ASSERT_EQ(both.items.size(), 2U);
+  EXPECT_EQ(both.items[0].task_id, tasks[0]);
+  EXPECT_EQ(both.items[1].samples, 100U);
+  EXPECT_TRUE(
+      s.views_in(SpatialQuery::in_box({{0, 0, 0}, {30, 5, 5}}, 200, 300), {}).items.empty());
+  EXPECT_THROW(static_cast<void>(SpatialQuery::in_box({{1, 0, 0}, {0, 1, 1}}, 0, 1)),
+               std::invalid_argument);
+  EXPECT_THROW(static_cast<void>(SpatialQuery::near({0, 0, 0}, -1, 0, 1)), std::invalid_argument);
+}
+
+TEST_P(StoreContract, EveryWriteLeavesAnAuditEvent) {
+  auto& s = store();
+  const auto tasks = test::seed(s, 1);
+  expect_ok(s.delete_task(tasks[0], "alice"), "delete");
+  const auto id = s.append_event("bob", "note", "mission:1", "free text 'quoted'");
+  const auto events = s.events(0, 1e12, {0, 100});
+  ASSERT_GE(events.items.size(), 4U);
+  EXPECT_EQ(events.items[0].action, "map.version");
+  EXPECT_EQ(events.items[0].actor, "operator");
+  EXPECT_EQ(events.items[1].action, "robot.announce");
+  EXPECT_EQ(events.items[2].action, "task.add");
+  const auto& del = events.items[events.items.size() - 2];
+  EXPECT_EQ(del.action, "task.delete");
+  EXPECT_EQ(del.actor, "alice");
+  EXPECT_EQ(del.subject, "task:" + std::to_string(tasks[0]));
+  EXPECT_EQ(events.items.back().id, id);
+  EXPECT_EQ(events.items.back().detail, "free text 'quoted'");
+}
+
+TEST_P(StoreContract, OnlineBackupHoldsTheSameData) {
+  auto& s = store();
+  const auto tasks = test::seed(s, 3);
+  const auto target = dir_ / "backup.db";
+  s.backup_to(target);
+  EXPECT_THROW(s.backup_to(target), std::invalid_argument);
+  SqliteStore copy(target);
+  EXPECT_EQ(copy.integrity_check(), "ok");
+  EXPECT_EQ(copy.tasks({}).items.size(), 3U);
+  EXPECT_EQ(copy.map_blob("mine", 1)->bytes, s.map_blob("mine", 1)->bytes);
+}
+
+INSTANTIATE_TEST_SUITE_P(Backings, StoreContract,
+                         ::testing::Values(Backing::kFile, Backing::kMemory), [](const auto& info) {
+                           return info.param == Backing::kFile ? "File" : "Memory";
+                         });
+
+// ---- file-only behaviour ----------------------------------------------------------------
+
+TEST(StoreFile, DataSurvivesReopenAndWalIsOn) {
+  adit::test::TempDir dir;
+  const auto path = dir / "adit.db";
+  {
+    SqliteStore s(path);
+    test::seed(s, 2);
+  }
+  SqliteStore s(path);
+  EXPECT_EQ(s.tasks({}).items.size(), 2U);
+  EXPECT_TRUE(std::filesystem::exists(dir / "adit.db-wal"));
+}
+
+TEST(StoreFile, ReadersRunConcurrentlyWithTheWriter) {
+  adit::test::TempDir dir;
+  SqliteStore s(dir / "adit.db");
+  const auto tasks = test::seed(s, 1);
+  const auto m = expect_ok(s.create_mission({"m", "mine", 1, tasks, "ops"}, "ops"), "m");
+  expect_ok(s.create_assignment({"c", m, tasks[0], "spot-1", 1, 0, 1}, "server"), "a");
+  constexpr int kBatches = 40;
+  std::atomic<bool> done{false};
+  std::atomic<int> reads{0};
+  std::thread writer([&] {
+    for (int b = 0; b < kBatches; ++b) {
+      std::vector<core::ProgressSample> batch;
+      for (int i = 0; i < 25; ++i) {
+        batch.push_back(
+            make_sample("spot-1", "c", 1, static_cast<std::uint64_t>(b * 25 + i), 0, 0));
+      }
+      s.append_progress(batch);
+    }
+    done = true;
+  });
+  std::vector<std::thread> readers;
+  std::atomic<bool> monotonic{true};
+  for (int r = 0; r < 3; ++r) {
+    readers.emplace_back([&] {
+      std::size_t last = 0;
+      while (!done) {
+        const auto n = s.task_series(tasks[0], 0, 1e9, {0, Page::kMaxLimit}).items.size();
+        if (n < last || n % 25 != 0) monotonic = false;  // whole batches, never going back
+        last = n;
+        ++reads;
+      }
+    });
+  }
+  writer.join();
+  for (auto& t : readers) t.join();
+  EXPECT_TRUE(monotonic);
+  EXPECT_GT(reads.load(), 0);
+  EXPECT_EQ(s.task_series(tasks[0], 0, 1e9, {0, Page::kMaxLimit}).items.size(),
+            static_cast<std::size_t>(kBatches * 25));
+}
+
+TEST(StoreFile, BadOptionsAreRefused) {
+  EXPECT_THROW(SqliteStore(std::filesystem::path()), std::invalid_argument);
+  StoreOptions o;
+  o.path = ":memory:";
+  o.read_connections = 0;
+  EXPECT_THROW(SqliteStore{o}, std::invalid_argument);
+}
+
+TEST(StoreFile, UnopenablePathIsAClearIoError) {
+  adit::test::TempDir dir;
+  try {
+    SqliteStore s(dir / "missing" / "dir" / "adit.db");
+    ADD_FAILURE() << "opened a database in a missing folder";
+  } catch (const StorageError& e) {
+    EXPECT_EQ(e.kind(), StorageErrorKind::kIo);
+    EXPECT_NE(std::string(e.what()).find("missing/dir/adit.db"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace adit::storage
