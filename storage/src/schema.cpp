@@ -168,16 +168,32 @@ CREATE TABLE events (
 CREATE INDEX events_time ON events(stamp_s, id);
 )sql";
 
-// v2: spatial index of progress poses (x, y, z, time) kept by a trigger, and the change
-// summaries between map versions.
+// v2: spatial index of progress and the change summaries between map versions. Progress is
+// indexed by segments: up to kSegmentRows consecutive samples of one assignment, whose
+// bounding box in (x, y, z, time) goes into an R*Tree (one entry per segment keeps ingest
+// cheap; queries test each sample of a matching segment exactly). The SQL below builds the
+// segments of rows stored under v1.
 constexpr const char* kMigration2 = R"sql(
+CREATE TABLE progress_segments (
+  id INTEGER PRIMARY KEY,
+  assignment INTEGER NOT NULL REFERENCES assignments(id),
+  first_id INTEGER NOT NULL,
+  last_id INTEGER NOT NULL
+);
 CREATE VIRTUAL TABLE progress_rtree USING rtree(id, min_x, max_x, min_y, max_y, min_z, max_z,
                                                 min_t, max_t);
-INSERT INTO progress_rtree SELECT id, x, x, y, y, z, z, stamp_s, stamp_s FROM progress;
-CREATE TRIGGER progress_rtree_insert AFTER INSERT ON progress BEGIN
-  INSERT INTO progress_rtree VALUES (NEW.id, NEW.x, NEW.x, NEW.y, NEW.y, NEW.z, NEW.z,
-                                     NEW.stamp_s, NEW.stamp_s);
-END;
+WITH numbered AS (
+  SELECT id, assignment,
+         (row_number() OVER (PARTITION BY assignment ORDER BY id) - 1) / 64 AS chunk
+  FROM progress)
+INSERT INTO progress_segments (assignment, first_id, last_id)
+  SELECT assignment, min(id), max(id) FROM numbered GROUP BY assignment, chunk ORDER BY min(id);
+INSERT INTO progress_rtree
+  SELECT g.id, min(p.x), max(p.x), min(p.y), max(p.y), min(p.z), max(p.z), min(p.stamp_s),
+         max(p.stamp_s)
+  FROM progress_segments g JOIN progress p
+    ON p.id BETWEEN g.first_id AND g.last_id AND p.assignment = g.assignment
+  GROUP BY g.id;
 CREATE TABLE map_changes (
   from_version_id INTEGER NOT NULL REFERENCES map_versions(id),
   to_version_id INTEGER NOT NULL REFERENCES map_versions(id),

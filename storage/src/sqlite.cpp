@@ -176,6 +176,7 @@ Connection::Connection(const std::filesystem::path& path, bool read_only, int bu
     }
     exec("PRAGMA foreign_keys=ON");
     exec("PRAGMA synchronous=FULL");
+    exec("PRAGMA cache_size=-65536");  // KiB: hot index pages stay in memory
   } catch (...) {
     sqlite3_close(db_);
     throw;

@@ -29,11 +29,13 @@ std::string runs_sql(std::string_view where) {
          std::string(where) + " ORDER BY a.created_s DESC, a.id DESC LIMIT ?2 OFFSET ?3";
 }
 
-// Spatial filter shared by views_in and runs_in: the R*Tree narrows by box and time (its
-// 32-bit bounds are rounded outwards), then exact tests on the stored row decide.
+// Spatial filter shared by views_in and runs_in: the R*Tree finds the segments whose bounds
+// (32-bit, rounded outwards) meet the box and time range, then each sample of them is tested
+// exactly.
 constexpr const char* kSpatialFrom =
-    " FROM progress_rtree t JOIN progress p ON p.id = t.id JOIN assignments a ON a.id = "
-    "p.assignment"
+    " FROM progress_rtree t JOIN progress_segments g ON g.id = t.id"
+    " JOIN progress p ON p.id BETWEEN g.first_id AND g.last_id AND p.assignment = g.assignment"
+    " JOIN assignments a ON a.id = g.assignment"
     " WHERE t.max_x >= ?1 AND t.min_x <= ?4 AND t.max_y >= ?2 AND t.min_y <= ?5"
     " AND t.max_z >= ?3 AND t.min_z <= ?6 AND t.max_t >= ?7 AND t.min_t <= ?8"
     " AND p.x BETWEEN ?1 AND ?4 AND p.y BETWEEN ?2 AND ?5 AND p.z BETWEEN ?3 AND ?6"

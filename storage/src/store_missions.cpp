@@ -1,7 +1,9 @@
 #include "adit/storage/sqlite_store.hpp"
 
+#include "schema.hpp"
 #include "store_impl.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <stdexcept>
@@ -70,6 +72,42 @@ std::string stale(std::string_view id, std::uint64_t given, std::uint64_t curren
   return "assignment " + std::string(id) + ": epoch " + std::to_string(given) +
          " is not above the current epoch " + std::to_string(current);
 }
+
+// Consecutive stored samples of one assignment, indexed as one R*Tree entry.
+struct Segment {
+  std::int64_t first_id{0};
+  std::int64_t last_id{0};
+  std::size_t rows{0};
+  core::Vec3 lo{core::Vec3::Zero()};
+  core::Vec3 hi{core::Vec3::Zero()};
+  double t_lo{0.0};
+  double t_hi{0.0};
+
+  void add(std::int64_t id, const core::ProgressSample& s) {
+    if (rows++ == 0) {
+      first_id = id;
+      lo = hi = s.pose.position;
+      t_lo = t_hi = s.stamp_s;
+    }
+    last_id = id;
+    lo = lo.cwiseMin(s.pose.position);
+    hi = hi.cwiseMax(s.pose.position);
+    t_lo = std::min(t_lo, s.stamp_s);
+    t_hi = std::max(t_hi, s.stamp_s);
+  }
+
+  void store(Connection& c, std::int64_t assignment) const {
+    Query(
+        c.prepare("INSERT INTO progress_segments (assignment, first_id, last_id) VALUES (?, ?, ?)"))
+        .bind(1, assignment)
+        .bind(2, first_id)
+        .bind(3, last_id)
+        .run();
+    Query q(c.prepare("INSERT INTO progress_rtree VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+    q.bind(1, c.last_insert_id()).bind(2, lo.x()).bind(3, hi.x()).bind(4, lo.y());
+    q.bind(5, hi.y()).bind(6, lo.z()).bind(7, hi.z()).bind(8, t_lo).bind(9, t_hi).run();
+  }
+};
 
 bool robot_exists(Connection& c, std::string_view robot_id) {
   return Query(c.prepare("SELECT 1 FROM robots WHERE robot_id = ?")).bind(1, robot_id).step();
@@ -326,6 +364,7 @@ ProgressBatchResult SqliteStore::append_progress(std::span<const core::ProgressS
   if (samples.empty()) return out;
   return impl_->write([&](Connection& c) {
     std::unordered_map<std::string_view, std::optional<AssignmentKey>> keys;
+    std::unordered_map<std::int64_t, Segment> segments;  // by assignment row
     const double now = impl_->now();
     for (const auto& s : samples) {
       auto [it, fresh] = keys.try_emplace(s.assignment_id);
@@ -356,6 +395,12 @@ ProgressBatchResult SqliteStore::append_progress(std::span<const core::ProgressS
         continue;
       }
       ++out.stored;
+      Segment& segment = segments[key->row];
+      segment.add(c.last_insert_id(), s);
+      if (segment.rows == internal::kSegmentRows) {
+        segment.store(c, key->row);
+        segment = Segment{};
+      }
       if (key->status == AssignmentStatus::kPending) {
         Query(c.prepare("UPDATE assignments SET status = ?, started_s = coalesce(started_s, ?) "
                         "WHERE id = ?"))
@@ -365,6 +410,9 @@ ProgressBatchResult SqliteStore::append_progress(std::span<const core::ProgressS
             .run();
         key->status = AssignmentStatus::kActive;
       }
+    }
+    for (const auto& [assignment, segment] : segments) {
+      if (segment.rows > 0) segment.store(c, assignment);
     }
     return out;
   });

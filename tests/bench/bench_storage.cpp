@@ -1,1 +1,195 @@
-int main() { return 0; }
+// Storage benchmarks: progress ingest (batched vs one row per transaction) and history
+// queries on a database of 1,000 missions x 20 tasks with 2 million progress rows.
+//
+//   build/tests/bench/bench_storage --benchmark_min_time=0.5
+
+#include "adit/storage/sqlite_store.hpp"
+#include "storage_fixture.hpp"
+#include "test_support.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace adit::storage {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// A store with one map, robot, task, mission and an assignment "a" to report progress on.
+struct IngestDb {
+  adit::test::TempDir dir;
+  std::unique_ptr<SqliteStore> store;
+  std::uint64_t seq{0};
+  IngestDb() {
+    store = std::make_unique<SqliteStore>(dir / "ingest.db");
+    const auto tasks = test::seed(*store, 1);
+    const auto m = test::expect_ok(store->create_mission({"m", "mine", 1, tasks, "b"}, "b"), "m");
+    test::expect_ok(store->create_assignment({"a", m, tasks[0], "spot-1", 1, 0, 1}, "b"), "a");
+  }
+};
+
+void BM_ProgressIngest(benchmark::State& state) {
+  IngestDb db;
+  const auto batch_size = static_cast<std::size_t>(state.range(0));
+  std::vector<core::ProgressSample> batch(batch_size);
+  for (auto _ : state) {
+    state.PauseTiming();
+    for (auto& s : batch) s = test::make_sample("spot-1", "a", 1, db.seq++, 0, 0);
+    state.ResumeTiming();
+    const auto r = db.store->append_progress(batch);
+    if (r.stored != batch_size) state.SkipWithError("rows were not stored");
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * batch_size));
+  state.SetLabel(batch_size == 1 ? "unbatched: one row per transaction" : "batched");
+}
+// 10 Hz x 10 robots for one second is 100 rows; 1000 is the reconnect case.
+BENCHMARK(BM_ProgressIngest)->Arg(1)->Arg(100)->Arg(1000)->UseRealTime();
+
+// ---- history ------------------------------------------------------------------------------
+
+constexpr int kMissions = 1000;
+constexpr int kTasksPerMission = 20;
+constexpr int kTasks = 200;          // each task is run by 100 missions
+constexpr int kSamplesPerRun = 100;  // 1000 x 20 x 100 = 2,000,000 progress rows
+constexpr double kMissionSpacing_s = 3600.0;
+constexpr double kRunSpacing_s = 20.0;
+
+// Start of the run of task slot `slot` in mission `mission`, s.
+double run_start(int mission, int slot) {
+  return 1.7e9 + mission * kMissionSpacing_s + slot * kRunSpacing_s;
+}
+
+struct HistoryDb {
+  adit::test::TempDir dir;
+  std::unique_ptr<SqliteStore> store;
+  std::vector<std::int64_t> tasks;
+  double build_s{0.0};
+  std::uintmax_t size_bytes{0};
+
+  HistoryDb() {
+    const auto t0 = Clock::now();
+    const auto path = dir / "history.db";
+    store = std::make_unique<SqliteStore>(path);
+    tasks = test::seed(*store, kTasks);
+    std::vector<core::ProgressSample> batch;
+    for (int m = 0; m < kMissions; ++m) {
+      const int first = (m % (kTasks / kTasksPerMission)) * kTasksPerMission;
+      const std::vector<std::int64_t> ids(tasks.begin() + first,
+                                          tasks.begin() + first + kTasksPerMission);
+      const auto mission = test::expect_ok(
+          store->create_mission({"routine", "mine", 1, ids, "bench"}, "bench"), "m");
+      batch.clear();
+      for (int k = 0; k < kTasksPerMission; ++k) {
+        const std::string id = "m" + std::to_string(m) + "-" + std::to_string(k);
+        test::expect_ok(
+            store->create_assignment(
+                {id, mission, ids[static_cast<std::size_t>(k)], "spot-1", 1, k, 10.0 * k}, "bench"),
+            id);
+        for (int i = 0; i < kSamplesPerRun; ++i) {
+          batch.push_back(test::make_sample("spot-1", id, 1, static_cast<std::uint64_t>(i),
+                                            run_start(m, k), 10.0 * (first + k)));
+        }
+      }
+      store->append_progress(batch);
+      for (int k = 0; k < kTasksPerMission; ++k) {
+        core::TaskResult r;
+        r.robot_id = "spot-1";
+        r.assignment_id = "m" + std::to_string(m) + "-" + std::to_string(k);
+        r.epoch = 1;
+        r.task_id = ids[static_cast<std::size_t>(k)];
+        r.status =
+            (m + k) % 17 == 0 ? core::ResultStatus::kUnreachable : core::ResultStatus::kCompleted;
+        r.duration_s = 10.0;
+        r.mean_utility = 0.7;
+        r.min_utility = 0.5;
+        store->record_result(r);
+      }
+    }
+    store.reset();  // close: checkpoint the WAL into the file before measuring its size
+    size_bytes = std::filesystem::file_size(path);
+    store = std::make_unique<SqliteStore>(path);
+    build_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    std::printf("history db: %d missions x %d tasks, %d progress rows, %.1f MiB, built in %.1f s\n",
+                kMissions, kTasksPerMission, kMissions * kTasksPerMission * kSamplesPerRun,
+                static_cast<double>(size_bytes) / (1 << 20), build_s);
+  }
+};
+
+HistoryDb& history() {
+  static HistoryDb db;
+  return db;
+}
+
+// Runs `query` once per iteration on a random task and reports p50/p99 latency in ms.
+template <typename Query>
+void latency(benchmark::State& state, Query&& query) {
+  HistoryDb& db = history();
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<std::size_t> pick(0, db.tasks.size() - 1);
+  std::vector<double> ms;
+  std::size_t rows = 0;
+  for (auto _ : state) {
+    const auto task = db.tasks[pick(rng)];
+    const auto t0 = Clock::now();
+    rows += query(db, task, rng);
+    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  }
+  std::sort(ms.begin(), ms.end());
+  state.counters["p50_ms"] = ms[ms.size() / 2];
+  state.counters["p99_ms"] = ms[std::min(ms.size() - 1, ms.size() * 99 / 100)];
+  state.counters["rows"] = static_cast<double>(rows) / static_cast<double>(ms.size());
+  state.counters["db_MiB"] = static_cast<double>(db.size_bytes) / (1 << 20);
+}
+
+// Every run of a task (100 runs, one page) with robot, result and measures.
+void BM_TaskRuns(benchmark::State& state) {
+  latency(state, [](HistoryDb& db, std::int64_t task, std::mt19937&) {
+    return db.store->task_runs(task, {0, 100}).items.size();
+  });
+}
+BENCHMARK(BM_TaskRuns)->UseRealTime();
+
+// A task's measures over its whole history: the first page of 1,000 samples for a plot.
+void BM_TaskSeriesPage(benchmark::State& state) {
+  latency(state, [](HistoryDb& db, std::int64_t task, std::mt19937&) {
+    return db.store->task_series(task, 0, 1e18, {0, 1000}).items.size();
+  });
+}
+BENCHMARK(BM_TaskSeriesPage)->UseRealTime();
+
+// A task's measures in a one-week window (about 17 runs, 1,700 samples, two pages).
+void BM_TaskSeriesWeek(benchmark::State& state) {
+  latency(state, [](HistoryDb& db, std::int64_t task, std::mt19937& rng) {
+    const double from = run_start(std::uniform_int_distribution<int>(0, kMissions - 168)(rng), 0);
+    std::size_t n = 0;
+    for (Page page{0, 1000};; page.offset += page.limit) {
+      const auto p = db.store->task_series(task, from, from + 7 * 24 * 3600.0, page);
+      n += p.items.size();
+      if (!p.more) break;
+    }
+    return n;
+  });
+}
+BENCHMARK(BM_TaskSeriesWeek)->UseRealTime();
+
+// Samples within 2 m of a point on the inspected line over the whole history (one page).
+void BM_ViewsNearPoint(benchmark::State& state) {
+  latency(state, [](HistoryDb& db, std::int64_t, std::mt19937& rng) {
+    const double x = std::uniform_real_distribution<double>(0, 10.0 * kTasks)(rng);
+    return db.store->views_in(SpatialQuery::near({x, 3, 1}, 2.0, 0, 1e18), {0, 1000}).items.size();
+  });
+}
+BENCHMARK(BM_ViewsNearPoint)->UseRealTime();
+
+}  // namespace
+}  // namespace adit::storage
+
+BENCHMARK_MAIN();

@@ -63,7 +63,7 @@ TEST(Migration, FromV1KeepsEveryRecordAndIndexesOldProgressSpatially) {
     const auto views = s.views_in(SpatialQuery::in_box({{1.5, 0, 0}, {3.5, 5, 5}}, 0, 1e9), {});
     ASSERT_EQ(views.items.size(), 2U);
     EXPECT_EQ(views.items[0].sample.seq, 1U);
-    // And new rows are indexed by the trigger; new v2 tables work.
+    // New rows are indexed too; the new v2 tables work.
     EXPECT_EQ(s.reissue_assignment("a-1", 2, "spot-1", "ops").outcome, Outcome::kConflict);
     const auto m = test::expect_ok(s.create_mission({"again", "mine", 1, {1}, "ops"}, "ops"), "m");
     test::expect_ok(s.create_assignment({"a-2", m, 1, "spot-1", 1, 0, 3.0}, "ops"), "a-2");
