@@ -238,6 +238,10 @@ void open_schema(Connection& writer, bool wal) {
     refuse(StorageErrorKind::kCorrupt,
            "its schema version " + std::to_string(version) + " is invalid");
   }
+  if (version == 0 && writer.scalar("SELECT count(*) FROM sqlite_master") > 0) {
+    refuse(StorageErrorKind::kCorrupt,
+           "it holds tables but no adit schema version: not an adit database");
+  }
   if (wal) {
     Query q(writer.prepare("PRAGMA journal_mode=WAL"));
     if (!q.step() || q.text(0) != "wal") {

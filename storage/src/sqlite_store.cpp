@@ -159,6 +159,13 @@ SqliteStore::SqliteStore(StoreOptions options) : impl_(std::make_unique<Impl>())
   const bool in_memory = path == kMemory;
   try {
     impl_->writer = std::make_unique<Connection>(path, false, impl_->options.busy_timeout_ms);
+    const auto length_limit = sqlite3_limit(impl_->writer->get(), SQLITE_LIMIT_LENGTH, -1);
+    if (impl_->options.max_blob_bytes > static_cast<std::size_t>(length_limit)) {
+      throw std::invalid_argument(
+          "StoreOptions.max_blob_bytes must not exceed SQLite's length "
+          "limit of " +
+          std::to_string(length_limit) + " bytes");
+    }
     internal::open_schema(*impl_->writer, !in_memory);
     if (!in_memory) {
       for (std::size_t i = 0; i < impl_->options.read_connections; ++i) {
@@ -207,10 +214,8 @@ void SqliteStore::backup_to(const std::filesystem::path& target) const {
     if (backup == nullptr) {
       internal::fail(destination.get(), sqlite3_errcode(destination.get()), "starting backup");
     }
-    int rc = SQLITE_OK;
-    do {
-      rc = sqlite3_backup_step(backup, 256);
-    } while (rc == SQLITE_OK || rc == SQLITE_BUSY || rc == SQLITE_LOCKED);
+    // All pages in one step, inside the read connection's snapshot; writers go on (WAL).
+    const int rc = sqlite3_backup_step(backup, -1);
     const int finish = sqlite3_backup_finish(backup);
     if (rc != SQLITE_DONE) internal::fail(destination.get(), rc, "copying to " + target.string());
     if (finish != SQLITE_OK) internal::fail(destination.get(), finish, "finishing backup");

@@ -71,7 +71,6 @@ struct HistoryDb {
   adit::test::TempDir dir;
   std::unique_ptr<SqliteStore> store;
   std::vector<std::int64_t> tasks;
-  double build_s{0.0};
   std::uintmax_t size_bytes{0};
 
   HistoryDb() {
@@ -115,11 +114,15 @@ struct HistoryDb {
     }
     store.reset();  // close: checkpoint the WAL into the file before measuring its size
     size_bytes = std::filesystem::file_size(path);
-    store = std::make_unique<SqliteStore>(path);
-    build_s = std::chrono::duration<double>(Clock::now() - t0).count();
-    std::printf("history db: %d missions x %d tasks, %d progress rows, %.1f MiB, built in %.1f s\n",
-                kMissions, kTasksPerMission, kMissions * kTasksPerMission * kSamplesPerRun,
-                static_cast<double>(size_bytes) / (1 << 20), build_s);
+    const auto t1 = Clock::now();
+    store = std::make_unique<SqliteStore>(path);  // includes PRAGMA integrity_check
+    const auto t2 = Clock::now();
+    std::printf(
+        "history db: %d missions x %d tasks, %d progress rows, %.1f MiB, built in %.1f s, "
+        "reopened (integrity_check) in %.2f s\n",
+        kMissions, kTasksPerMission, kMissions * kTasksPerMission * kSamplesPerRun,
+        static_cast<double>(size_bytes) / (1 << 20), std::chrono::duration<double>(t1 - t0).count(),
+        std::chrono::duration<double>(t2 - t1).count());
   }
 };
 
@@ -165,17 +168,12 @@ void BM_TaskSeriesPage(benchmark::State& state) {
 }
 BENCHMARK(BM_TaskSeriesPage)->UseRealTime();
 
-// A task's measures in a one-week window (about 17 runs, 1,700 samples, two pages).
+// A task's measures in a one-week window: about 17 runs, 1,700 samples, in one request.
 void BM_TaskSeriesWeek(benchmark::State& state) {
   latency(state, [](HistoryDb& db, std::int64_t task, std::mt19937& rng) {
     const double from = run_start(std::uniform_int_distribution<int>(0, kMissions - 168)(rng), 0);
-    std::size_t n = 0;
-    for (Page page{0, 1000};; page.offset += page.limit) {
-      const auto p = db.store->task_series(task, from, from + 7 * 24 * 3600.0, page);
-      n += p.items.size();
-      if (!p.more) break;
-    }
-    return n;
+    return db.store->task_series(task, from, from + 7 * 24 * 3600.0, {0, Page::kMaxLimit})
+        .items.size();
   });
 }
 BENCHMARK(BM_TaskSeriesWeek)->UseRealTime();

@@ -114,6 +114,10 @@ TEST(Migration, ADatabaseOfAnotherApplicationIsRefused) {
   const auto path = dir / "other.db";
   test::exec_sql(path, "PRAGMA application_id = 42; CREATE TABLE t (x);");
   expect_refused(path, StorageErrorKind::kCorrupt, "another application");
+  const auto foreign = dir / "foreign.db";
+  test::exec_sql(foreign, "CREATE TABLE maps (x);");
+  expect_refused(foreign, StorageErrorKind::kCorrupt, "not an adit database");
+  EXPECT_EQ(test::query_int(foreign, "SELECT count(*) FROM sqlite_master"), 1);
 }
 
 }  // namespace

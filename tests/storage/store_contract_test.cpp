@@ -1,6 +1,7 @@
 // Contract suite of SqliteStore, run against a file database and ":memory:".
 
 #include "adit/storage/sqlite_store.hpp"
+#include "sqlite_util.hpp"
 #include "storage_fixture.hpp"
 #include "test_support.hpp"
 
@@ -618,6 +619,31 @@ TEST(StoreFile, BadOptionsAreRefused) {
   o.path = ":memory:";
   o.read_connections = 0;
   EXPECT_THROW(SqliteStore{o}, std::invalid_argument);
+  o.read_connections = 1;
+  o.max_blob_bytes = std::size_t{2} << 30;
+  EXPECT_THROW(SqliteStore{o}, std::invalid_argument);
+}
+
+TEST(StoreFile, AWriteLockHeldElsewhereEndsInBusyAfterTheTimeout) {
+  adit::test::TempDir dir;
+  StoreOptions o;
+  o.path = dir / "adit.db";
+  o.busy_timeout_ms = 50;
+  SqliteStore s(o);
+  test::seed(s, 0);
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open(o.path.c_str(), &other), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(other, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK);
+  try {
+    static_cast<void>(s.add_task(make_task("mine", "t", 0), "ops"));
+    ADD_FAILURE() << "wrote while another connection held the write lock";
+  } catch (const StorageError& e) {
+    EXPECT_EQ(e.kind(), StorageErrorKind::kBusy) << e.what();
+  }
+  EXPECT_EQ(s.tasks({}).items.size(), 0U);  // reads go on meanwhile
+  ASSERT_EQ(sqlite3_exec(other, "ROLLBACK", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(other);
+  EXPECT_TRUE(s.add_task(make_task("mine", "t", 0), "ops").ok());
 }
 
 TEST(StoreFile, UnopenablePathIsAClearIoError) {

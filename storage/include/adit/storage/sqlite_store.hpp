@@ -40,7 +40,8 @@ class StorageError : public std::runtime_error {
 struct StoreOptions {
   /// Database file, created when absent; ":memory:" for a private in-memory database.
   std::filesystem::path path;
-  /// Largest map or graph BLOB accepted, bytes; larger ones are refused with kTooLarge.
+  /// Largest map or graph BLOB accepted, bytes (at most SQLite's 1e9 length limit); larger
+  /// ones are refused with kTooLarge.
   std::size_t max_blob_bytes{std::size_t{512} << 20};
   /// Read-only connections for queries (>= 1; a ":memory:" database reads on the writer).
   std::size_t read_connections{4};
@@ -188,7 +189,8 @@ class SqliteStore {
 
   // ---- audit log ----------------------------------------------------------------------
 
-  /// Appends an event (every write of this class appends its own); returns its id.
+  /// Appends an event (every other write of this class but append_progress appends its
+  /// own); returns its id. Throws std::invalid_argument on an empty actor or action.
   std::int64_t append_event(std::string_view actor, std::string_view action,
                             std::string_view subject, std::string_view detail);
   /// Events in [from_s, to_s], oldest first.
@@ -208,7 +210,8 @@ class SqliteStore {
   /// Progress samples of one assignment, by seq.
   [[nodiscard]] PageOf<core::ProgressSample> assignment_progress(std::string_view assignment_id,
                                                                  Page page) const;
-  /// Samples ("views") whose positions lie in the query's region and time range, by time.
+  /// Samples ("views") whose positions lie in the query's region with stamp_s in its time
+  /// range, by time (then storage order).
   [[nodiscard]] PageOf<ViewHit> views_in(const SpatialQuery& query, Page page) const;
   /// Runs with at least one sample in the query's region and time range, by first match.
   [[nodiscard]] PageOf<RunHit> runs_in(const SpatialQuery& query, Page page) const;
