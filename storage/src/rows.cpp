@@ -11,6 +11,10 @@ namespace adit::storage::internal {
 static_assert(std::endian::native == std::endian::little,
               "BLOBs of doubles are stored little-endian; add byte swapping for this host");
 
+void require_text(std::string_view value, std::string_view field) {
+  if (value.empty()) throw std::invalid_argument(std::string(field) + " must not be empty");
+}
+
 void check_page(const Page& page) {
   if (page.limit == 0 || page.limit > Page::kMaxLimit) {
     throw std::invalid_argument("Page.limit must be in 1.." + std::to_string(Page::kMaxLimit) +

@@ -21,10 +21,6 @@ namespace {
 
 constexpr std::string_view kMemory = ":memory:";
 
-void require_text(std::string_view value, std::string_view field) {
-  if (value.empty()) throw std::invalid_argument(std::string(field) + " must not be empty");
-}
-
 void require_checksum(std::span<const std::uint8_t> bytes, std::uint64_t checksum,
                       std::string_view field) {
   if (core::checksum64(bytes) != checksum) {
@@ -46,6 +42,14 @@ std::optional<std::int64_t> map_version_id(Connection& c, std::string_view map_i
   q.bind(1, map_id).bind(2, version);
   if (!q.step()) return std::nullopt;
   return q.int64(0);
+}
+
+// Stored bytes must still match the checksum stored with them.
+void verify_checksum(std::span<const std::uint8_t> bytes, std::uint64_t checksum,
+                     const std::string& what) {
+  if (core::checksum64(bytes) != checksum) {
+    throw StorageError(StorageErrorKind::kCorrupt, "stored " + what + " fails its checksum");
+  }
 }
 
 std::string version_name(std::string_view map_id, std::uint64_t version) {
@@ -228,8 +232,8 @@ void SqliteStore::backup_to(const std::filesystem::path& target) const {
 Result<MapVersionInfo> SqliteStore::put_map_version(const NewMapVersion& map,
                                                     std::string_view actor) {
   const core::MapBlob& blob = map.blob;
-  require_text(blob.map_id, "NewMapVersion.blob.map_id");
-  require_text(blob.format, "NewMapVersion.blob.format");
+  internal::require_text(blob.map_id, "NewMapVersion.blob.map_id");
+  internal::require_text(blob.format, "NewMapVersion.blob.format");
   require_version(blob.version, "NewMapVersion.blob.version");
   if (blob.bytes.empty()) throw std::invalid_argument("NewMapVersion.blob.bytes must not be empty");
   if (!std::isfinite(map.resolution) || map.resolution <= 0.0) {
@@ -297,10 +301,7 @@ std::optional<core::MapBlob> SqliteStore::map_blob(std::string_view map_id,
     q.bind(1, map_id).bind(2, version);
     if (!q.step()) return std::nullopt;
     core::MapBlob b{std::string(map_id), version, q.text(0), q.blob(2), q.uint64(1)};
-    if (core::checksum64(b.bytes) != b.checksum) {
-      throw StorageError(StorageErrorKind::kCorrupt,
-                         "stored " + version_name(map_id, version) + " fails its checksum");
-    }
+    verify_checksum(b.bytes, b.checksum, version_name(map_id, version));
     return b;
   });
 }
@@ -338,7 +339,7 @@ PageOf<std::string> SqliteStore::maps(Page page) const {
 }
 
 Result<> SqliteStore::put_map_change(const MapChange& change) {
-  require_text(change.map_id, "MapChange.map_id");
+  internal::require_text(change.map_id, "MapChange.map_id");
   require_version(change.to_version, "MapChange.to_version");
   if (change.from_version >= change.to_version) {
     throw std::invalid_argument("MapChange.from_version must be below to_version");
@@ -402,8 +403,8 @@ std::optional<MapChange> SqliteStore::map_change(std::string_view map_id,
 }
 
 Result<> SqliteStore::put_pathway_graph(const PathwayGraph& graph) {
-  require_text(graph.map_id, "PathwayGraph.map_id");
-  require_text(graph.format, "PathwayGraph.format");
+  internal::require_text(graph.map_id, "PathwayGraph.map_id");
+  internal::require_text(graph.format, "PathwayGraph.format");
   if (auto why = impl_->blob_too_large("pathway graph", graph.bytes.size())) {
     return refuse(Outcome::kTooLarge, *why);
   }
@@ -441,11 +442,7 @@ std::optional<PathwayGraph> SqliteStore::pathway_graph(std::string_view map_id,
     q.bind(1, map_id).bind(2, map_version).bind(3, static_cast<int>(platform));
     if (!q.step()) return std::nullopt;
     PathwayGraph g{std::string(map_id), map_version, platform, q.text(0), q.blob(2), q.uint64(1)};
-    if (core::checksum64(g.bytes) != g.checksum) {
-      throw StorageError(
-          StorageErrorKind::kCorrupt,
-          "stored pathway graph of " + version_name(map_id, map_version) + " fails its checksum");
-    }
+    verify_checksum(g.bytes, g.checksum, "pathway graph of " + version_name(map_id, map_version));
     return g;
   });
 }
@@ -453,8 +450,8 @@ std::optional<PathwayGraph> SqliteStore::pathway_graph(std::string_view map_id,
 // ---- tasks --------------------------------------------------------------------------
 
 Result<std::int64_t> SqliteStore::add_task(const NewTask& task, std::string_view actor) {
-  require_text(task.map_id, "NewTask.map_id");
-  require_text(task.name, "NewTask.name");
+  internal::require_text(task.map_id, "NewTask.map_id");
+  internal::require_text(task.name, "NewTask.name");
   static_cast<void>(core::Polygon(task.roi));  // throws std::invalid_argument naming the flaw
   if (!(task.deviation_threshold > 0.0 && task.deviation_threshold < 1.0)) {
     throw std::invalid_argument("NewTask.deviation_threshold must be in (0, 1)");
@@ -589,7 +586,7 @@ std::optional<ViewPlanRecord> SqliteStore::view_plan(std::int64_t task_id,
 // ---- robots -------------------------------------------------------------------------
 
 Result<> SqliteStore::upsert_robot(const core::RobotInfo& info) {
-  require_text(info.robot_id, "RobotInfo.robot_id");
+  internal::require_text(info.robot_id, "RobotInfo.robot_id");
   info.limits.validate();
   return impl_->write([&](Connection& c) -> Result<> {
     const double now = impl_->now();
@@ -634,8 +631,8 @@ PageOf<RobotRecord> SqliteStore::robots(Page page) const {
 
 std::int64_t SqliteStore::append_event(std::string_view actor, std::string_view action,
                                        std::string_view subject, std::string_view detail) {
-  require_text(actor, "event actor");
-  require_text(action, "event action");
+  internal::require_text(actor, "event actor");
+  internal::require_text(action, "event action");
   return impl_->write(
       [&](Connection& c) { return impl_->event(c, actor, action, subject, detail); });
 }

@@ -71,6 +71,9 @@ struct SqliteStore::Impl {
 
 namespace internal {
 
+/// Throws std::invalid_argument naming `field` when `value` is empty.
+void require_text(std::string_view value, std::string_view field);
+
 /// Throws std::invalid_argument unless the page limit is in 1..Page::kMaxLimit.
 void check_page(const Page& page);
 

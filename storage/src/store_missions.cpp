@@ -18,10 +18,6 @@ using internal::refuse;
 
 namespace {
 
-void require_text(std::string_view value, std::string_view field) {
-  if (value.empty()) throw std::invalid_argument(std::string(field) + " must not be empty");
-}
-
 constexpr const char* kMissionColumns =
     "id, name, map_id, map_version, requested_by, status, created_s, started_s, ended_s";
 
@@ -119,8 +115,8 @@ bool robot_exists(Connection& c, std::string_view robot_id) {
 
 Result<std::int64_t> SqliteStore::create_mission(const NewMission& mission,
                                                  std::string_view actor) {
-  require_text(mission.name, "NewMission.name");
-  require_text(mission.map_id, "NewMission.map_id");
+  internal::require_text(mission.name, "NewMission.name");
+  internal::require_text(mission.map_id, "NewMission.map_id");
   if (mission.task_ids.empty())
     throw std::invalid_argument("NewMission.task_ids must not be empty");
   if (std::set(mission.task_ids.begin(), mission.task_ids.end()).size() !=
@@ -218,8 +214,8 @@ PageOf<MissionRecord> SqliteStore::missions(const MissionQuery& query, Page page
 // ---- assignments --------------------------------------------------------------------
 
 Result<> SqliteStore::create_assignment(const NewAssignment& a, std::string_view actor) {
-  require_text(a.assignment_id, "NewAssignment.assignment_id");
-  require_text(a.robot_id, "NewAssignment.robot_id");
+  internal::require_text(a.assignment_id, "NewAssignment.assignment_id");
+  internal::require_text(a.robot_id, "NewAssignment.robot_id");
   if (a.epoch < 1 || a.epoch > static_cast<std::uint64_t>(INT64_MAX)) {
     throw std::invalid_argument("NewAssignment.epoch must be in 1..2^63-1");
   }
@@ -283,7 +279,7 @@ Result<> SqliteStore::revoke_assignment(std::string_view assignment_id, std::uin
 
 Result<> SqliteStore::reissue_assignment(std::string_view assignment_id, std::uint64_t new_epoch,
                                          std::string_view robot_id, std::string_view actor) {
-  require_text(robot_id, "robot_id");
+  internal::require_text(robot_id, "robot_id");
   return impl_->write([&](Connection& c) -> Result<> {
     const auto key = find_assignment(c, assignment_id);
     if (!key) return refuse(Outcome::kNotFound, not_found("assignment", assignment_id));
@@ -352,7 +348,7 @@ PageOf<AssignmentRecord> SqliteStore::mission_assignments(std::int64_t mission_i
 
 ProgressBatchResult SqliteStore::append_progress(std::span<const core::ProgressSample> samples) {
   for (const auto& s : samples) {
-    require_text(s.assignment_id, "ProgressSample.assignment_id");
+    internal::require_text(s.assignment_id, "ProgressSample.assignment_id");
     core::require_finite(s.pose.position, "ProgressSample.pose.position");
     core::require_finite(s.pose.yaw, "ProgressSample.pose.yaw");
     core::require_finite(s.stamp_s, "ProgressSample.stamp_s");
@@ -419,8 +415,8 @@ ProgressBatchResult SqliteStore::append_progress(std::span<const core::ProgressS
 }
 
 Result<> SqliteStore::record_result(const core::TaskResult& result) {
-  require_text(result.assignment_id, "TaskResult.assignment_id");
-  require_text(result.robot_id, "TaskResult.robot_id");
+  internal::require_text(result.assignment_id, "TaskResult.assignment_id");
+  internal::require_text(result.robot_id, "TaskResult.robot_id");
   return impl_->write([&](Connection& c) -> Result<> {
     const auto key = find_assignment(c, result.assignment_id);
     if (!key) return refuse(Outcome::kNotFound, not_found("assignment", result.assignment_id));
