@@ -31,10 +31,11 @@ std::string runs_sql(std::string_view where) {
 
 // Spatial filter shared by views_in and runs_in: the R*Tree finds the segments whose bounds
 // (32-bit, rounded outwards) meet the box and time range, then each sample of them is tested
-// exactly.
+// exactly. The unary + keeps SQLite on the rowid range of the segment rather than on every
+// row of its assignment.
 constexpr const char* kSpatialFrom =
     " FROM progress_rtree t JOIN progress_segments g ON g.id = t.id"
-    " JOIN progress p ON p.id BETWEEN g.first_id AND g.last_id AND p.assignment = g.assignment"
+    " JOIN progress p ON p.id BETWEEN g.first_id AND g.last_id AND +p.assignment = g.assignment"
     " JOIN assignments a ON a.id = g.assignment"
     " WHERE t.max_x >= ?1 AND t.min_x <= ?4 AND t.max_y >= ?2 AND t.min_y <= ?5"
     " AND t.max_z >= ?3 AND t.min_z <= ?6 AND t.max_t >= ?7 AND t.min_t <= ?8"
