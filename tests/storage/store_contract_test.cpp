@@ -613,6 +613,37 @@ TEST(StoreFile, ReadersRunConcurrentlyWithTheWriter) {
             static_cast<std::size_t>(kBatches * 25));
 }
 
+TEST(StoreFile, OnlineBackupWhileWritingIsAConsistentSnapshot) {
+  adit::test::TempDir dir;
+  SqliteStore s(dir / "adit.db");
+  const auto tasks = test::seed(s, 1);
+  const auto m = expect_ok(s.create_mission({"m", "mine", 1, tasks, "ops"}, "ops"), "m");
+  expect_ok(s.create_assignment({"c", m, tasks[0], "spot-1", 1, 0, 1}, "server"), "a");
+  constexpr int kBatches = 60;
+  std::atomic<int> written{0};
+  std::thread writer([&] {
+    for (int b = 0; b < kBatches; ++b) {
+      std::vector<core::ProgressSample> batch;
+      for (int i = 0; i < 25; ++i) {
+        batch.push_back(
+            make_sample("spot-1", "c", 1, static_cast<std::uint64_t>(b * 25 + i), 0, 0));
+      }
+      s.append_progress(batch);
+      ++written;
+    }
+  });
+  while (written < kBatches / 3) std::this_thread::yield();  // back up mid-stream
+  s.backup_to(dir / "backup.db");
+  writer.join();
+  SqliteStore copy(dir / "backup.db");
+  EXPECT_EQ(copy.integrity_check(), "ok");
+  const auto n = copy.assignment_progress("c", {0, Page::kMaxLimit}).items.size();
+  EXPECT_GE(n, static_cast<std::size_t>(kBatches / 3 * 25));
+  EXPECT_EQ(n % 25, 0U) << "a batch was split by the backup";
+  EXPECT_EQ(s.assignment_progress("c", {0, Page::kMaxLimit}).items.size(),
+            static_cast<std::size_t>(kBatches * 25));
+}
+
 TEST(StoreFile, BadOptionsAreRefused) {
   EXPECT_THROW(SqliteStore(std::filesystem::path()), std::invalid_argument);
   StoreOptions o;
