@@ -1,0 +1,82 @@
+#pragma once
+
+#include "adit/core/camera.hpp"
+#include "adit/core/geometry.hpp"
+#include "adit/core/mission.hpp"
+#include "adit/core/platform.hpp"
+#include "adit/core/polygon.hpp"
+#include "adit/sim/mesh.hpp"
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace octomap {
+class OcTree;
+}
+
+namespace adit::sim {
+
+/// One inspection task of a scenario: an ROI on the historical surface and its camera.
+struct ScenarioTask {
+  std::string name;
+  core::Polygon roi;  ///< on the historical surface; the normal points into the drift
+  core::CameraModel camera;
+  core::PlatformKind platform{core::PlatformKind::kGround};  ///< platform meant to inspect it
+  /// What a correct agent achieves: kCompleted, or kUnreachable when the true world blocks
+  /// every route (rockfall without alternative).
+  core::ResultStatus expected{core::ResultStatus::kCompleted};
+};
+
+/// One robot of a scenario and where it starts.
+struct ScenarioRobot {
+  std::string name;
+  core::PlatformLimits limits;
+  core::ViewPose start;  ///< camera mount pose; a ground robot's z is its camera height
+};
+
+/// A scenario: a historical world (what the map knows), the true world (what the robots
+/// meet), tasks and robots. See agent/sim/SCENARIOS.md for the file format.
+struct Scenario {
+  std::string name;
+  std::string description;
+  TriangleMesh historical;  ///< the world as the historical map saw it
+  TriangleMesh truth;       ///< the world as it is now
+  std::vector<ScenarioTask> tasks;
+  std::vector<ScenarioRobot> robots;
+  core::Path survey;           ///< path of the survey that made the historical map, m
+  double map_resolution{0.1};  ///< voxel size of the historical OctoMap, m
+  std::uint64_t seed{1};       ///< seed the generator used
+  /// The historical OctoMap file: set by `write_scenario` and `load_scenario`.
+  std::filesystem::path historical_map_path;
+};
+
+/// Names `generate_scenario` accepts: nominal, receding, rockfall, rockfall_dead_end,
+/// obstacle, mine.
+[[nodiscard]] std::vector<std::string> scenario_names();
+
+/// Generates a scenario deterministically from `seed` (wall roughness, rock shapes); throws
+/// std::invalid_argument for an unknown name, listing the accepted ones.
+[[nodiscard]] Scenario generate_scenario(std::string_view name, std::uint64_t seed = 1);
+
+/// The historical OctoMap of a world as a survey along `survey` would have left it: surface
+/// voxels seen from the survey occupied, the space between them and the survey free,
+/// everything else unknown. Throws std::invalid_argument for an empty survey or a
+/// non-positive resolution.
+[[nodiscard]] std::unique_ptr<octomap::OcTree> build_historical_octree(
+    const TriangleMesh& historical, const core::Path& survey, double resolution);
+
+/// Writes `scenario.json`, `historical.obj`, `true.obj` and `historical.bt` (built with
+/// `build_historical_octree`) into `dir` (created if needed) and sets
+/// `scenario.historical_map_path`. Throws std::runtime_error when a file cannot be written.
+void write_scenario(Scenario& scenario, const std::filesystem::path& dir);
+
+/// Loads and validates a scenario folder; throws std::invalid_argument naming the file and
+/// field for a missing file, malformed JSON, an unsupported format version, a missing or
+/// mistyped field, an invalid polygon, camera or platform, or a bad mesh.
+[[nodiscard]] Scenario load_scenario(const std::filesystem::path& dir);
+
+}  // namespace adit::sim
