@@ -5,3 +5,18 @@ add_library(adit_robot_backend
 add_library(adit::robot_backend ALIAS adit_robot_backend)
 target_include_directories(adit_robot_backend PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../include)
 target_link_libraries(adit_robot_backend PUBLIC adit::core adit::options)
+
+# adit::sim: the built-in simulator (true world ray-cast with Embree, sensors, kinematics,
+# SimulatedRobot) and the scenario worlds (generator, files, historical OctoMap).
+add_library(adit_sim
+  src/kinematics.cpp
+  src/mesh.cpp
+  src/ray_caster.cpp
+  src/sensors.cpp
+  src/simulated_robot.cpp
+  src/world.cpp
+)
+add_library(adit::sim ALIAS adit_sim)
+target_include_directories(adit_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(adit_sim PUBLIC adit::robot_backend adit::core adit::options
+                               PRIVATE embree)

@@ -95,9 +95,10 @@ struct VelocityCommand {
 /// Thread-safety: every method may be called concurrently from any thread (implementations
 /// lock internally). Lifetime: the backend outlives the agent's use of it; sensor samples are
 /// immutable and shared (`shared_ptr<const ...>`), so a caller may keep one as long as it
-/// likes. Commands: the newest command (velocity or pose) replaces the previous one; a robot
-/// that receives no command for its command timeout (the simulator's
-/// `SimulationConfig::command_timeout_s`) brakes to a stop, so send commands at >= 5 Hz.
+/// likes. Commands: the newest command (velocity or pose) replaces the previous one. A
+/// velocity command expires after the backend's command timeout (the simulator's
+/// `SimulationConfig::command_timeout_s`), after which the robot brakes to a stop, so send
+/// velocity commands at >= 5 Hz; a pose command holds until replaced or `stop()`.
 class RobotBackend {
  public:
   virtual ~RobotBackend() = default;

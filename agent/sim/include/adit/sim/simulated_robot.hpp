@@ -26,7 +26,7 @@ struct SimulationConfig {
   double command_timeout_s{0.5};  ///< brake to a stop after this long without a command, s
   double battery_drain_per_s{1.0 / 7200.0};  ///< state-of-charge lost per second (2 h idle)
   double battery_drain_per_m{1.0 / 5000.0};  ///< state-of-charge lost per metre travelled
-  double pose_gain{1.0};  ///< pose command: commanded speed per metre of error, 1/s
+  double pose_gain{2.0};  ///< pose command: commanded speed per metre of error, 1/s
 
   /// Throws std::invalid_argument naming the first out-of-range field.
   void validate() const;

@@ -1,0 +1,172 @@
+#include "adit/sim/sensors.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+namespace adit::sim {
+namespace internal {
+namespace {
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+void require(bool ok, const std::string& field, const std::string& accepted, double value) {
+  if (!ok || !std::isfinite(value)) {
+    throw std::invalid_argument(field + " = " + std::to_string(value) + " is out of range; " +
+                                accepted);
+  }
+}
+
+// World-frame unit directions of `body` rotated by `yaw` about +z.
+void rotate_by_yaw(const std::vector<Eigen::Vector3f>& body, double yaw,
+                   std::vector<Eigen::Vector3f>& world) {
+  const auto c = static_cast<float>(std::cos(yaw));
+  const auto s = static_cast<float>(std::sin(yaw));
+  world.resize(body.size());
+  for (std::size_t i = 0; i < body.size(); ++i) {
+    const Eigen::Vector3f& d = body[i];
+    world[i] = Eigen::Vector3f(c * d.x() - s * d.y(), s * d.x() + c * d.y(), d.z());
+  }
+}
+
+}  // namespace
+}  // namespace internal
+
+void LidarConfig::validate() const {
+  using internal::require;
+  require(beams >= 1, "lidar beams", "accepted: >= 1", beams);
+  require(columns >= 1, "lidar columns", "accepted: >= 1", columns);
+  require(vertical_min_deg >= -90.0 && vertical_min_deg <= 90.0, "lidar vertical_min_deg",
+          "accepted: [-90, 90] deg", vertical_min_deg);
+  require(vertical_max_deg >= vertical_min_deg && vertical_max_deg <= 90.0,
+          "lidar vertical_max_deg", "accepted: [vertical_min_deg, 90] deg", vertical_max_deg);
+  require(min_range >= 0.0, "lidar min_range", "accepted: >= 0 m", min_range);
+  require(max_range > min_range, "lidar max_range", "accepted: > min_range", max_range);
+  require(rate_hz > 0.0, "lidar rate_hz", "accepted: > 0 Hz", rate_hz);
+  require(range_noise_std >= 0.0, "lidar range_noise_std", "accepted: >= 0 m", range_noise_std);
+  core::require_finite(offset, "lidar offset");
+}
+
+void DepthCameraConfig::validate() const {
+  using internal::require;
+  require(width >= 2, "camera width", "accepted: >= 2 px", width);
+  require(height >= 2, "camera height", "accepted: >= 2 px", height);
+  require(hfov_deg > 0.0 && hfov_deg < 180.0, "camera hfov_deg", "accepted: (0, 180) deg",
+          hfov_deg);
+  require(vfov_deg > 0.0 && vfov_deg < 180.0, "camera vfov_deg", "accepted: (0, 180) deg",
+          vfov_deg);
+  require(min_range >= 0.0, "camera min_range", "accepted: >= 0 m", min_range);
+  require(max_range > min_range, "camera max_range", "accepted: > min_range", max_range);
+  require(rate_hz > 0.0, "camera rate_hz", "accepted: > 0 Hz", rate_hz);
+  require(depth_noise_std >= 0.0, "camera depth_noise_std", "accepted: >= 0 m", depth_noise_std);
+  require(pitch_deg >= -90.0 && pitch_deg <= 90.0, "camera pitch_deg", "accepted: [-90, 90] deg",
+          pitch_deg);
+}
+
+agent::CameraIntrinsics DepthCameraConfig::intrinsics() const {
+  agent::CameraIntrinsics k;
+  k.width = width;
+  k.height = height;
+  k.fx = 0.5 * width / std::tan(0.5 * hfov_deg * internal::kDegToRad);
+  k.fy = 0.5 * height / std::tan(0.5 * vfov_deg * internal::kDegToRad);
+  k.cx = 0.5 * (width - 1);
+  k.cy = 0.5 * (height - 1);
+  k.min_range = min_range;
+  k.max_range = max_range;
+  return k;
+}
+
+Lidar::Lidar(const LidarConfig& config) : config_(config) {
+  config_.validate();
+  body_directions_.reserve(static_cast<std::size_t>(config_.beams * config_.columns));
+  for (int c = 0; c < config_.columns; ++c) {
+    const double azimuth = 2.0 * std::numbers::pi * c / config_.columns;
+    for (int b = 0; b < config_.beams; ++b) {
+      const double elevation =
+          internal::kDegToRad *
+          (config_.beams == 1
+               ? 0.5 * (config_.vertical_min_deg + config_.vertical_max_deg)
+               : config_.vertical_min_deg + (config_.vertical_max_deg - config_.vertical_min_deg) *
+                                                b / (config_.beams - 1));
+      body_directions_.emplace_back(static_cast<float>(std::cos(elevation) * std::cos(azimuth)),
+                                    static_cast<float>(std::cos(elevation) * std::sin(azimuth)),
+                                    static_cast<float>(std::sin(elevation)));
+    }
+  }
+}
+
+agent::PointCloud Lidar::scan(const RayCaster& world, const core::Vec3& position, double yaw,
+                              double stamp_s, std::uint64_t sequence, std::mt19937_64& rng) const {
+  thread_local std::vector<Eigen::Vector3f> directions;
+  thread_local std::vector<float> ranges;
+  internal::rotate_by_yaw(body_directions_, yaw, directions);
+  ranges.resize(directions.size());
+  agent::PointCloud cloud;
+  cloud.stamp_s = stamp_s;
+  cloud.sequence = sequence;
+  cloud.origin = position + Eigen::AngleAxisd(yaw, core::Vec3::UnitZ()) * config_.offset;
+  world.cast_many(cloud.origin, directions, config_.max_range, ranges);
+  std::normal_distribution<double> noise(0.0, config_.range_noise_std);
+  cloud.points.reserve(directions.size());
+  for (std::size_t i = 0; i < directions.size(); ++i) {
+    if (!(ranges[i] >= config_.min_range && ranges[i] <= config_.max_range)) continue;
+    double r = ranges[i];
+    if (config_.range_noise_std > 0.0) r = std::max(config_.min_range, r + noise(rng));
+    cloud.points.push_back(cloud.origin + r * directions[i].cast<double>());
+  }
+  return cloud;
+}
+
+DepthCamera::DepthCamera(const DepthCameraConfig& config)
+    : config_(config), intrinsics_((config.validate(), config.intrinsics())) {
+  optical_rays_.reserve(static_cast<std::size_t>(config_.width * config_.height));
+  for (int v = 0; v < config_.height; ++v) {
+    for (int u = 0; u < config_.width; ++u) {
+      optical_rays_.push_back(intrinsics_.ray(u, v).cast<float>());
+    }
+  }
+}
+
+Eigen::Isometry3d DepthCamera::world_from_camera(const core::Vec3& position, double yaw) const {
+  // Optical frame (x right, y down, z forward) in the body frame (x forward, y left, z up).
+  Eigen::Matrix3d body_from_optical;
+  body_from_optical << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  const Eigen::Matrix3d tilt =
+      Eigen::AngleAxisd(-config_.pitch_deg * internal::kDegToRad, core::Vec3::UnitY())
+          .toRotationMatrix();
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = position;
+  pose.linear() =
+      Eigen::AngleAxisd(yaw, core::Vec3::UnitZ()).toRotationMatrix() * tilt * body_from_optical;
+  return pose;
+}
+
+agent::DepthImage DepthCamera::render(const RayCaster& world,
+                                      const Eigen::Isometry3d& world_from_camera, double stamp_s,
+                                      std::uint64_t sequence, std::mt19937_64& rng) const {
+  thread_local std::vector<Eigen::Vector3f> directions;
+  thread_local std::vector<float> ranges;
+  const Eigen::Matrix3f rotation = world_from_camera.linear().cast<float>();
+  directions.resize(optical_rays_.size());
+  for (std::size_t i = 0; i < optical_rays_.size(); ++i)
+    directions[i] = rotation * optical_rays_[i];
+  ranges.resize(directions.size());
+  world.cast_many(world_from_camera.translation(), directions, config_.max_range, ranges);
+  agent::DepthImage image;
+  image.stamp_s = stamp_s;
+  image.sequence = sequence;
+  image.intrinsics = intrinsics_;
+  image.world_from_camera = world_from_camera;
+  image.depth.assign(optical_rays_.size(), 0.0f);
+  std::normal_distribution<double> noise(0.0, config_.depth_noise_std);
+  for (std::size_t i = 0; i < optical_rays_.size(); ++i) {
+    if (!(ranges[i] >= config_.min_range && ranges[i] <= config_.max_range)) continue;
+    double z = ranges[i] * optical_rays_[i].z();
+    if (config_.depth_noise_std > 0.0) z = std::max(1e-3, z + noise(rng));
+    image.depth[i] = static_cast<float>(z);
+  }
+  return image;
+}
+
+}  // namespace adit::sim
