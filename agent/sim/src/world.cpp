@@ -24,6 +24,10 @@ bool World::in_collision(const core::Vec3& position, const core::PlatformLimits&
   if (!floor) return true;
   const double bottom = *floor + r + kGroundMargin;
   const double top = std::max(bottom, position.z());
+  // One query settles the common case: nothing within reach of any point of the axis.
+  const double half = 0.5 * (top - bottom);
+  const core::Vec3 middle(position.x(), position.y(), bottom + half);
+  if (clearance(middle, r + half + 1e-3) >= r + half) return false;
   // Sample the capsule axis densely enough that the gap between samples is below 1 cm.
   const int samples = 1 + static_cast<int>(std::ceil((top - bottom) / 0.02));
   for (int i = 0; i <= samples; ++i) {
