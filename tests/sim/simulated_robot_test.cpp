@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <atomic>
 #include <numbers>
+#include <thread>
 
 namespace adit::sim {
 namespace {
@@ -182,6 +184,42 @@ TEST(SimulatedRobot, RejectsBadInput) {
                std::invalid_argument);
   EXPECT_THROW(robot.wait_until(std::numeric_limits<double>::infinity()), std::invalid_argument);
   EXPECT_THROW(robot.step(-1.0), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace adit::sim
+
+namespace adit::sim {
+namespace {
+
+TEST(SimulatedRobot, ReadersOnAnotherThreadSeeConsistentMonotonicSamples) {
+  SimulatedRobot robot(room(), core::PlatformLimits::quadruped(), {core::Vec3(2, 4, 0.8), 0.0},
+                       fast_config());
+  std::atomic<bool> done{false};
+  std::atomic<int> regressions{0};
+  std::atomic<int> reads{0};
+  std::thread reader([&] {
+    double last_stamp = -1.0;
+    std::uint64_t last_sequence = 0;
+    while (!done.load()) {
+      const auto odom = robot.odometry();
+      const auto scan = robot.latest_scan();
+      if (odom.stamp_s < last_stamp || scan->sequence < last_sequence) ++regressions;
+      if (scan->points.size() != 8U * 64U) ++regressions;
+      last_stamp = odom.stamp_s;
+      last_sequence = scan->sequence;
+      ++reads;
+    }
+  });
+  for (int i = 0; i < 50; ++i) {
+    robot.command_velocity({core::Vec3(0.3, 0, 0), 0.1, agent::CommandFrame::kBody});
+    robot.wait_until(0.1 * (i + 1));
+  }
+  while (reads.load() == 0) std::this_thread::yield();  // the reader ran at least once
+  done = true;
+  reader.join();
+  EXPECT_EQ(regressions.load(), 0);
+  EXPECT_NEAR(robot.now(), 5.0, 1e-9);
 }
 
 }  // namespace

@@ -72,25 +72,23 @@ double SimulatedRobot::now() const {
 void SimulatedRobot::wait_until(double t_s) {
   core::require_finite(t_s, "wait_until time");
   for (;;) {
-    double sim_now = 0.0;
+    std::chrono::steady_clock::time_point due;
     {
       const std::lock_guard lock(mutex_);
       if (static_cast<double>(steps_) * config_.step_s >= t_s - 1e-9) return;
       step_once();
-      sim_now = static_cast<double>(steps_) * config_.step_s;
-      if (config_.speed > 0.0 && !pace_wall_start_) {
+      if (config_.speed == 0.0) continue;
+      // Pace the simulated clock to `speed` x the wall clock from the first paced step.
+      const double sim_now = static_cast<double>(steps_) * config_.step_s;
+      if (!pace_wall_start_) {
         pace_wall_start_ = std::chrono::steady_clock::now();
         pace_sim_start_s_ = sim_now - config_.step_s;
       }
+      due = *pace_wall_start_ +
+            std::chrono::duration_cast<std::chrono::nanoseconds>(
+                std::chrono::duration<double>((sim_now - pace_sim_start_s_) / config_.speed));
     }
-    if (config_.speed > 0.0) {
-      // Pace the simulated clock to `speed` x the wall clock.
-      const auto due =
-          *pace_wall_start_ +
-          std::chrono::duration_cast<std::chrono::nanoseconds>(
-              std::chrono::duration<double>((sim_now - pace_sim_start_s_) / config_.speed));
-      std::this_thread::sleep_until(due);
-    }
+    std::this_thread::sleep_until(due);
   }
 }
 
@@ -149,8 +147,10 @@ void SimulatedRobot::step(double dt) {
                                 " s; accepted: finite and >= 0");
   }
   const auto n = static_cast<std::uint64_t>(std::ceil(dt / config_.step_s - 1e-9));
-  const std::lock_guard lock(mutex_);
-  for (std::uint64_t i = 0; i < n; ++i) step_once();
+  for (std::uint64_t i = 0; i < n; ++i) {
+    const std::lock_guard lock(mutex_);  // per step, so readers are not held off for long
+    step_once();
+  }
 }
 
 std::uint64_t SimulatedRobot::contacts() const {
