@@ -16,24 +16,26 @@
 namespace adit::sim {
 namespace {
 
-// Each scenario generated and written once for the whole suite (generation takes seconds).
+// Scenarios generated (and written) lazily, once per test process: ctest runs every test in
+// its own process, so each test pays only for the scenarios it uses.
 class ScenarioFiles : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new test::TempDir;
-    for (const auto& name : scenario_names()) {
-      Scenario s = generate_scenario(name);
-      write_scenario(s, dir_->path() / name);
-      generated_->emplace(name, std::move(s));
+  static const Scenario& generated(const std::string& name) {
+    static std::map<std::string, Scenario> cache;
+    auto it = cache.find(name);
+    if (it == cache.end()) it = cache.emplace(name, generate_scenario(name)).first;
+    return it->second;
+  }
+  // The folder of the scenario's files (written on first use; building the OctoMap takes s).
+  static std::filesystem::path folder(const std::string& name) {
+    static const test::TempDir dir;
+    static std::set<std::string> written;
+    if (written.insert(name).second) {
+      Scenario copy = generated(name);
+      write_scenario(copy, dir / name);
     }
+    return dir / name;
   }
-  static void TearDownTestSuite() {
-    generated_->clear();
-    delete dir_;
-    dir_ = nullptr;
-  }
-  static const Scenario& generated(const std::string& name) { return generated_->at(name); }
-  static std::filesystem::path folder(const std::string& name) { return dir_->path() / name; }
 
   // Distance from `from` along `dir` to the mesh, or +inf.
   static double hit(const TriangleMesh& mesh, const core::Vec3& from, const core::Vec3& dir,
@@ -45,52 +47,48 @@ class ScenarioFiles : public ::testing::Test {
     const core::Vec3 n = task.roi.normal();
     return hit(mesh, task.roi.centroid() + 2.0 * n, -n, 10.0);
   }
-
- private:
-  static test::TempDir* dir_;
-  static std::map<std::string, Scenario>* generated_;
 };
 
-test::TempDir* ScenarioFiles::dir_ = nullptr;
-std::map<std::string, Scenario>* ScenarioFiles::generated_ = new std::map<std::string, Scenario>;
+class ScenarioRoundTrip : public ScenarioFiles,
+                          public ::testing::WithParamInterface<std::string> {};
 
-TEST_F(ScenarioFiles, EveryScenarioRoundTripsThroughItsFiles) {
-  for (const auto& name : scenario_names()) {
-    SCOPED_TRACE(name);
-    const Scenario& g = generated(name);
-    const Scenario l = load_scenario(folder(name));
-    EXPECT_EQ(l.name, name);
-    EXPECT_EQ(l.description, g.description);
-    EXPECT_EQ(l.seed, g.seed);
-    EXPECT_DOUBLE_EQ(l.map_resolution, g.map_resolution);
-    EXPECT_EQ(l.historical_map_path, folder(name) / "historical.bt");
-    EXPECT_EQ(l.survey, g.survey);
-    ASSERT_EQ(l.tasks.size(), g.tasks.size());
-    for (std::size_t i = 0; i < l.tasks.size(); ++i) {
-      EXPECT_EQ(l.tasks[i].name, g.tasks[i].name);
-      EXPECT_EQ(l.tasks[i].roi.vertices(), g.tasks[i].roi.vertices());
-      EXPECT_EQ(l.tasks[i].platform, g.tasks[i].platform);
-      EXPECT_EQ(l.tasks[i].expected, g.tasks[i].expected);
-      EXPECT_DOUBLE_EQ(l.tasks[i].camera.alpha(), g.tasks[i].camera.alpha());
-      EXPECT_DOUBLE_EQ(l.tasks[i].camera.d_view(), g.tasks[i].camera.d_view());
-    }
-    ASSERT_EQ(l.robots.size(), g.robots.size());
-    for (std::size_t i = 0; i < l.robots.size(); ++i) {
-      EXPECT_EQ(l.robots[i].name, g.robots[i].name);
-      EXPECT_EQ(l.robots[i].start.position, g.robots[i].start.position);
-      EXPECT_EQ(l.robots[i].limits.kind, g.robots[i].limits.kind);
-      EXPECT_DOUBLE_EQ(l.robots[i].limits.max_speed, g.robots[i].limits.max_speed);
-    }
-    for (const auto& [loaded, made] :
-         {std::pair{&l.historical, &g.historical}, std::pair{&l.truth, &g.truth}}) {
-      ASSERT_EQ(loaded->triangles, made->triangles);
-      ASSERT_EQ(loaded->vertices.size(), made->vertices.size());
-      for (std::size_t v = 0; v < made->vertices.size(); v += 97) {
-        EXPECT_LT((loaded->vertices[v] - made->vertices[v]).norm(), 1e-6);
-      }
+TEST_P(ScenarioRoundTrip, FilesLoadBackToTheGeneratedScenario) {
+  const std::string name = GetParam();
+  const Scenario& g = generated(name);
+  const Scenario l = load_scenario(folder(name));
+  EXPECT_EQ(l.name, name);
+  EXPECT_EQ(l.description, g.description);
+  EXPECT_EQ(l.seed, g.seed);
+  EXPECT_DOUBLE_EQ(l.map_resolution, g.map_resolution);
+  EXPECT_EQ(l.historical_map_path, folder(name) / "historical.bt");
+  EXPECT_EQ(l.survey, g.survey);
+  ASSERT_EQ(l.tasks.size(), g.tasks.size());
+  for (std::size_t i = 0; i < l.tasks.size(); ++i) {
+    EXPECT_EQ(l.tasks[i].name, g.tasks[i].name);
+    EXPECT_EQ(l.tasks[i].roi.vertices(), g.tasks[i].roi.vertices());
+    EXPECT_EQ(l.tasks[i].platform, g.tasks[i].platform);
+    EXPECT_EQ(l.tasks[i].expected, g.tasks[i].expected);
+    EXPECT_DOUBLE_EQ(l.tasks[i].camera.alpha(), g.tasks[i].camera.alpha());
+    EXPECT_DOUBLE_EQ(l.tasks[i].camera.d_view(), g.tasks[i].camera.d_view());
+  }
+  ASSERT_EQ(l.robots.size(), g.robots.size());
+  for (std::size_t i = 0; i < l.robots.size(); ++i) {
+    EXPECT_EQ(l.robots[i].name, g.robots[i].name);
+    EXPECT_EQ(l.robots[i].start.position, g.robots[i].start.position);
+    EXPECT_EQ(l.robots[i].limits.kind, g.robots[i].limits.kind);
+    EXPECT_DOUBLE_EQ(l.robots[i].limits.max_speed, g.robots[i].limits.max_speed);
+  }
+  for (const auto& [loaded, made] :
+       {std::pair{&l.historical, &g.historical}, std::pair{&l.truth, &g.truth}}) {
+    ASSERT_EQ(loaded->triangles, made->triangles);
+    ASSERT_EQ(loaded->vertices.size(), made->vertices.size());
+    for (std::size_t v = 0; v < made->vertices.size(); v += 97) {
+      EXPECT_LT((loaded->vertices[v] - made->vertices[v]).norm(), 1e-6);
     }
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(AllScenarios, ScenarioRoundTrip, ::testing::ValuesIn(scenario_names()));
 
 TEST_F(ScenarioFiles, EveryScenarioIsConsistent) {
   for (const auto& name : scenario_names()) {

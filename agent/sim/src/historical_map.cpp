@@ -37,6 +37,54 @@ SeedMatrix survey_seeds(const core::Path& survey) {
   return m;
 }
 
+// Voxel states over the mesh's bounds, indexed by OctoMap keys: 0 unknown, 1 free,
+// 2 occupied; a voxel keeps the highest state it is given (occupied wins over free).
+class VoxelStates {
+ public:
+  VoxelStates(const octomap::OcTree& tree, const Eigen::AlignedBox3d& bounds) {
+    const double margin = 2.0 * tree.getResolution();
+    lo_ = tree.coordToKey(to_point(bounds.min() - core::Vec3::Constant(margin)));
+    const octomap::OcTreeKey hi =
+        tree.coordToKey(to_point(bounds.max() + core::Vec3::Constant(margin)));
+    for (int a = 0; a < 3; ++a) size_[a] = static_cast<std::size_t>(hi[a] - lo_[a]) + 1;
+    states_.assign(size_[0] * size_[1] * size_[2], 0);
+  }
+  void raise(const octomap::OcTreeKey& key, std::uint8_t state) {
+    if (key[0] < lo_[0] || key[1] < lo_[1] || key[2] < lo_[2]) return;
+    const std::size_t i = static_cast<std::size_t>(key[0] - lo_[0]);
+    const std::size_t j = static_cast<std::size_t>(key[1] - lo_[1]);
+    const std::size_t k = static_cast<std::size_t>(key[2] - lo_[2]);
+    if (i >= size_[0] || j >= size_[1] || k >= size_[2]) return;
+    std::uint8_t& v = states_[(i * size_[1] + j) * size_[2] + k];
+    v = std::max(v, state);
+  }
+  // Calls `f(key, state)` for every known voxel.
+  template <typename F>
+  void for_each_known(F&& f) const {
+    for (std::size_t i = 0; i < size_[0]; ++i) {
+      for (std::size_t j = 0; j < size_[1]; ++j) {
+        for (std::size_t k = 0; k < size_[2]; ++k) {
+          const std::uint8_t v = states_[(i * size_[1] + j) * size_[2] + k];
+          if (v != 0) {
+            f(octomap::OcTreeKey(static_cast<octomap::key_type>(lo_[0] + i),
+                                 static_cast<octomap::key_type>(lo_[1] + j),
+                                 static_cast<octomap::key_type>(lo_[2] + k)),
+              v);
+          }
+        }
+      }
+    }
+  }
+
+ private:
+  octomap::OcTreeKey lo_;
+  std::size_t size_[3]{0, 0, 0};
+  std::vector<std::uint8_t> states_;
+};
+
+constexpr std::uint8_t kFree = 1;
+constexpr std::uint8_t kOccupied = 2;
+
 }  // namespace
 }  // namespace internal
 
@@ -55,8 +103,7 @@ std::unique_ptr<octomap::OcTree> build_historical_octree(const TriangleMesh& his
       std::min<std::size_t>(internal::kCandidateSeeds, static_cast<std::size_t>(seeds.rows()));
 
   auto tree = std::make_unique<octomap::OcTree>(resolution);
-  octomap::KeySet free;
-  octomap::KeySet occupied;
+  internal::VoxelStates voxels(*tree, historical.bounds());
   octomap::KeyRay ray;
   std::vector<Eigen::Index> nearest(k);
   std::vector<double> nearest_d2(k);
@@ -81,9 +128,9 @@ std::unique_ptr<octomap::OcTree> build_historical_octree(const TriangleMesh& his
           if (d < 1e-9) continue;
           const auto hit = caster.cast(s, (p - s) / d, d + 0.01);
           if (hit && *hit < d - 0.5 * resolution) continue;  // occluded from this seed
-          occupied.insert(tree->coordToKey(internal::to_point(p)));
+          voxels.raise(tree->coordToKey(internal::to_point(p)), internal::kOccupied);
           if (tree->computeRayKeys(internal::to_point(s), internal::to_point(p), ray)) {
-            free.insert(ray.begin(), ray.end());
+            for (const auto& key : ray) voxels.raise(key, internal::kFree);
           }
           break;
         }
@@ -106,16 +153,15 @@ std::unique_ptr<octomap::OcTree> build_historical_octree(const TriangleMesh& his
       if (range <= 0.0) continue;  // no surface within range: nothing known that way
       const core::Vec3 e = s + range * dir;
       if (tree->computeRayKeys(internal::to_point(s), internal::to_point(e), ray)) {
-        free.insert(ray.begin(), ray.end());
+        for (const auto& key : ray) voxels.raise(key, internal::kFree);
       }
     }
   }
   const float free_log = tree->getClampingThresMinLog();
   const float occupied_log = tree->getClampingThresMaxLog();
-  for (const auto& key : free) {
-    if (occupied.find(key) == occupied.end()) tree->setNodeValue(key, free_log, true);
-  }
-  for (const auto& key : occupied) tree->setNodeValue(key, occupied_log, true);
+  voxels.for_each_known([&](const octomap::OcTreeKey& key, std::uint8_t state) {
+    tree->setNodeValue(key, state == internal::kOccupied ? occupied_log : free_log, true);
+  });
   tree->updateInnerOccupancy();
   tree->prune();
   return tree;
