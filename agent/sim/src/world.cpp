@@ -23,7 +23,7 @@ bool World::in_collision(const core::Vec3& position, const core::PlatformLimits&
   const auto floor = floor_below(position);
   if (!floor) return true;
   const double bottom = *floor + r + kGroundMargin;
-  const double top = std::max(bottom, position.z());
+  const double top = std::max({bottom, position.z(), *floor + limits.height - r});
   // One query settles the common case: nothing within reach of any point of the axis.
   const double half = 0.5 * (top - bottom);
   const core::Vec3 middle(position.x(), position.y(), bottom + half);

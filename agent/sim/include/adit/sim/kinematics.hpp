@@ -21,6 +21,7 @@ class Kinematics {
  public:
   /// Validates `limits` (std::invalid_argument).
   explicit Kinematics(const core::PlatformLimits& limits);
+  /// The validated limits.
   [[nodiscard]] const core::PlatformLimits& limits() const { return limits_; }
 
   /// Advances `state` by `dt` (s, > 0) toward the world-frame velocity `velocity` (m/s) and

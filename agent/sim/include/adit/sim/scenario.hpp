@@ -22,7 +22,7 @@ namespace adit::sim {
 
 /// One inspection task of a scenario: an ROI on the historical surface and its camera.
 struct ScenarioTask {
-  std::string name;
+  std::string name;   ///< unique within the scenario
   core::Polygon roi;  ///< on the historical surface; the normal points into the drift
   core::CameraModel camera;
   core::PlatformKind platform{core::PlatformKind::kGround};  ///< platform meant to inspect it
@@ -33,23 +33,23 @@ struct ScenarioTask {
 
 /// One robot of a scenario and where it starts.
 struct ScenarioRobot {
-  std::string name;
-  core::PlatformLimits limits;
-  core::ViewPose start;  ///< camera mount pose; a ground robot's z is its camera height
+  std::string name;             ///< unique within the scenario
+  core::PlatformLimits limits;  ///< platform kind and motion / body limits
+  core::ViewPose start;         ///< camera mount pose; a ground robot's z is its camera height
 };
 
 /// A scenario: a historical world (what the map knows), the true world (what the robots
 /// meet), tasks and robots. See agent/sim/SCENARIOS.md for the file format.
 struct Scenario {
-  std::string name;
-  std::string description;
-  TriangleMesh historical;  ///< the world as the historical map saw it
-  TriangleMesh truth;       ///< the world as it is now
-  std::vector<ScenarioTask> tasks;
-  std::vector<ScenarioRobot> robots;
-  core::Path survey;           ///< path of the survey that made the historical map, m
-  double map_resolution{0.1};  ///< voxel size of the historical OctoMap, m
-  std::uint64_t seed{1};       ///< seed the generator used
+  std::string name;                   ///< one of `scenario_names()` for generated scenarios
+  std::string description;            ///< what the scenario is for, free text
+  TriangleMesh historical;            ///< the world as the historical map saw it
+  TriangleMesh truth;                 ///< the world as it is now
+  std::vector<ScenarioTask> tasks;    ///< the inspection tasks
+  std::vector<ScenarioRobot> robots;  ///< the robots and their start poses
+  core::Path survey;                  ///< path of the survey that made the historical map, m
+  double map_resolution{0.1};         ///< voxel size of the historical OctoMap, m
+  std::uint64_t seed{1};              ///< seed the generator used
   /// The historical OctoMap file: set by `write_scenario` and `load_scenario`.
   std::filesystem::path historical_map_path;
 };

@@ -50,6 +50,7 @@ class Lidar {
  public:
   /// Validates the configuration (std::invalid_argument) and tabulates the beam directions.
   explicit Lidar(const LidarConfig& config);
+  /// The validated configuration.
   [[nodiscard]] const LidarConfig& config() const { return config_; }
   /// One sweep from the body pose (`position`, `yaw`): world-frame returns, stamped `stamp_s`.
   [[nodiscard]] agent::PointCloud scan(const RayCaster& world, const core::Vec3& position,
@@ -66,6 +67,7 @@ class DepthCamera {
  public:
   /// Validates the configuration (std::invalid_argument) and tabulates the pixel rays.
   explicit DepthCamera(const DepthCameraConfig& config);
+  /// The validated configuration.
   [[nodiscard]] const DepthCameraConfig& config() const { return config_; }
   /// The optical-frame pose of the camera on a body at (`position`, `yaw`).
   [[nodiscard]] Eigen::Isometry3d world_from_camera(const core::Vec3& position, double yaw) const;

@@ -19,10 +19,10 @@ struct SimulationConfig {
   double step_s{0.01};    ///< fixed integration step of the simulated clock, s (> 0)
   double speed{0.0};      ///< simulated seconds per wall second when paced; 0 = as fast as possible
   std::uint64_t seed{1};  ///< seed of every noise source (same seed -> same samples)
-  bool lidar_enabled{true};
-  bool camera_enabled{true};
-  LidarConfig lidar;
-  DepthCameraConfig camera;
+  bool lidar_enabled{true};       ///< false: no LiDAR sweeps (latest_scan() stays at none)
+  bool camera_enabled{true};      ///< false: no depth images
+  LidarConfig lidar;              ///< the LiDAR (default Ouster OS-0-like, 32 x 512 at 10 Hz)
+  DepthCameraConfig camera;       ///< the depth camera (default 160 x 100 at 5 Hz, 69.5 x 45 deg)
   double command_timeout_s{0.5};  ///< brake to a stop after this long without a command, s
   double battery_drain_per_s{1.0 / 7200.0};  ///< state-of-charge lost per second (2 h idle)
   double battery_drain_per_m{1.0 / 5000.0};  ///< state-of-charge lost per metre travelled

@@ -16,7 +16,9 @@ class World {
   /// Builds the ray caster; throws std::invalid_argument for an invalid or empty mesh.
   explicit World(TriangleMesh mesh);
 
+  /// The true world's mesh.
   [[nodiscard]] const TriangleMesh& mesh() const { return mesh_; }
+  /// The ray caster over `mesh()`.
   [[nodiscard]] const RayCaster& caster() const { return caster_; }
 
   /// Distance (m) from `point` to the nearest surface, capped at `max_distance`.
@@ -27,8 +29,9 @@ class World {
                                                   double max_drop = 5.0) const;
 
   /// Whether a robot body with camera mount at `position` touches the world. Aerial: a
-  /// sphere of `limits.radius`. Ground: a vertical capsule of `limits.radius` from
-  /// `radius + kGroundMargin` above the floor below to the camera (the floor itself is not a
+  /// sphere of `limits.radius`. Ground: a vertical capsule of `limits.radius` whose axis runs
+  /// from `radius + kGroundMargin` above the floor below up to the camera or to
+  /// `height - radius` above the floor, whichever is higher (the floor itself is not a
   /// collision). A ground pose with no floor below within 5 m counts as in collision.
   [[nodiscard]] bool in_collision(const core::Vec3& position,
                                   const core::PlatformLimits& limits) const;
