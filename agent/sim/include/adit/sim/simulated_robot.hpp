@@ -39,7 +39,8 @@ struct SimulationConfig {
 /// CPU allows, otherwise paced to `speed` x real time. Deterministic: the same world,
 /// configuration, seed and command sequence give identical samples. A step that would bring
 /// the body into contact with the world does not move it (velocity zeroed) and is counted in
-/// `contacts()`. Odometry is the true pose. Thread-safe (one internal mutex).
+/// `contacts()`. Odometry is the true pose. An empty battery (0) holds the robot still.
+/// Thread-safe (one internal mutex, taken per step).
 class SimulatedRobot final : public agent::RobotBackend {
  public:
   /// Places the robot at `start` (a ground robot's z is clamped to its camera height range
