@@ -80,15 +80,17 @@ agent::CameraIntrinsics DepthCameraConfig::intrinsics() const {
 Lidar::Lidar(const LidarConfig& config) : config_(config) {
   config_.validate();
   body_directions_.reserve(static_cast<std::size_t>(config_.beams * config_.columns));
-  for (int c = 0; c < config_.columns; ++c) {
-    const double azimuth = 2.0 * std::numbers::pi * c / config_.columns;
-    for (int b = 0; b < config_.beams; ++b) {
-      const double elevation =
-          internal::kDegToRad *
-          (config_.beams == 1
-               ? 0.5 * (config_.vertical_min_deg + config_.vertical_max_deg)
-               : config_.vertical_min_deg + (config_.vertical_max_deg - config_.vertical_min_deg) *
-                                                b / (config_.beams - 1));
+  // Beam by beam (ring order): neighbouring rays differ by one column, so 16-ray packets
+  // stay coherent.
+  for (int b = 0; b < config_.beams; ++b) {
+    const double elevation =
+        internal::kDegToRad *
+        (config_.beams == 1
+             ? 0.5 * (config_.vertical_min_deg + config_.vertical_max_deg)
+             : config_.vertical_min_deg +
+                   (config_.vertical_max_deg - config_.vertical_min_deg) * b / (config_.beams - 1));
+    for (int c = 0; c < config_.columns; ++c) {
+      const double azimuth = 2.0 * std::numbers::pi * c / config_.columns;
       body_directions_.emplace_back(static_cast<float>(std::cos(elevation) * std::cos(azimuth)),
                                     static_cast<float>(std::cos(elevation) * std::sin(azimuth)),
                                     static_cast<float>(std::sin(elevation)));
