@@ -1,0 +1,77 @@
+#pragma once
+
+#include "adit/core/platform.hpp"
+#include "adit/mapping/occupancy_map.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+namespace adit::mapping {
+
+namespace internal {
+class VoxelGrid;
+}
+
+/// Collision checks of one platform's body against a snapshot of a map.
+///
+/// Blocked voxels are occupied ones and, unless `unknown_is_free`, unknown ones (and everything
+/// outside the map). Bodies:
+/// - aerial: a sphere of `radius` around the position;
+/// - ground: the position is the point on the floor under the body's centre; valid when the
+///   voxel below it is blocked (support), and a vertical cylinder of `radius` from the floor
+///   to `height` above it touches no blocked voxel. Positions snap to the floor within one
+///   voxel up or down, and along a segment the floor may step by at most one voxel per
+///   sample.
+/// Segments are sampled at `step()` = resolution / 2, symmetrically (a->b and b->a test the
+/// same points). The map is copied at construction: rebuild the checker after the map
+/// changes. Immutable; thread-safe.
+class CollisionChecker {
+ public:
+  /// Throws std::invalid_argument when `platform` fails validate() or the map is empty.
+  CollisionChecker(const OccupancyMap& map, const core::PlatformLimits& platform,
+                   bool unknown_is_free = false);
+  ~CollisionChecker();
+  CollisionChecker(CollisionChecker&&) noexcept;
+  CollisionChecker& operator=(CollisionChecker&&) noexcept;
+
+  /// Voxel edge of the map, metres.
+  [[nodiscard]] double resolution() const;
+  /// Distance between samples along a segment, metres.
+  [[nodiscard]] double step() const;
+  /// The platform whose body is checked.
+  [[nodiscard]] const core::PlatformLimits& platform() const { return platform_; }
+  /// OccupancyMap::checksum() of the map this checker was built from.
+  [[nodiscard]] std::uint64_t map_checksum() const { return map_checksum_; }
+  /// Box of the map snapshot, metres.
+  [[nodiscard]] Box bounds() const;
+
+  /// True when the body at `p` touches no blocked voxel (and, ground, stands on a floor).
+  [[nodiscard]] bool is_free(const Vec3& p) const;
+  /// True when every sample from `a` to `b` is free (ground: with continuous floor).
+  [[nodiscard]] bool segment_free(const Vec3& a, const Vec3& b) const;
+  /// Index i of the first segment path[i] -> path[i+1] that is not free (a single-point path
+  /// checks that point as segment 0); nullopt when the whole path is free.
+  [[nodiscard]] std::optional<std::size_t> first_blocked_segment(const core::Path& path) const;
+  /// The valid position for `p`: aerial `p` itself when free; ground the floor point of the
+  /// column under `p` within `max_drop_m` below it (e.g. a camera height). nullopt if none.
+  [[nodiscard]] std::optional<Vec3> valid_position(const Vec3& p, double max_drop_m) const;
+  /// Every valid voxel position (aerial: free voxel centres; ground: floor points of standing
+  /// voxels), in a fixed order; the fine grid used by the pathway graph and path planner.
+  [[nodiscard]] std::vector<Vec3> valid_positions() const;
+
+  /// Internal grid (for the mapping library's own algorithms).
+  [[nodiscard]] const internal::VoxelGrid& grid() const { return *grid_; }
+
+ private:
+  [[nodiscard]] int body_layers() const;
+  [[nodiscard]] std::optional<int> stand_level(const Vec3& p) const;
+
+  core::PlatformLimits platform_;
+  std::uint64_t map_checksum_{0};
+  std::unique_ptr<internal::VoxelGrid> grid_;
+};
+
+}  // namespace adit::mapping

@@ -1,0 +1,68 @@
+#pragma once
+
+#include "adit/mapping/collision_checker.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+namespace adit::mapping {
+
+/// Outcome of a planning request.
+enum class PlanStatus {
+  kSuccess,           ///< an exact, collision-free path
+  kStartInCollision,  ///< the start is not a valid position
+  kGoalInCollision,   ///< the goal is not a valid position
+  kUnreachable,       ///< start and goal are not connected at the map's resolution
+  kTimeout,           ///< connected, but no exact solution within the time budget
+};
+
+/// Stable lower-case name ("success", "start_in_collision", ...).
+[[nodiscard]] std::string_view to_string(PlanStatus status);
+
+/// A planned path, or why there is none.
+struct PlanResult {
+  PlanStatus status{PlanStatus::kTimeout};
+  std::string reason;  ///< human-readable; empty on success
+  core::Path path;     ///< start..goal (ground: floor points); empty unless kSuccess
+  double length_m{0.0};
+  double planning_time_s{0.0};
+
+  [[nodiscard]] bool ok() const { return status == PlanStatus::kSuccess; }
+};
+
+/// Planner settings.
+struct PlannerOptions {
+  double time_budget_s{1.0};      ///< OMPL solve time, > 0
+  double simplify_budget_s{0.2};  ///< path simplification time, >= 0
+  std::uint32_t seed{0};  ///< 0: OMPL's own seed; otherwise ompl::RNG::setSeed (once per process)
+
+  /// Throws std::invalid_argument naming a non-finite or out-of-range field.
+  void validate() const;
+};
+
+/// Start -> goal paths with OMPL (RRT-Connect in R^3, sampling valid voxels, motions checked by
+/// CollisionChecker::segment_free, validity resolution 0.5 voxel / extent, shortcut
+/// simplification; only EXACT_SOLUTION counts). Ground robots plan over floor points.
+///
+/// Refers to `checker`, which must outlive it. Each call builds its own OMPL problem, so
+/// concurrent calls are safe.
+class PathPlanner {
+ public:
+  /// Throws std::invalid_argument on bad options.
+  explicit PathPlanner(const CollisionChecker& checker, PlannerOptions options = {});
+
+  /// Plans from `start` to `goal` (ground: snapped to the floor within the body height).
+  [[nodiscard]] PlanResult plan(const Vec3& start, const Vec3& goal) const;
+  /// Re-plans the first blocked segment of `path` over this planner's (current) map: from the
+  /// waypoint before the blockage to the first valid waypoint after it, spliced into the rest.
+  /// kSuccess with the path unchanged when nothing is blocked; throws std::invalid_argument
+  /// on an empty or non-finite path.
+  [[nodiscard]] PlanResult replan_blocked(const core::Path& path) const;
+
+ private:
+  const CollisionChecker* checker_;
+  PlannerOptions options_;
+};
+
+}  // namespace adit::mapping

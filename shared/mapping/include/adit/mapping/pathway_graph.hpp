@@ -1,0 +1,93 @@
+#pragma once
+
+#include "adit/mapping/collision_checker.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <unordered_map>
+#include <vector>
+
+namespace adit::mapping {
+
+/// Build parameters of a pathway graph; 0 picks the default noted.
+struct GraphOptions {
+  double node_spacing_m{0.0};       ///< block edge per node; default max(2 radius, 2 voxels)
+  double connection_radius_m{0.0};  ///< longest edge; default 2.9 node spacings
+
+  /// Throws std::invalid_argument on a negative or non-finite value.
+  void validate() const;
+};
+
+/// Where a position joins the graph: its straight, collision-free connections to nodes.
+struct Anchor {
+  Vec3 position{Vec3::Zero()};
+  std::vector<std::uint32_t> nodes;  ///< node indices reachable in a straight line
+  std::vector<double> costs;         ///< length of each connection, metres
+};
+
+/// The sparse roadmap of METHOD.md §2: traversable distances for one platform over one map
+/// version.
+///
+/// Nodes: the space is cut into blocks of `node_spacing`; each block with valid positions gets
+/// one node at its valid position of largest clearance (DistanceMap), so narrow doors keep a
+/// node. Edges: straight collision-free segments (CollisionChecker::segment_free) between
+/// nodes within `connection_radius`. A query position joins the graph by straight connections
+/// to the nodes it sees within the connection radius (two positions that see each other also
+/// get their direct segment); distances are exact Dijkstra over that graph. Unreachable is
+/// nullopt, never a large number.
+///
+/// The graph refers to the checker it was built or loaded with: that checker must outlive it.
+/// Immutable; thread-safe for queries.
+class PathwayGraph {
+ public:
+  /// Builds over the checker's map and platform; throws std::invalid_argument on bad options.
+  [[nodiscard]] static PathwayGraph build(const CollisionChecker& checker,
+                                          const GraphOptions& options = {});
+  /// Loads `to_bytes()` output; throws std::invalid_argument when the bytes are truncated or
+  /// corrupt, or were built for another map checksum or platform than `checker`'s.
+  [[nodiscard]] static PathwayGraph from_bytes(std::span<const std::uint8_t> bytes,
+                                               const CollisionChecker& checker);
+  /// Compact serialisation (nodes, CSR edges, build parameters, map checksum, own checksum).
+  [[nodiscard]] std::vector<std::uint8_t> to_bytes() const;
+
+  [[nodiscard]] std::size_t node_count() const { return nodes_.size(); }
+  /// Undirected edges.
+  [[nodiscard]] std::size_t edge_count() const { return targets_.size() / 2; }
+  /// Node positions, metres.
+  [[nodiscard]] const std::vector<Vec3>& nodes() const { return nodes_; }
+  /// Parameters actually used (defaults resolved).
+  [[nodiscard]] const GraphOptions& options() const { return options_; }
+
+  /// Connections of `p` to the graph; nullopt when `p` is not a valid position or sees no node.
+  [[nodiscard]] std::optional<Anchor> anchor(const Vec3& p) const;
+  /// Traversable distance (m) from `source` to each target (one graph search); nullopt for an
+  /// unreachable target or an invalid source/target.
+  [[nodiscard]] std::vector<std::optional<double>> distances_from(
+      const Vec3& source, std::span<const Vec3> targets) const;
+  /// As above with anchors computed once by the caller (nullopt target: unreachable).
+  [[nodiscard]] std::vector<std::optional<double>> distances_from(
+      const Anchor& source, std::span<const std::optional<Anchor>> targets) const;
+  /// Distances from every source to every target: result[s][t]; targets anchored once.
+  [[nodiscard]] std::vector<std::vector<std::optional<double>>> distance_matrix(
+      std::span<const Vec3> sources, std::span<const Vec3> targets) const;
+  /// The shortest path from `a` to `b` (both included) over the graph; nullopt if unreachable.
+  [[nodiscard]] std::optional<core::Path> path(const Vec3& a, const Vec3& b) const;
+
+ private:
+  PathwayGraph(const CollisionChecker& checker, GraphOptions options);
+  void dijkstra(const Anchor& source, std::span<const std::uint32_t> wanted,
+                std::vector<double>& dist, std::vector<std::uint32_t>* parent) const;
+  [[nodiscard]] std::optional<double> direct(const Anchor& a, const Anchor& b) const;
+
+  const CollisionChecker* checker_;
+  GraphOptions options_;
+  std::vector<Vec3> nodes_;
+  std::vector<std::uint32_t> offsets_;  ///< CSR: edges of node i in [offsets_[i], offsets_[i+1])
+  std::vector<std::uint32_t> targets_;
+  std::vector<float> lengths_;
+  std::unordered_map<std::uint64_t, std::uint32_t> block_node_;  ///< block key -> node
+};
+
+}  // namespace adit::mapping

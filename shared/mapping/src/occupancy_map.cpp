@@ -1,0 +1,295 @@
+#include "adit/mapping/occupancy_map.hpp"
+
+#include "adit/core/checksum.hpp"
+
+#include <octomap/OcTree.h>
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace adit::mapping {
+namespace {
+
+constexpr std::string_view kBtHeader = "# Octomap OcTree binary file";
+constexpr std::string_view kOtHeader = "# Octomap OcTree file";
+
+void check_resolution(double res, std::string_view where) {
+  if (!std::isfinite(res) || res < OccupancyMap::kMinResolution ||
+      res > OccupancyMap::kMaxResolution) {
+    throw std::invalid_argument(std::string(where) + ": resolution " + std::to_string(res) +
+                                " m is outside the accepted [" +
+                                std::to_string(OccupancyMap::kMinResolution) + ", " +
+                                std::to_string(OccupancyMap::kMaxResolution) + "] m");
+  }
+}
+
+// Reads the text header shared by .bt and .ot up to the "data" line and validates it, so that
+// a wrong header or an absurd resolution is reported before OctoMap parses anything.
+void check_header(std::istream& in, std::string_view expected_first, std::string_view what) {
+  std::string line;
+  if (!std::getline(in, line) || line.compare(0, expected_first.size(), expected_first) != 0) {
+    throw std::invalid_argument(std::string(what) +
+                                ": wrong header: the first line must start with '" +
+                                std::string(expected_first) + "'");
+  }
+  bool have_res = false;
+  bool have_size = false;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line[0] == '#') continue;
+    std::istringstream fields(line);
+    std::string key;
+    fields >> key;
+    if (key == "data") {
+      if (!have_res || !have_size) {
+        throw std::invalid_argument(std::string(what) + ": header lacks 'res' or 'size'");
+      }
+      return;
+    }
+    if (key == "res") {
+      double res = 0.0;
+      if (!(fields >> res)) throw std::invalid_argument(std::string(what) + ": bad 'res' line");
+      check_resolution(res, what);
+      have_res = true;
+    } else if (key == "size") {
+      long long size = 0;
+      if (!(fields >> size) || size < 0) {
+        throw std::invalid_argument(std::string(what) + ": bad 'size' line");
+      }
+      have_size = true;
+    } else if (key == "id") {
+      std::string id;
+      fields >> id;
+      if (expected_first == kOtHeader && id != "OcTree") {
+        throw std::invalid_argument(std::string(what) + ": tree type '" + id +
+                                    "' is not supported; accepted: OcTree");
+      }
+    }
+  }
+  throw std::invalid_argument(std::string(what) + ": truncated header (no 'data' line)");
+}
+
+std::string as_string(std::span<const std::uint8_t> bytes) {
+  return {reinterpret_cast<const char*>(bytes.data()), bytes.size()};
+}
+
+}  // namespace
+
+bool Box::contains(const Vec3& p) const {
+  return (p.array() >= min.array()).all() && (p.array() <= max.array()).all();
+}
+
+std::string_view to_string(MapFormat format) { return format == MapFormat::kBt ? "bt" : "ot"; }
+
+MapFormat map_format_from_string(std::string_view name) {
+  if (name == "bt") return MapFormat::kBt;
+  if (name == "ot") return MapFormat::kOt;
+  throw std::invalid_argument("map format '" + std::string(name) + "' unknown; accepted: bt, ot");
+}
+
+OccupancyMap::OccupancyMap(double resolution_m) {
+  check_resolution(resolution_m, "map");
+  tree_ = std::make_unique<octomap::OcTree>(resolution_m);
+}
+
+OccupancyMap::OccupancyMap(std::unique_ptr<octomap::OcTree> tree) : tree_(std::move(tree)) {
+  if (!tree_) throw std::invalid_argument("map: tree is null");
+  check_resolution(tree_->getResolution(), "map");
+}
+
+OccupancyMap::~OccupancyMap() = default;
+OccupancyMap::OccupancyMap(const OccupancyMap& other)
+    : tree_(std::make_unique<octomap::OcTree>(*other.tree_)) {}
+OccupancyMap& OccupancyMap::operator=(const OccupancyMap& other) {
+  if (this != &other) tree_ = std::make_unique<octomap::OcTree>(*other.tree_);
+  return *this;
+}
+OccupancyMap::OccupancyMap(OccupancyMap&& other) noexcept = default;
+OccupancyMap& OccupancyMap::operator=(OccupancyMap&& other) noexcept = default;
+
+OccupancyMap OccupancyMap::from_bytes(std::span<const std::uint8_t> bytes, MapFormat format) {
+  const std::string text = as_string(bytes);
+  const std::string what = format == MapFormat::kBt ? "map (.bt)" : "map (.ot)";
+  {
+    std::istringstream header(text);
+    check_header(header, format == MapFormat::kBt ? kBtHeader : kOtHeader, what);
+  }
+  std::istringstream in(text);
+  if (format == MapFormat::kBt) {
+    auto tree = std::make_unique<octomap::OcTree>(0.1);
+    if (!tree->readBinary(in) || in.bad()) {
+      throw std::invalid_argument(what + ": truncated or corrupt tree data");
+    }
+    return OccupancyMap(std::move(tree));
+  }
+  std::unique_ptr<octomap::AbstractOcTree> abstract(octomap::AbstractOcTree::read(in));
+  auto* tree = dynamic_cast<octomap::OcTree*>(abstract.get());
+  if (tree == nullptr || in.fail()) {
+    throw std::invalid_argument(what + ": truncated or corrupt tree data");
+  }
+  static_cast<void>(abstract.release());
+  return OccupancyMap(std::unique_ptr<octomap::OcTree>(tree));
+}
+
+OccupancyMap OccupancyMap::from_blob(const core::MapBlob& blob) {
+  const MapFormat format = map_format_from_string(blob.format);
+  if (core::checksum64(blob.bytes) != blob.checksum) {
+    throw std::invalid_argument("map blob '" + blob.map_id + "' v" + std::to_string(blob.version) +
+                                ": checksum does not match the bytes");
+  }
+  return from_bytes(blob.bytes, format);
+}
+
+std::vector<std::uint8_t> OccupancyMap::to_bytes(MapFormat format) const {
+  std::ostringstream out;
+  const bool ok = format == MapFormat::kBt ? tree_->writeBinaryConst(out) : tree_->write(out);
+  if (!ok) throw std::runtime_error("map: OctoMap failed to serialise the tree");
+  const std::string s = out.str();
+  return {s.begin(), s.end()};
+}
+
+core::MapBlob OccupancyMap::to_blob(const std::string& map_id, std::uint64_t version,
+                                    MapFormat format) const {
+  if (map_id.empty()) throw std::invalid_argument("map blob: map_id must not be empty");
+  core::MapBlob blob;
+  blob.map_id = map_id;
+  blob.version = version;
+  blob.format = std::string(to_string(format));
+  blob.bytes = to_bytes(format);
+  blob.checksum = core::checksum64(blob.bytes);
+  return blob;
+}
+
+std::uint64_t OccupancyMap::checksum() const { return core::checksum64(to_bytes(MapFormat::kBt)); }
+
+double OccupancyMap::resolution() const { return tree_->getResolution(); }
+
+std::optional<Box> OccupancyMap::bounds() const {
+  if (tree_->size() == 0) return std::nullopt;
+  Box box;
+  tree_->getMetricMin(box.min.x(), box.min.y(), box.min.z());
+  tree_->getMetricMax(box.max.x(), box.max.y(), box.max.z());
+  return box;
+}
+
+Occupancy OccupancyMap::occupancy(const Vec3& p) const {
+  octomap::OcTreeKey key;
+  if (!p.allFinite() || !tree_->coordToKeyChecked(p.x(), p.y(), p.z(), key)) {
+    return Occupancy::kUnknown;
+  }
+  const octomap::OcTreeNode* node = tree_->search(key);
+  if (node == nullptr) return Occupancy::kUnknown;
+  return tree_->isNodeOccupied(node) ? Occupancy::kOccupied : Occupancy::kFree;
+}
+
+MapStatistics OccupancyMap::statistics() const {
+  MapStatistics s;
+  s.tree_nodes = tree_->size();
+  s.memory_bytes = tree_->memoryUsage();
+  const double res = resolution();
+  for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
+    const auto n = static_cast<std::size_t>(std::lround(std::pow(it.getSize() / res, 3)));
+    (tree_->isNodeOccupied(*it) ? s.occupied_voxels : s.free_voxels) += n;
+  }
+  s.occupied_volume_m3 = static_cast<double>(s.occupied_voxels) * res * res * res;
+  s.free_volume_m3 = static_cast<double>(s.free_voxels) * res * res * res;
+  s.known_bounds = bounds();
+  return s;
+}
+
+namespace {
+
+octomap::OcTreeKey key_of(const octomap::OcTree& tree, const Vec3& p, std::string_view field) {
+  core::require_finite(p, field);
+  octomap::OcTreeKey key;
+  if (!tree.coordToKeyChecked(p.x(), p.y(), p.z(), key)) {
+    throw std::invalid_argument(std::string(field) +
+                                ": point is outside the map's key range (+-32768 voxels)");
+  }
+  return key;
+}
+
+void set_key(octomap::OcTree& tree, const octomap::OcTreeKey& key, Occupancy state) {
+  switch (state) {
+    case Occupancy::kOccupied: tree.setNodeValue(key, tree.getClampingThresMaxLog(), true); break;
+    case Occupancy::kFree: tree.setNodeValue(key, tree.getClampingThresMinLog(), true); break;
+    case Occupancy::kUnknown: tree.deleteNode(key); break;
+  }
+}
+
+}  // namespace
+
+void OccupancyMap::set(const Vec3& p, Occupancy state) {
+  set_key(*tree_, key_of(*tree_, p, "map.set point"), state);
+  tree_->updateInnerOccupancy();
+}
+
+void OccupancyMap::set_box(const Box& box, Occupancy state) {
+  const octomap::OcTreeKey lo = key_of(*tree_, box.min, "map.set_box min");
+  const octomap::OcTreeKey hi = key_of(*tree_, box.max, "map.set_box max");
+  for (unsigned z = lo[2]; z <= hi[2]; ++z) {
+    for (unsigned y = lo[1]; y <= hi[1]; ++y) {
+      for (unsigned x = lo[0]; x <= hi[0]; ++x) {
+        const octomap::OcTreeKey key(static_cast<octomap::key_type>(x),
+                                     static_cast<octomap::key_type>(y),
+                                     static_cast<octomap::key_type>(z));
+        const octomap::point3d c = tree_->keyToCoord(key);
+        if (box.contains(Vec3(c.x(), c.y(), c.z()))) set_key(*tree_, key, state);
+      }
+    }
+  }
+  tree_->updateInnerOccupancy();
+}
+
+void OccupancyMap::insert_scan(const Vec3& origin, std::span<const Vec3> points,
+                               double max_range_m) {
+  core::require_finite(origin, "scan origin");
+  if (!std::isfinite(max_range_m) || max_range_m <= 0.0) {
+    throw std::invalid_argument("scan max_range_m must be finite and > 0");
+  }
+  octomap::Pointcloud cloud;
+  cloud.reserve(points.size());
+  for (const Vec3& p : points) {
+    core::require_finite(p, "scan point");
+    cloud.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                    static_cast<float>(p.z()));
+  }
+  tree_->insertPointCloud(
+      cloud,
+      octomap::point3d(static_cast<float>(origin.x()), static_cast<float>(origin.y()),
+                       static_cast<float>(origin.z())),
+      max_range_m, true, true);
+  tree_->updateInnerOccupancy();
+}
+
+void OccupancyMap::fill_unknown_from(const OccupancyMap& prior) {
+  if (std::abs(prior.resolution() - resolution()) > 1e-9) {
+    throw std::invalid_argument("map.fill_unknown_from: prior resolution " +
+                                std::to_string(prior.resolution()) + " m differs from " +
+                                std::to_string(resolution()) + " m");
+  }
+  const octomap::OcTree& src = prior.tree();
+  const double res = resolution();
+  for (auto it = src.begin_leafs(), end = src.end_leafs(); it != end; ++it) {
+    const int n = static_cast<int>(std::lround(it.getSize() / res));
+    const double half = it.getSize() / 2.0;
+    const octomap::point3d c = it.getCoordinate();
+    const octomap::OcTreeKey first =
+        src.coordToKey(c.x() - half + res / 2, c.y() - half + res / 2, c.z() - half + res / 2);
+    const float value = it->getLogOdds();
+    for (int dz = 0; dz < n; ++dz) {
+      for (int dy = 0; dy < n; ++dy) {
+        for (int dx = 0; dx < n; ++dx) {
+          const octomap::OcTreeKey key(static_cast<octomap::key_type>(first[0] + dx),
+                                       static_cast<octomap::key_type>(first[1] + dy),
+                                       static_cast<octomap::key_type>(first[2] + dz));
+          if (tree_->search(key) == nullptr) tree_->setNodeValue(key, value, true);
+        }
+      }
+    }
+  }
+  tree_->updateInnerOccupancy();
+}
+
+}  // namespace adit::mapping

@@ -1,0 +1,70 @@
+#pragma once
+
+#include "adit/mapping/occupancy_map.hpp"
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+namespace octomap {
+class OcTree;
+}
+
+namespace adit::mapping::internal {
+
+/// Integer voxel index inside a VoxelGrid.
+using Index3 = std::array<int, 3>;
+
+/// A dense bit grid of "blocked" voxels aligned with an OctoMap's keys: occupied voxels, and
+/// unknown ones unless `unknown_is_free`. Outside the grid counts as unknown. Immutable after
+/// construction; thread-safe.
+class VoxelGrid {
+ public:
+  /// Largest grid accepted, voxels.
+  static constexpr std::int64_t kMaxCells = 2'000'000'000;
+
+  /// Covers every known voxel of `tree` plus `pad` voxels on each side (or only `region` when
+  /// given); throws std::invalid_argument for an empty tree or a grid over kMaxCells.
+  VoxelGrid(const octomap::OcTree& tree, bool unknown_is_free, int pad,
+            const std::optional<Box>& region = std::nullopt);
+
+  [[nodiscard]] double resolution() const { return res_; }
+  [[nodiscard]] const Index3& size() const { return size_; }
+  [[nodiscard]] bool unknown_is_free() const { return unknown_is_free_; }
+  /// World box of the grid, metres.
+  [[nodiscard]] Box box() const;
+
+  [[nodiscard]] bool inside(const Index3& i) const {
+    return i[0] >= 0 && i[1] >= 0 && i[2] >= 0 && i[0] < size_[0] && i[1] < size_[1] &&
+           i[2] < size_[2];
+  }
+  [[nodiscard]] bool blocked(const Index3& i) const {
+    if (!inside(i)) return !unknown_is_free_;
+    const std::uint64_t n = linear(i);
+    return ((bits_[n >> 6] >> (n & 63)) & 1U) != 0;
+  }
+  /// Index of the voxel containing `p` (may be outside the grid).
+  [[nodiscard]] Index3 index_of(const Vec3& p) const;
+  /// Centre of voxel `i`, metres.
+  [[nodiscard]] Vec3 centre(const Index3& i) const;
+  /// Lower corner of voxel `i`, metres.
+  [[nodiscard]] Vec3 corner(const Index3& i) const;
+  [[nodiscard]] std::uint64_t linear(const Index3& i) const {
+    return (static_cast<std::uint64_t>(i[2]) * static_cast<std::uint64_t>(size_[1]) +
+            static_cast<std::uint64_t>(i[1])) *
+               static_cast<std::uint64_t>(size_[0]) +
+           static_cast<std::uint64_t>(i[0]);
+  }
+
+ private:
+  void fill(const Index3& lo, int cells, bool value);
+
+  double res_{0.0};
+  Vec3 origin_{Vec3::Zero()};  ///< lower corner of voxel {0, 0, 0}
+  Index3 size_{0, 0, 0};
+  bool unknown_is_free_{false};
+  std::vector<std::uint64_t> bits_;
+};
+
+}  // namespace adit::mapping::internal
