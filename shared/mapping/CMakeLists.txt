@@ -3,8 +3,12 @@ add_library(adit_mapping
   src/collision_checker.cpp
   src/distance_map.cpp
   src/free_space.cpp
+  src/map_change.cpp
   src/occupancy_map.cpp
+  src/path_planner.cpp
+  src/pathway_graph.cpp
   src/point_cloud_io.cpp
+  src/pose_repair.cpp
   src/voxel_grid.cpp
 )
 add_library(adit::mapping ALIAS adit_mapping)

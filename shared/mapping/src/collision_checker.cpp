@@ -133,6 +133,13 @@ std::optional<Vec3> CollisionChecker::valid_position(const Vec3& p, double max_d
   return std::nullopt;
 }
 
+std::optional<Vec3> CollisionChecker::snap(const Vec3& p) const {
+  const double drop = platform_.kind == core::PlatformKind::kGround
+                          ? std::max(platform_.camera_z_max, platform_.height) + resolution()
+                          : 0.0;
+  return valid_position(p, drop);
+}
+
 std::vector<Vec3> CollisionChecker::valid_positions() const {
   std::vector<Vec3> out;
   const VoxelGrid& g = *grid_;

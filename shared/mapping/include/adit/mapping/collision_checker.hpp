@@ -58,6 +58,9 @@ class CollisionChecker {
   /// The valid position for `p`: aerial `p` itself when free; ground the floor point of the
   /// column under `p` within `max_drop_m` below it (e.g. a camera height). nullopt if none.
   [[nodiscard]] std::optional<Vec3> valid_position(const Vec3& p, double max_drop_m) const;
+  /// valid_position with the platform's own drop: ground max(camera_z_max, height) + one voxel
+  /// (so body-centre and camera positions find their floor), aerial none.
+  [[nodiscard]] std::optional<Vec3> snap(const Vec3& p) const;
   /// Every valid voxel position (aerial: free voxel centres; ground: floor points of standing
   /// voxels), in a fixed order; the fine grid used by the pathway graph and path planner.
   [[nodiscard]] std::vector<Vec3> valid_positions() const;

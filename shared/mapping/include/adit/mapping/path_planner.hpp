@@ -4,7 +4,10 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <unordered_map>
+#include <vector>
 
 namespace adit::mapping {
 
@@ -43,7 +46,11 @@ struct PlannerOptions {
 
 /// Start -> goal paths with OMPL (RRT-Connect in R^3, sampling valid voxels, motions checked by
 /// CollisionChecker::segment_free, validity resolution 0.5 voxel / extent, shortcut
-/// simplification; only EXACT_SOLUTION counts). Ground robots plan over floor points.
+/// simplification; only EXACT_SOLUTION counts). Ground robots plan over floor points; start
+/// and goal go through CollisionChecker::snap. kUnreachable is decided before planning from
+/// the connected components of the valid voxels (26-neighbourhood; ground: 8-neighbourhood,
+/// floor steps of one voxel). For reproducible runs call ompl::RNG::setSeed once before the
+/// first plan. OMPL logs at WARN.
 ///
 /// Refers to `checker`, which must outlive it. Each call builds its own OMPL problem, so
 /// concurrent calls are safe.
@@ -61,8 +68,13 @@ class PathPlanner {
   [[nodiscard]] PlanResult replan_blocked(const core::Path& path) const;
 
  private:
+  [[nodiscard]] std::optional<std::uint32_t> component_of(const Vec3& p) const;
+
   const CollisionChecker* checker_;
   PlannerOptions options_;
+  std::vector<Vec3> cells_;                                ///< valid voxel positions
+  std::unordered_map<std::uint64_t, std::uint32_t> cell_;  ///< voxel key -> index in cells_
+  std::vector<std::uint32_t> component_;                   ///< component label per cell
 };
 
 }  // namespace adit::mapping

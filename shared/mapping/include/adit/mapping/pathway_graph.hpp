@@ -31,12 +31,12 @@ struct Anchor {
 /// version.
 ///
 /// Nodes: the space is cut into blocks of `node_spacing`; each block with valid positions gets
-/// one node at its valid position of largest clearance (DistanceMap), so narrow doors keep a
-/// node. Edges: straight collision-free segments (CollisionChecker::segment_free) between
-/// nodes within `connection_radius`. A query position joins the graph by straight connections
-/// to the nodes it sees within the connection radius (two positions that see each other also
-/// get their direct segment); distances are exact Dijkstra over that graph. Unreachable is
-/// nullopt, never a large number.
+/// one node, at its valid voxel nearest the block's centre among those whose neighbours are
+/// valid too (a margin from walls), so narrow doors keep a node. Edges: straight collision-free
+/// segments (CollisionChecker::segment_free) between nodes within `connection_radius`. A query
+/// position joins the graph by straight connections to the nodes it sees within the connection
+/// radius (two positions that see each other also get their direct segment); distances are exact
+/// Dijkstra over that graph. Unreachable is nullopt, never a large number.
 ///
 /// The graph refers to the checker it was built or loaded with: that checker must outlive it.
 /// Immutable; thread-safe for queries.
@@ -60,7 +60,8 @@ class PathwayGraph {
   /// Parameters actually used (defaults resolved).
   [[nodiscard]] const GraphOptions& options() const { return options_; }
 
-  /// Connections of `p` to the graph; nullopt when `p` is not a valid position or sees no node.
+  /// Connections of `p` to the graph (`p` first goes through CollisionChecker::snap); nullopt when
+  /// `p` is not a valid position or sees no node within twice the connection radius.
   [[nodiscard]] std::optional<Anchor> anchor(const Vec3& p) const;
   /// Traversable distance (m) from `source` to each target (one graph search); nullopt for an
   /// unreachable target or an invalid source/target.
@@ -77,6 +78,7 @@ class PathwayGraph {
 
  private:
   PathwayGraph(const CollisionChecker& checker, GraphOptions options);
+  void index_blocks();
   void dijkstra(const Anchor& source, std::span<const std::uint32_t> wanted,
                 std::vector<double>& dist, std::vector<std::uint32_t>* parent) const;
   [[nodiscard]] std::optional<double> direct(const Anchor& a, const Anchor& b) const;
