@@ -12,42 +12,46 @@ namespace {
 using internal::Index3;
 using internal::VoxelGrid;
 
-// Squared distance from `p` to the box of voxel `i` (only the axes in `axes`).
-double box_distance2(const VoxelGrid& g, const Index3& i, const Vec3& p, int axes) {
-  const Vec3 lo = g.corner(i);
-  double d2 = 0.0;
-  for (int a = 0; a < axes; ++a) {
-    const double d = std::max({lo[a] - p[a], 0.0, p[a] - (lo[a] + g.resolution())});
-    d2 += d * d;
-  }
-  return d2;
-}
-
+// A voxel collides with the body when its centre is closer than radius + res / 2 to the body's
+// centre (sphere) or axis (ground cylinder): the body grown by the voxel's inscribed sphere.
 bool sphere_free(const VoxelGrid& g, const Vec3& p, double r) {
-  const Index3 a = g.index_of(p - Vec3::Constant(r));
-  const Index3 b = g.index_of(p + Vec3::Constant(r));
+  const double reach = r + g.resolution() / 2;
+  const Index3 a = g.index_of(p - Vec3::Constant(reach));
+  const Index3 b = g.index_of(p + Vec3::Constant(reach));
   for (int z = a[2]; z <= b[2]; ++z) {
     for (int y = a[1]; y <= b[1]; ++y) {
       for (int x = a[0]; x <= b[0]; ++x) {
         const Index3 i{x, y, z};
-        if (g.blocked(i) && box_distance2(g, i, p, 3) < r * r) return false;
+        if (g.blocked(i) && (g.centre(i) - p).squaredNorm() < reach * reach) return false;
       }
     }
   }
   return true;
 }
 
-// Ground body standing on the floor voxel below level `iz` with its centre at p.x, p.y.
+// Ground body with its feet on level `iz` and its axis at p.x, p.y: supported by a blocked
+// voxel under the axis or under two of its four side neighbours (the footprint bridges
+// one-voxel holes of a scanned floor), the voxel at the feet free, and the layers above it up to
+// the body height clear of blocked voxels (the feet layer is the one-voxel step allowance).
 bool stands(const VoxelGrid& g, const Vec3& p, int iz, double r, int layers) {
   const Index3 c = g.index_of(p);
-  if (!g.blocked({c[0], c[1], iz - 1}) || g.blocked({c[0], c[1], iz})) return false;
-  const Index3 a = g.index_of(p - Vec3(r, r, 0.0));
-  const Index3 b = g.index_of(p + Vec3(r, r, 0.0));
+  if (g.blocked({c[0], c[1], iz})) return false;
+  if (!g.blocked({c[0], c[1], iz - 1})) {
+    const int sides = static_cast<int>(g.blocked({c[0] + 1, c[1], iz - 1})) +
+                      static_cast<int>(g.blocked({c[0] - 1, c[1], iz - 1})) +
+                      static_cast<int>(g.blocked({c[0], c[1] + 1, iz - 1})) +
+                      static_cast<int>(g.blocked({c[0], c[1] - 1, iz - 1}));
+    if (sides < 2) return false;
+  }
+  const double reach = r + g.resolution() / 2;
+  const Index3 a = g.index_of(p - Vec3(reach, reach, 0.0));
+  const Index3 b = g.index_of(p + Vec3(reach, reach, 0.0));
   for (int z = iz + 1; z <= iz + layers; ++z) {
     for (int y = a[1]; y <= b[1]; ++y) {
       for (int x = a[0]; x <= b[0]; ++x) {
         const Index3 i{x, y, z};
-        if (g.blocked(i) && box_distance2(g, i, p, 2) < r * r) return false;
+        const Vec3 d = g.centre(i) - p;
+        if (g.blocked(i) && d.x() * d.x() + d.y() * d.y() < reach * reach) return false;
       }
     }
   }
@@ -74,14 +78,16 @@ double CollisionChecker::step() const { return grid_->resolution() / 2.0; }
 Box CollisionChecker::bounds() const { return grid_->box(); }
 
 int CollisionChecker::body_layers() const {
-  return std::max(1, static_cast<int>(std::ceil(platform_.height / grid_->resolution() - 1e-9)));
+  // Layers above the feet voxel that the body reaches into.
+  return std::max(1,
+                  static_cast<int>(std::ceil(platform_.height / grid_->resolution() - 1e-9)) - 1);
 }
 
-std::optional<int> CollisionChecker::stand_level(const Vec3& p) const {
+std::optional<int> CollisionChecker::stand_level(const Vec3& p, double radius) const {
   const double zr = std::round((p.z() - grid_->corner({0, 0, 0}).z()) / grid_->resolution());
   const int level = static_cast<int>(std::clamp(zr, -1.0e9, 1.0e9));
   for (const int iz : {level, level - 1, level + 1}) {
-    if (stands(*grid_, p, iz, platform_.radius, body_layers())) return iz;
+    if (stands(*grid_, p, iz, radius, body_layers())) return iz;
   }
   return std::nullopt;
 }
@@ -90,20 +96,24 @@ bool CollisionChecker::is_free(const Vec3& p) const {
   if (!p.allFinite()) return false;
   if (platform_.kind == core::PlatformKind::kAerial)
     return sphere_free(*grid_, p, platform_.radius);
-  return stand_level(p).has_value();
+  return stand_level(p, platform_.radius).has_value();
 }
 
 bool CollisionChecker::segment_free(const Vec3& a, const Vec3& b) const {
   if (!a.allFinite() || !b.allFinite()) return false;
   const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step())));
+  // Every point of the segment lies within half a sample spacing of a sample, so samples are
+  // checked with the body grown by that much: a free segment is free everywhere, not only at
+  // its samples.
+  const double grown = platform_.radius + (b - a).norm() / (2.0 * n);
   std::optional<int> previous;
   for (int i = 0; i <= n; ++i) {
     const Vec3 p = a + (b - a) * (static_cast<double>(i) / n);
     if (platform_.kind == core::PlatformKind::kAerial) {
-      if (!sphere_free(*grid_, p, platform_.radius)) return false;
+      if (!sphere_free(*grid_, p, grown)) return false;
       continue;
     }
-    const std::optional<int> level = stand_level(p);
+    const std::optional<int> level = stand_level(p, grown);
     if (!level || (previous && std::abs(*level - *previous) > 1)) return false;
     previous = level;
   }
@@ -123,14 +133,16 @@ std::optional<Vec3> CollisionChecker::valid_position(const Vec3& p, double max_d
   if (platform_.kind == core::PlatformKind::kAerial) {
     return is_free(p) ? std::optional<Vec3>(p) : std::nullopt;
   }
-  const int top = grid_->index_of(p)[2] + 1;
+  // The position's own level first (as is_free snaps), then downwards within the drop.
+  std::optional<int> level = stand_level(p, platform_.radius);
   const int bottom = grid_->index_of(p - Vec3(0.0, 0.0, std::max(0.0, max_drop_m)))[2];
-  for (int iz = top; iz >= bottom; --iz) {
-    if (stands(*grid_, p, iz, platform_.radius, body_layers())) {
-      return Vec3(p.x(), p.y(), grid_->corner({0, 0, iz}).z());
-    }
+  for (int iz = grid_->index_of(p)[2] - 1; !level && iz >= bottom; --iz) {
+    if (stands(*grid_, p, iz, platform_.radius, body_layers())) level = iz;
   }
-  return std::nullopt;
+  if (!level) return std::nullopt;
+  const double floor = grid_->corner({0, 0, *level}).z();
+  // A position already on the floor comes back bit-identical.
+  return std::abs(floor - p.z()) < 1e-9 ? p : Vec3(p.x(), p.y(), floor);
 }
 
 std::optional<Vec3> CollisionChecker::snap(const Vec3& p) const {
@@ -151,7 +163,7 @@ std::vector<Vec3> CollisionChecker::valid_positions() const {
         const Vec3 c = g.centre({x, y, z});
         if (aerial) {
           if (sphere_free(g, c, platform_.radius)) out.push_back(c);
-        } else if (g.blocked({x, y, z - 1})) {
+        } else {
           const Vec3 floor(c.x(), c.y(), g.corner({x, y, z}).z());
           if (stands(g, floor, z, platform_.radius, body_layers())) out.push_back(floor);
         }

@@ -19,7 +19,7 @@ struct DistanceMap::Impl {
   Impl(const OccupancyMap& map, const Box& padded, int max_cells, bool unknown_is_occupied)
       : grid(map.tree(), !unknown_is_occupied, 0, padded), edt(max_cells * max_cells) {
     const auto& n = grid.size();
-    edt.initializeEmpty(n[0], n[1], n[2], false);
+    edt.initializeEmpty(n[0], n[1], n[2], true);
     // Only blocked voxels next to a non-blocked one can be nearest to a free place.
     for (int z = 0; z < n[2]; ++z) {
       for (int y = 0; y < n[1]; ++y) {

@@ -105,6 +105,11 @@ double read_scalar(const std::uint8_t* p, Scalar type, std::size_t size) {
   return 0.0;
 }
 
+// A text value as the declared binary type holds it (float32 text parses to a float).
+double as_stored(double v, Scalar type, std::size_t size) {
+  return type == Scalar::kFloat && size == 4 ? static_cast<double>(static_cast<float>(v)) : v;
+}
+
 struct PcdField {
   std::string name;
   std::size_t size{4};
@@ -240,7 +245,9 @@ std::vector<Vec3> parse_pcd(std::span<const std::uint8_t> bytes) {
                                     std::to_string(values_per_point));
       }
       for (int a = 0; a < 3; ++a) {
-        out[i][a] = parse_number(tok[value_offset[static_cast<std::size_t>(xyz[a])]], "pcd value");
+        const auto fi = static_cast<std::size_t>(xyz[a]);
+        out[i][a] = as_stored(parse_number(tok[value_offset[fi]], "pcd value"), fields[fi].type,
+                              fields[fi].size);
       }
       check_point(out[i], i, what);
       ++i;
@@ -462,7 +469,9 @@ std::vector<Vec3> parse_ply(std::span<const std::uint8_t> bytes) {
                                       std::to_string(e->properties.size()));
         }
         for (int a = 0; a < 3; ++a) {
-          out[i][a] = parse_number(tok[static_cast<std::size_t>(xyz[a])], "ply value");
+          const PlyProperty& p = e->properties[static_cast<std::size_t>(xyz[a])];
+          out[i][a] = as_stored(parse_number(tok[static_cast<std::size_t>(xyz[a])], "ply value"),
+                                p.type, p.size);
         }
         check_point(out[i], i, what);
       }

@@ -2,6 +2,8 @@
 
 #include "voxel_grid.hpp"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>

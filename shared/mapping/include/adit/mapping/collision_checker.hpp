@@ -25,9 +25,11 @@ class VoxelGrid;
 ///   to `height` above it touches no blocked voxel. Positions snap to the floor within one
 ///   voxel up or down, and along a segment the floor may step by at most one voxel per
 ///   sample.
-/// Segments are sampled at `step()` = resolution / 2, symmetrically (a->b and b->a test the
-/// same points). The map is copied at construction: rebuild the checker after the map
-/// changes. Immutable; thread-safe.
+/// Segments are sampled at most `step()` = resolution / 2 apart, symmetrically (a->b and b->a
+/// test the same points), each sample with the body grown by half the sample spacing, so that
+/// every point of a free segment is free (a segment from a position closer than that to an
+/// obstacle is not free even though the position is). The map is copied at construction: rebuild
+/// the checker after the map changes. Immutable; thread-safe.
 class CollisionChecker {
  public:
   /// Throws std::invalid_argument when `platform` fails validate() or the map is empty.
@@ -70,7 +72,7 @@ class CollisionChecker {
 
  private:
   [[nodiscard]] int body_layers() const;
-  [[nodiscard]] std::optional<int> stand_level(const Vec3& p) const;
+  [[nodiscard]] std::optional<int> stand_level(const Vec3& p, double radius) const;
 
   core::PlatformLimits platform_;
   std::uint64_t map_checksum_{0};

@@ -22,21 +22,26 @@ struct GraphOptions {
 
 /// Where a position joins the graph: its straight, collision-free connections to nodes.
 struct Anchor {
-  Vec3 position{Vec3::Zero()};
-  std::vector<std::uint32_t> nodes;  ///< node indices reachable in a straight line
+  Vec3 position{Vec3::Zero()};       ///< the query position after CollisionChecker::snap
+  std::vector<std::uint32_t> nodes;  ///< node indices it connects to
   std::vector<double> costs;         ///< length of each connection, metres
+  std::vector<core::Path> via;       ///< points between position and node (empty: straight)
 };
 
 /// The sparse roadmap of METHOD.md §2: traversable distances for one platform over one map
 /// version.
 ///
-/// Nodes: the space is cut into blocks of `node_spacing`; each block with valid positions gets
-/// one node, at its valid voxel nearest the block's centre among those whose neighbours are
-/// valid too (a margin from walls), so narrow doors keep a node. Edges: straight collision-free
-/// segments (CollisionChecker::segment_free) between nodes within `connection_radius`. A query
-/// position joins the graph by straight connections to the nodes it sees within the connection
-/// radius (two positions that see each other also get their direct segment); distances are exact
-/// Dijkstra over that graph. Unreachable is nullopt, never a large number.
+/// Fine grid: the valid voxels (CollisionChecker::valid_positions), each joined to the valid
+/// voxels up to two voxels away (5 x 5 x 5) by free segments. Nodes: the space
+/// is cut into blocks of `node_spacing`; each connected piece of the fine grid inside a block
+/// gets one node, at its voxel nearest the block's centre among those with all neighbours
+/// joined (a margin from walls), so narrow doors keep a node. Edges: straight free segments
+/// between nodes within `connection_radius`, plus, wherever the fine grid joins two nodes that
+/// no straight edge joins, a routed edge along the fine grid, so the graph is connected exactly
+/// where the fine grid is. A query position joins by straight connections to the nearest
+/// nodes (ground: the 8 nearest; aerial: all) it sees within the connection radius and by the fine
+/// grid to its own piece's node (two positions that see each other also get their direct segment);
+/// distances are exact Dijkstra over that graph. Unreachable is nullopt, never a large number.
 ///
 /// The graph refers to the checker it was built or loaded with: that checker must outlive it.
 /// Immutable; thread-safe for queries.
@@ -78,18 +83,30 @@ class PathwayGraph {
 
  private:
   PathwayGraph(const CollisionChecker& checker, GraphOptions options);
-  void index_blocks();
+  void index_cells();
+  [[nodiscard]] std::uint64_t cell_key(const Vec3& p) const;
+  [[nodiscard]] std::uint64_t block_key_of(const Vec3& p) const;
+  [[nodiscard]] std::vector<std::uint32_t> fine_route(std::uint32_t from, std::uint32_t to) const;
   void dijkstra(const Anchor& source, std::span<const std::uint32_t> wanted,
-                std::vector<double>& dist, std::vector<std::uint32_t>* parent) const;
+                std::vector<double>& dist, std::vector<std::uint32_t>* parent_entry) const;
   [[nodiscard]] std::optional<double> direct(const Anchor& a, const Anchor& b) const;
 
   const CollisionChecker* checker_;
   GraphOptions options_;
+  // Fine grid, recomputed from the checker on build and on load.
+  std::vector<Vec3> cells_;
+  std::unordered_map<std::uint64_t, std::uint32_t> cell_index_;
+  std::vector<std::vector<std::pair<std::uint32_t, float>>> fine_;
+  std::vector<std::uint32_t> cell_node_;  ///< node of each cell's piece
+  std::vector<std::uint32_t> node_cell_;  ///< cell of each node
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> block_nodes_;
+  // The graph.
   std::vector<Vec3> nodes_;
   std::vector<std::uint32_t> offsets_;  ///< CSR: edges of node i in [offsets_[i], offsets_[i+1])
   std::vector<std::uint32_t> targets_;
   std::vector<float> lengths_;
-  std::unordered_map<std::uint64_t, std::uint32_t> block_node_;  ///< block key -> node
+  std::vector<std::uint32_t> entry_route_;  ///< per CSR entry: index in routes_, or none
+  std::vector<core::Path> routes_;          ///< routed edges, from the lower node id to the higher
 };
 
 }  // namespace adit::mapping

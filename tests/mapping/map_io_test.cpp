@@ -1,0 +1,364 @@
+// Map model, serialisation and import: round trips of every format and every malformed case.
+
+#include "adit/core/checksum.hpp"
+#include "adit/mapping/map_import.hpp"
+#include "adit/mapping/occupancy_map.hpp"
+#include "synthetic_maps.hpp"
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <random>
+#include <string>
+
+namespace adit::mapping {
+namespace {
+
+using Bytes = std::vector<std::uint8_t>;
+
+Bytes text(const std::string& s) { return {s.begin(), s.end()}; }
+
+std::vector<Vec3> random_cloud(std::size_t n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-20.0, 20.0);
+  std::vector<Vec3> out(n);
+  for (Vec3& p : out) {
+    // Values exactly representable as float, so that they survive a float32 file.
+    p = Vec3(static_cast<float>(u(rng)), static_cast<float>(u(rng)), static_cast<float>(u(rng)));
+  }
+  return out;
+}
+
+OccupancyMap small_map() {
+  OccupancyMap map(0.1);
+  map.set_box(Box{Vec3(0, 0, 0), Vec3(1.0, 0.6, 0.5)}, Occupancy::kFree);
+  map.set_box(Box{Vec3(0.3, 0.2, 0.1), Vec3(0.5, 0.4, 0.3)}, Occupancy::kOccupied);
+  return map;
+}
+
+// Expects std::invalid_argument whose message contains `needle`.
+template <class F>
+void expect_invalid(F&& f, const std::string& needle) {
+  try {
+    f();
+    ADD_FAILURE() << "no exception; expected one mentioning '" << needle << "'";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(OccupancyMap, RejectsAbsurdResolution) {
+  expect_invalid([] { OccupancyMap m(0.0); }, "resolution");
+  expect_invalid([] { OccupancyMap m(100.0); }, "resolution");
+  expect_invalid([] { OccupancyMap m(std::numeric_limits<double>::quiet_NaN()); }, "resolution");
+}
+
+TEST(OccupancyMap, QueriesBoundsAndStatistics) {
+  const OccupancyMap map = small_map();
+  EXPECT_DOUBLE_EQ(map.resolution(), 0.1);
+  EXPECT_EQ(map.occupancy(Vec3(0.45, 0.35, 0.25)), Occupancy::kOccupied);
+  EXPECT_EQ(map.occupancy(Vec3(0.85, 0.05, 0.05)), Occupancy::kFree);
+  EXPECT_EQ(map.occupancy(Vec3(5, 5, 5)), Occupancy::kUnknown);
+  EXPECT_EQ(map.occupancy(Vec3(std::nan(""), 0, 0)), Occupancy::kUnknown);
+  const auto box = map.bounds();
+  ASSERT_TRUE(box);
+  EXPECT_NEAR(box->min.x(), 0.0, 1e-6);
+  EXPECT_NEAR(box->max.x(), 1.0, 1e-6);  // voxel centres 0.05 .. 0.95
+  const MapStatistics s = map.statistics();
+  // Occupied block: voxel centres {0.35, 0.45} x {0.25, 0.35} x {0.15, 0.25}.
+  EXPECT_EQ(s.occupied_voxels, 8U);
+  EXPECT_EQ(s.occupied_voxels + s.free_voxels, 10U * 6U * 5U);
+  EXPECT_NEAR(s.occupied_volume_m3, 8 * 0.001, 1e-9);
+  EXPECT_GT(s.memory_bytes, 0U);
+}
+
+TEST(OccupancyMap, BtAndOtRoundTripByteExact) {
+  const OccupancyMap map = small_map();
+  for (const MapFormat format : {MapFormat::kBt, MapFormat::kOt}) {
+    const Bytes bytes = map.to_bytes(format);
+    const OccupancyMap back = OccupancyMap::from_bytes(bytes, format);
+    EXPECT_EQ(back.to_bytes(format), bytes) << to_string(format);
+    EXPECT_EQ(back.statistics().occupied_voxels, 8U);
+    EXPECT_EQ(back.occupancy(Vec3(0.45, 0.35, 0.25)), Occupancy::kOccupied);
+    EXPECT_EQ(back.occupancy(Vec3(0.85, 0.05, 0.05)), Occupancy::kFree);
+  }
+  // writeBinaryConst leaves the tree alone: serialising twice gives the same bytes.
+  EXPECT_EQ(map.to_bytes(), map.to_bytes());
+}
+
+TEST(OccupancyMap, BlobCarriesChecksumAndRejectsCorruption) {
+  const OccupancyMap map = small_map();
+  core::MapBlob blob = map.to_blob("drift-7", 3, MapFormat::kBt);
+  EXPECT_EQ(blob.format, "bt");
+  EXPECT_EQ(blob.checksum, core::checksum64(blob.bytes));
+  EXPECT_EQ(blob.checksum, map.checksum());
+  EXPECT_EQ(OccupancyMap::from_blob(blob).to_bytes(), blob.bytes);
+  blob.bytes[blob.bytes.size() / 2] ^= 0x40;
+  expect_invalid([&] { static_cast<void>(OccupancyMap::from_blob(blob)); }, "checksum");
+  blob.format = "xyz";
+  expect_invalid([&] { static_cast<void>(OccupancyMap::from_blob(blob)); }, "accepted: bt, ot");
+  expect_invalid([&] { static_cast<void>(map.to_blob("", 1)); }, "map_id");
+}
+
+TEST(OccupancyMap, MalformedTreesAreRejected) {
+  const Bytes bt = small_map().to_bytes(MapFormat::kBt);
+  const Bytes ot = small_map().to_bytes(MapFormat::kOt);
+  expect_invalid([] { static_cast<void>(OccupancyMap::from_bytes(text("hello"), MapFormat::kBt)); },
+                 "wrong header");
+  // A .ot given as .bt and the other way round.
+  expect_invalid([&] { static_cast<void>(OccupancyMap::from_bytes(ot, MapFormat::kBt)); },
+                 "wrong header");
+  expect_invalid([&] { static_cast<void>(OccupancyMap::from_bytes(bt, MapFormat::kOt)); },
+                 "wrong header");
+  const Bytes cut(bt.begin(), bt.begin() + static_cast<std::ptrdiff_t>(bt.size() - 20));
+  expect_invalid([&] { static_cast<void>(OccupancyMap::from_bytes(cut, MapFormat::kBt)); },
+                 "truncated");
+  const Bytes cut_ot(ot.begin(), ot.begin() + static_cast<std::ptrdiff_t>(ot.size() - 20));
+  expect_invalid([&] { static_cast<void>(OccupancyMap::from_bytes(cut_ot, MapFormat::kOt)); },
+                 "truncated");
+  const Bytes no_data = text("# Octomap OcTree binary file\nid OcTree\nsize 3\nres 0.1\n");
+  expect_invalid([&] { static_cast<void>(OccupancyMap::from_bytes(no_data, MapFormat::kBt)); },
+                 "truncated header");
+  const Bytes bad_res = text("# Octomap OcTree binary file\nid OcTree\nsize 0\nres 1e-9\ndata\n");
+  expect_invalid([&] { static_cast<void>(OccupancyMap::from_bytes(bad_res, MapFormat::kBt)); },
+                 "resolution");
+  const Bytes other_tree = text("# Octomap OcTree file\nid ColorOcTree\nsize 0\nres 0.1\ndata\n");
+  expect_invalid([&] { static_cast<void>(OccupancyMap::from_bytes(other_tree, MapFormat::kOt)); },
+                 "accepted: OcTree");
+}
+
+TEST(PointClouds, PcdRoundTripsInEveryEncoding) {
+  const std::vector<Vec3> cloud = random_cloud(500, 1);
+  for (const PcdEncoding e :
+       {PcdEncoding::kAscii, PcdEncoding::kBinary, PcdEncoding::kBinaryCompressed}) {
+    const Bytes bytes = write_pcd(cloud, e);
+    const std::vector<Vec3> back = parse_pcd(bytes);
+    ASSERT_EQ(back.size(), cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) EXPECT_EQ(back[i], cloud[i]) << i;
+    EXPECT_EQ(write_pcd(back, e), bytes);
+  }
+}
+
+TEST(PointClouds, PcdReadsExtraFieldsAndTypes) {
+  // x as double, an rgb float in between, y/z as float, intensity as uint8: skipped properly.
+  std::string header =
+      "# .PCD v0.7\nVERSION 0.7\nFIELDS x rgb y z intensity\nSIZE 8 4 4 4 1\nTYPE F F F F U\n"
+      "COUNT 1 1 1 1 1\nWIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA binary\n";
+  Bytes bytes = text(header);
+  for (int i = 0; i < 2; ++i) {
+    const double x = 1.5 + i;
+    const float rgb = 0.0F;
+    const float y = -2.25F * static_cast<float>(i + 1);
+    const float z = 7.0F;
+    const std::uint8_t intensity = 9;
+    const auto put = [&](const void* p, std::size_t n) {
+      const auto* b = static_cast<const std::uint8_t*>(p);
+      bytes.insert(bytes.end(), b, b + n);
+    };
+    put(&x, 8);
+    put(&rgb, 4);
+    put(&y, 4);
+    put(&z, 4);
+    put(&intensity, 1);
+  }
+  const std::vector<Vec3> pts = parse_pcd(bytes);
+  ASSERT_EQ(pts.size(), 2U);
+  EXPECT_EQ(pts[1], Vec3(2.5, -4.5, 7.0));
+}
+
+TEST(PointClouds, MalformedPcdIsRejected) {
+  const std::vector<Vec3> cloud = random_cloud(50, 2);
+  const Bytes bin = write_pcd(cloud, PcdEncoding::kBinary);
+  const Bytes lzf = write_pcd(cloud, PcdEncoding::kBinaryCompressed);
+  const Bytes ascii = write_pcd(cloud, PcdEncoding::kAscii);
+  const auto cut = [](const Bytes& b, std::size_t drop) {
+    return Bytes(b.begin(), b.begin() + static_cast<std::ptrdiff_t>(b.size() - drop));
+  };
+  expect_invalid([&] { static_cast<void>(parse_pcd(text("ply\nformat ascii 1.0\n"))); },
+                 "wrong header");
+  expect_invalid([&] { static_cast<void>(parse_pcd(cut(bin, 7))); }, "truncated");
+  expect_invalid([&] { static_cast<void>(parse_pcd(cut(lzf, 7))); }, "truncated");
+  expect_invalid([&] { static_cast<void>(parse_pcd(cut(ascii, 30))); }, "truncated");
+  // The first LZF control byte made a back reference before the start of the output.
+  Bytes corrupt = lzf;
+  const std::string marker = "DATA binary_compressed\n";
+  const auto at = std::search(corrupt.begin(), corrupt.end(), marker.begin(), marker.end());
+  ASSERT_NE(at, corrupt.end());
+  *(at + static_cast<std::ptrdiff_t>(marker.size()) + 8) = 0xFF;
+  expect_invalid([&] { static_cast<void>(parse_pcd(corrupt)); }, "corrupt");
+  const std::string head =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+      "POINTS 2\nDATA ascii\n";
+  expect_invalid([&] { static_cast<void>(parse_pcd(text(head + "1 2 3\nnan 0 0\n"))); }, "NaN");
+  expect_invalid([&] { static_cast<void>(parse_pcd(text(head + "1 2 3\n1 2\n"))); }, "values");
+  std::string empty = head;
+  empty.replace(empty.find("WIDTH 2"), 7, "WIDTH 0");
+  empty.replace(empty.find("POINTS 2"), 8, "POINTS 0");
+  expect_invalid([&] { static_cast<void>(parse_pcd(text(empty))); }, "empty");
+  std::string no_z = head;
+  no_z.replace(no_z.find("FIELDS x y z"), 12, "FIELDS x y w");
+  expect_invalid([&] { static_cast<void>(parse_pcd(text(no_z + "1 2 3\n1 2 3\n"))); },
+                 "x, y and z");
+  std::string bad_data = head;
+  bad_data.replace(bad_data.find("DATA ascii"), 10, "DATA zip");
+  expect_invalid([&] { static_cast<void>(parse_pcd(text(bad_data))); }, "accepted: ascii");
+  expect_invalid([] { static_cast<void>(write_pcd({}, PcdEncoding::kAscii)); }, "empty");
+}
+
+TEST(PointClouds, PlyRoundTripsAndSkipsOtherElements) {
+  const std::vector<Vec3> cloud = random_cloud(300, 3);
+  for (const PlyEncoding e : {PlyEncoding::kAscii, PlyEncoding::kBinaryLittleEndian}) {
+    const Bytes bytes = write_ply(cloud, e);
+    const std::vector<Vec3> back = parse_ply(bytes);
+    ASSERT_EQ(back.size(), cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) EXPECT_EQ(back[i], cloud[i]) << i;
+    EXPECT_EQ(write_ply(back, e), bytes);
+  }
+  // A binary file with a face element before the vertices and double coordinates.
+  Bytes b = text(
+      "ply\nformat binary_little_endian 1.0\ncomment made by hand\nelement face 1\n"
+      "property list uchar int vertex_indices\nelement vertex 1\nproperty uchar flag\n"
+      "property double x\nproperty double y\nproperty double z\nend_header\n");
+  const std::uint8_t three = 3;
+  b.push_back(three);
+  for (std::int32_t i = 0; i < 3; ++i) {
+    const auto* p = reinterpret_cast<const std::uint8_t*>(&i);
+    b.insert(b.end(), p, p + 4);
+  }
+  b.push_back(1);
+  for (const double v : {1.0, -2.0, 3.5}) {
+    const auto* p = reinterpret_cast<const std::uint8_t*>(&v);
+    b.insert(b.end(), p, p + 8);
+  }
+  const std::vector<Vec3> one = parse_ply(b);
+  ASSERT_EQ(one.size(), 1U);
+  EXPECT_EQ(one[0], Vec3(1.0, -2.0, 3.5));
+}
+
+TEST(PointClouds, MalformedPlyIsRejected) {
+  const Bytes bin = write_ply(random_cloud(20, 4), PlyEncoding::kBinaryLittleEndian);
+  const Bytes ascii = write_ply(random_cloud(20, 4), PlyEncoding::kAscii);
+  expect_invalid([] { static_cast<void>(parse_ply(text("VERSION 0.7\n"))); }, "wrong header");
+  expect_invalid([&] { static_cast<void>(parse_ply(Bytes(bin.begin(), bin.end() - 5))); },
+                 "truncated");
+  expect_invalid([&] { static_cast<void>(parse_ply(Bytes(ascii.begin(), ascii.end() - 40))); },
+                 "truncated");
+  expect_invalid(
+      [] {
+        static_cast<void>(
+            parse_ply(text("ply\nformat binary_big_endian 1.0\nelement vertex 1\nproperty float x\n"
+                           "property float y\nproperty float z\nend_header\n")));
+      },
+      "binary_little_endian");
+  const std::string head =
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+      "property float z\nend_header\n";
+  expect_invalid([&] { static_cast<void>(parse_ply(text(head + "1 nan 3\n"))); }, "NaN");
+  std::string empty = head;
+  empty.replace(empty.find("vertex 1"), 8, "vertex 0");
+  expect_invalid([&] { static_cast<void>(parse_ply(text(empty))); }, "empty");
+  expect_invalid([] { static_cast<void>(parse_ply(text("ply\nformat ascii 1.0\n"))); },
+                 "end_header");
+}
+
+TEST(Meshes, ObjParsesAndSamplesTheSurface) {
+  // A unit square in z = 0 as a quad (fan-triangulated), with v/vt/vn face syntax.
+  const std::string obj =
+      "# square\no sq\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n"
+      "f 1/1/1 2/1/1 3/1/1 -1/1/1\n";
+  const Mesh mesh = parse_obj(text(obj));
+  ASSERT_EQ(mesh.triangles.size(), 2U);
+  const std::vector<Vec3> pts = sample_surface(mesh, 0.1);
+  // Every point of the square has a sample within the spacing.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int k = 0; k < 200; ++k) {
+    const Vec3 q(u(rng), u(rng), 0.0);
+    double best = 1e9;
+    for (const Vec3& p : pts) best = std::min(best, (p - q).norm());
+    EXPECT_LE(best, 0.1);
+  }
+  for (const Vec3& p : pts) EXPECT_NEAR(p.z(), 0.0, 1e-12);
+}
+
+TEST(Meshes, MalformedObjIsRejected) {
+  expect_invalid([] { static_cast<void>(parse_obj(text("v 0 0 0\nv 1 0 0\n"))); }, "no faces");
+  expect_invalid([] { static_cast<void>(parse_obj(text("v 0 0\n"))); }, "'v' record");
+  expect_invalid([] { static_cast<void>(parse_obj(text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n"))); },
+                 "out of range");
+  expect_invalid([] { static_cast<void>(parse_obj(text("v 0 nan 0\n"))); }, "NaN");
+  expect_invalid([] { static_cast<void>(parse_obj(text("v 0 0 0\nf 1 x 2\n"))); }, "bad vertex");
+  expect_invalid([] { static_cast<void>(sample_surface(Mesh{}, 0.0)); }, "spacing");
+}
+
+TEST(Import, ByExtensionWithClearErrors) {
+  adit::test::TempDir dir;
+  const auto write = [&](const std::string& name, const Bytes& b) {
+    std::ofstream(dir / name, std::ios::binary)
+        .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+    return dir / name;
+  };
+  const std::vector<Vec3> cloud = test::surface_cloud(test::tunnel_with_door(), 0.1);
+  const OccupancyMap from_pcd =
+      import_map(write("t.pcd", write_pcd(cloud, PcdEncoding::kBinaryCompressed)), 0.2);
+  const OccupancyMap from_ply =
+      import_map(write("t.ply", write_ply(cloud, PlyEncoding::kBinaryLittleEndian)), 0.2);
+  EXPECT_EQ(from_pcd.to_bytes(), from_ply.to_bytes());
+  const OccupancyMap from_bt = import_map(write("t.bt", from_pcd.to_bytes()), 0.0);
+  EXPECT_EQ(from_bt.to_bytes(), from_pcd.to_bytes());
+  const OccupancyMap from_ot = import_map(write("t.ot", from_pcd.to_bytes(MapFormat::kOt)), 0.0);
+  EXPECT_EQ(from_ot.to_bytes(), from_pcd.to_bytes());
+  // A box as an OBJ mesh gives the same free space as its surface cloud.
+  const std::string box_obj =
+      "v 0 0 0\nv 4 0 0\nv 4 3 0\nv 0 3 0\nv 0 0 2\nv 4 0 2\nv 4 3 2\nv 0 3 2\n"
+      "f 1 2 3 4\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+  const OccupancyMap from_obj = import_map(write("box.obj", text(box_obj)), 0.2);
+  EXPECT_TRUE(from_obj.is_free(Vec3(2.0, 1.5, 1.0)));
+  EXPECT_TRUE(from_obj.is_occupied(Vec3(2.0, 1.5, 0.05)));
+  EXPECT_TRUE(from_obj.is_unknown(Vec3(2.0, 1.5, 3.0)));
+  expect_invalid([&] { static_cast<void>(import_map(dir / "missing.pcd", 0.2)); },
+                 "cannot be opened");
+  expect_invalid([&] { static_cast<void>(import_map(write("x.las", text("x")), 0.2)); },
+                 "accepted: .bt, .ot, .pcd, .ply, .obj");
+  expect_invalid([&] { static_cast<void>(import_map(dir / "t.pcd", 0.0)); }, "resolution");
+  expect_invalid([&] { static_cast<void>(import_map(dir / "t.pcd", 1e-4)); }, "resolution");
+}
+
+TEST(FreeSpace, EnclosedVoxelsAreFreeAndRockStaysUnknown) {
+  const OccupancyMap map = map_from_points(test::surface_cloud(test::tunnel_with_door(), 0.1), 0.2);
+  EXPECT_TRUE(map.is_free(Vec3(5.0, 0.0, 1.5)));       // inside the tunnel
+  EXPECT_TRUE(map.is_free(Vec3(15.0, 0.9, 1.0)));      // in the door
+  EXPECT_TRUE(map.is_occupied(Vec3(5.0, 0.0, 0.05)));  // floor
+  EXPECT_FALSE(map.is_free(Vec3(15.0, -1.0, 1.0)));    // inside the dividing wall
+  EXPECT_TRUE(map.is_unknown(Vec3(5.0, 0.0, 4.5)));    // rock above the roof
+  EXPECT_TRUE(map.is_unknown(Vec3(5.0, 3.5, 1.5)));    // rock beside the tunnel
+  EXPECT_TRUE(map.is_unknown(Vec3(-2.0, 0.0, 1.5)));   // beyond the closed end
+  expect_invalid([] { static_cast<void>(map_from_points({}, 0.2)); }, "empty");
+  const std::vector<Vec3> bad{Vec3(0, 0, 0), Vec3(0, std::nan(""), 0)};
+  expect_invalid([&] { static_cast<void>(map_from_points(bad, 0.2)); }, "NaN");
+  const std::vector<Vec3> far{Vec3(0, 0, 0), Vec3(1e5, 0, 0)};
+  expect_invalid([&] { static_cast<void>(map_from_points(far, 0.1)); }, "coarser resolution");
+  FreeSpaceRule rule;
+  rule.min_horizontal_hits = 9;
+  expect_invalid([&] { rule.validate(); }, "min_horizontal_hits");
+}
+
+TEST(RealData, ImportsTheFreiburgOctoMap) {
+  ADIT_REQUIRE_DATA(file, "maps/fr078/fr_078_tidyup.bt");
+  const OccupancyMap map = import_map(file, 0.0);
+  EXPECT_DOUBLE_EQ(map.resolution(), 0.05);
+  EXPECT_EQ(map.statistics().tree_nodes, 1'054'880U);
+  const Bytes bytes = map.to_bytes();
+  EXPECT_EQ(OccupancyMap::from_bytes(bytes, MapFormat::kBt).to_bytes(), bytes);
+  const MapStatistics s = map.statistics();
+  EXPECT_GT(s.occupied_voxels, 10'000U);
+  EXPECT_GT(s.free_voxels, s.occupied_voxels);
+}
+
+}  // namespace
+}  // namespace adit::mapping

@@ -1,0 +1,311 @@
+// Collision checks, distance map, pathway graph against a fine-grid ground truth, OMPL
+// planning, pose repair and change detection on a synthetic tunnel with a wall and a door.
+
+#include "adit/mapping/collision_checker.hpp"
+#include "adit/mapping/distance_map.hpp"
+#include "adit/mapping/map_change.hpp"
+#include "adit/mapping/path_planner.hpp"
+#include "adit/mapping/pathway_graph.hpp"
+#include "adit/mapping/pose_repair.hpp"
+#include "synthetic_maps.hpp"
+
+#include <gtest/gtest.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <random>
+
+namespace adit::mapping {
+namespace {
+
+constexpr double kRes = 0.2;
+
+const OccupancyMap& tunnel_map() {
+  static const OccupancyMap map =
+      map_from_points(test::surface_cloud(test::tunnel_with_door(), kRes / 2), kRes);
+  return map;
+}
+
+core::PlatformLimits ground() { return core::PlatformLimits::quadruped(); }
+core::PlatformLimits aerial() { return core::PlatformLimits::aerial(); }
+
+// Every point at a quarter voxel along the path is a valid position (denser than the checker's
+// own half-voxel step) and lies in a voxel the map knows as free.
+void expect_path_clear(const core::Path& path, const CollisionChecker& checker,
+                       const OccupancyMap& map) {
+  ASSERT_GE(path.size(), 2U);
+  const double res = map.resolution();
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const double len = (path[i + 1] - path[i]).norm();
+    const int n = std::max(1, static_cast<int>(std::ceil(len / (res / 4))));
+    for (int k = 0; k <= n; ++k) {
+      const Vec3 p = path[i] + (path[i + 1] - path[i]) * (static_cast<double>(k) / n);
+      ASSERT_TRUE(checker.is_free(p)) << "segment " << i << " at " << p.transpose();
+      // Ground paths run on the floor surface: the feet voxel is the one above it.
+      const Vec3 body =
+          checker.platform().kind == core::PlatformKind::kGround
+              ? Vec3(*checker.valid_position(p + Vec3(0, 0, kRes), 2 * kRes) + Vec3(0, 0, kRes / 2))
+              : p;
+      ASSERT_TRUE(map.is_free(body))
+          << "segment " << i << " leaves free space at " << body.transpose();
+    }
+  }
+}
+
+class Seeded : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    static bool once = false;
+    if (!once) ompl::RNG::setSeed(42);
+    once = true;
+  }
+};
+
+TEST(CollisionChecker, GroundBodyNeedsFloorHeadroomAndClearance) {
+  const CollisionChecker c(tunnel_map(), ground());
+  EXPECT_TRUE(c.is_free(Vec3(5.0, 0.0, 0.2)));     // standing on the floor (top at z = 0.2)
+  EXPECT_TRUE(c.is_free(Vec3(5.0, 0.0, 0.3)));     // snapped within one voxel
+  EXPECT_FALSE(c.is_free(Vec3(5.0, 0.0, 1.2)));    // in the air: no floor below
+  EXPECT_FALSE(c.is_free(Vec3(5.0, 1.75, 0.2)));   // body radius 0.4 touches the side wall
+  EXPECT_FALSE(c.is_free(Vec3(15.0, -1.0, 0.2)));  // inside the dividing wall
+  EXPECT_TRUE(c.is_free(Vec3(15.0, 0.9, 0.2)));    // in the door
+  EXPECT_FALSE(c.is_free(Vec3(5.0, 0.0, 3.4)));    // on the roof's outer face: rock, unknown
+  EXPECT_TRUE(c.segment_free(Vec3(1, 0, 0.2), Vec3(14, 0, 0.2)));
+  EXPECT_FALSE(c.segment_free(Vec3(14, -1, 0.2), Vec3(16, -1, 0.2)));  // through the wall
+  EXPECT_EQ(c.segment_free(Vec3(14, 0.9, 0.2), Vec3(16, 0.9, 0.2)),
+            c.segment_free(Vec3(16, 0.9, 0.2), Vec3(14, 0.9, 0.2)));
+  const auto floor = c.valid_position(Vec3(5.0, 0.0, 1.1), 1.2);
+  ASSERT_TRUE(floor);
+  EXPECT_NEAR(floor->z(), 0.2, 1e-9);
+  EXPECT_EQ(c.first_blocked_segment({Vec3(1, 0, 0.2), Vec3(14, -1, 0.2), Vec3(16, -1, 0.2)}),
+            std::optional<std::size_t>(1));
+  EXPECT_THROW(CollisionChecker(OccupancyMap(0.1), ground()), std::invalid_argument);
+  core::PlatformLimits bad = ground();
+  bad.radius = -1.0;
+  EXPECT_THROW(CollisionChecker(tunnel_map(), bad), std::invalid_argument);
+}
+
+TEST(CollisionChecker, AerialSphereAndUnknownPolicy) {
+  const CollisionChecker c(tunnel_map(), aerial());
+  EXPECT_TRUE(c.is_free(Vec3(5.0, 0.0, 1.5)));
+  EXPECT_FALSE(c.is_free(Vec3(5.0, 0.0, 2.8)));  // radius 0.35 reaches the roof
+  EXPECT_FALSE(c.is_free(Vec3(5.0, 0.0, 6.0)));  // unknown rock
+  const CollisionChecker optimistic(tunnel_map(), aerial(), true);
+  EXPECT_TRUE(optimistic.is_free(Vec3(5.0, 0.0, 6.0)));
+  EXPECT_FALSE(optimistic.is_free(Vec3(5.0, 0.0, 2.8)));
+}
+
+TEST(DistanceMap, ClearanceMatchesTheGeometry) {
+  const Box box{Vec3(2, -1.9, 0.3), Vec3(8, 1.9, 2.7)};
+  const DistanceMap d(tunnel_map(), box, 2.0);
+  // Centre line at mid-height: the nearest surface is the floor/roof or a side wall, ~1.5 m.
+  const auto mid = d.distance(Vec3(5.0, 0.0, 1.5));
+  ASSERT_TRUE(mid);
+  EXPECT_NEAR(*mid, 1.5, kRes);
+  const auto near_wall = d.distance(Vec3(5.0, 1.5, 1.5));
+  ASSERT_TRUE(near_wall);
+  EXPECT_NEAR(*near_wall, 0.5, kRes);
+  EXPECT_FALSE(d.distance(Vec3(20, 0, 1)));  // outside the box
+  EXPECT_THROW(DistanceMap(tunnel_map(), Box{Vec3(0, 0, 0), Vec3(1e4, 1e4, 1e4)}, 1.0),
+               std::invalid_argument);
+  EXPECT_THROW(DistanceMap(tunnel_map(), box, 0.0), std::invalid_argument);
+}
+
+// 100 random start/goal pairs: the graph's distance is within 5 % of the fine-grid shortest
+// path and its path is collision-free re-checked at a quarter voxel.
+void check_graph_against_fine_grid(const OccupancyMap& map, const core::PlatformLimits& platform) {
+  const CollisionChecker checker(map, platform);
+  const PathwayGraph graph = PathwayGraph::build(checker);
+  const test::FineGrid grid(checker);
+  ASSERT_GT(graph.node_count(), 10U);
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<std::size_t> pick(0, grid.nodes().size() - 1);
+  std::size_t compared = 0;
+  double worst = 0.0;
+  for (int s = 0; s < 10; ++s) {
+    const std::size_t source = pick(rng);
+    const std::vector<double> truth = grid.distances_from(source);
+    std::vector<Vec3> goals;
+    std::vector<double> expected;
+    for (int k = 0; k < 10; ++k) {
+      const std::size_t g = pick(rng);
+      goals.push_back(grid.nodes()[g]);
+      expected.push_back(truth[g]);
+    }
+    const auto got = graph.distances_from(grid.nodes()[source], goals);
+    for (std::size_t k = 0; k < goals.size(); ++k) {
+      // The tunnel is connected through the door, so every pair is reachable.
+      ASSERT_TRUE(std::isfinite(expected[k]));
+      ASSERT_TRUE(got[k].has_value()) << "graph misses a reachable goal";
+      const double err = std::abs(*got[k] - expected[k]) / std::max(expected[k], map.resolution());
+      worst = std::max(worst, err);
+      EXPECT_LE(err, 0.05) << "graph " << *got[k] << " m vs fine grid " << expected[k] << " m";
+      const auto path = graph.path(grid.nodes()[source], goals[k]);
+      ASSERT_TRUE(path);
+      EXPECT_NEAR(core::path_length(*path), *got[k], 1e-6);
+      expect_path_clear(*path, checker, map);
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 100U);
+  ::testing::Test::RecordProperty("worst_relative_error", std::to_string(worst));
+}
+
+TEST(PathwayGraph, GroundDistancesMatchTheFineGrid) {
+  check_graph_against_fine_grid(tunnel_map(), ground());
+}
+TEST(PathwayGraph, AerialDistancesMatchTheFineGrid) {
+  check_graph_against_fine_grid(tunnel_map(), aerial());
+}
+
+TEST(PathwayGraph, UnreachableIsExplicitAndBytesRoundTrip) {
+  const OccupancyMap closed =
+      map_from_points(test::surface_cloud(test::tunnel_with_door(false), kRes / 2), kRes);
+  const CollisionChecker checker(closed, ground());
+  const PathwayGraph graph = PathwayGraph::build(checker);
+  const std::vector<Vec3> targets{Vec3(10, 0, 0.2), Vec3(20, 0, 0.2), Vec3(5, 0, 2.5)};
+  const auto d = graph.distances_from(Vec3(2, 0, 0.2), targets);
+  ASSERT_EQ(d.size(), 3U);
+  ASSERT_TRUE(d[0]);
+  EXPECT_GE(*d[0], 8.0 - 1e-9);  // along the tunnel: never shorter than the straight line
+  EXPECT_LE(*d[0], 8.0 * 1.02);
+  EXPECT_FALSE(d[1]);  // behind the closed wall
+  EXPECT_FALSE(d[2]);  // not a valid position (in the air)
+  EXPECT_FALSE(graph.path(Vec3(2, 0, 0.2), Vec3(20, 0, 0.2)));
+
+  const std::vector<std::uint8_t> bytes = graph.to_bytes();
+  const PathwayGraph back = PathwayGraph::from_bytes(bytes, checker);
+  EXPECT_EQ(back.to_bytes(), bytes);
+  EXPECT_EQ(back.node_count(), graph.node_count());
+  EXPECT_EQ(back.edge_count(), graph.edge_count());
+  EXPECT_EQ(back.distances_from(Vec3(2, 0, 0.2), targets), d);
+  std::vector<std::uint8_t> corrupt = bytes;
+  corrupt[bytes.size() / 2] ^= 1;
+  EXPECT_THROW(static_cast<void>(PathwayGraph::from_bytes(corrupt, checker)),
+               std::invalid_argument);
+  EXPECT_THROW(static_cast<void>(PathwayGraph::from_bytes(
+                   std::span<const std::uint8_t>(bytes).first(bytes.size() - 9), checker)),
+               std::invalid_argument);
+  // Built for another map version or platform.
+  const CollisionChecker other_map(tunnel_map(), ground());
+  EXPECT_THROW(static_cast<void>(PathwayGraph::from_bytes(bytes, other_map)),
+               std::invalid_argument);
+  const CollisionChecker other_platform(closed, aerial());
+  EXPECT_THROW(static_cast<void>(PathwayGraph::from_bytes(bytes, other_platform)),
+               std::invalid_argument);
+  // A matrix row equals a single-source call.
+  const auto m = graph.distance_matrix(std::vector<Vec3>{Vec3(2, 0, 0.2)}, targets);
+  EXPECT_EQ(m.at(0), d);
+}
+
+TEST_F(Seeded, PlannerFindsAPathThroughTheDoorAndReportsFailures) {
+  const CollisionChecker checker(tunnel_map(), ground());
+  const PathPlanner planner(checker, PlannerOptions{2.0, 0.2});
+  const PlanResult r = planner.plan(Vec3(3, -1, 0.2), Vec3(27, -1, 0.2));
+  ASSERT_TRUE(r.ok()) << r.reason;
+  EXPECT_TRUE(r.reason.empty());
+  expect_path_clear(r.path, checker, tunnel_map());
+  EXPECT_NEAR(r.length_m, core::path_length(r.path), 1e-9);
+  EXPECT_GE(r.length_m, 24.0);
+  EXPECT_EQ(planner.plan(Vec3(15, -1, 0.2), Vec3(27, -1, 0.2)).status,
+            PlanStatus::kStartInCollision);
+  EXPECT_EQ(planner.plan(Vec3(3, -1, 0.2), Vec3(3, -1, 2.5)).status, PlanStatus::kGoalInCollision);
+
+  const OccupancyMap closed =
+      map_from_points(test::surface_cloud(test::tunnel_with_door(false), kRes / 2), kRes);
+  const CollisionChecker closed_checker(closed, ground());
+  const PlanResult none = PathPlanner(closed_checker).plan(Vec3(3, -1, 0.2), Vec3(27, -1, 0.2));
+  EXPECT_EQ(none.status, PlanStatus::kUnreachable);
+  EXPECT_FALSE(none.reason.empty());
+
+  const PlanResult rushed =
+      PathPlanner(checker, PlannerOptions{1e-6, 0.0}).plan(Vec3(3, -1, 0.2), Vec3(27, -1, 0.2));
+  EXPECT_EQ(rushed.status, PlanStatus::kTimeout);
+  EXPECT_THROW(PathPlanner(checker, PlannerOptions{0.0, 0.0}), std::invalid_argument);
+}
+
+TEST_F(Seeded, ReplansOneBlockedSegmentOverTheCurrentMap) {
+  OccupancyMap current = tunnel_map();
+  // A fallen block across most of the tunnel at x in [6, 7]: passable only at y > 0.6.
+  current.set_box(Box{Vec3(6.0, -2.0, 0.2), Vec3(7.0, 0.6, 3.0)}, Occupancy::kOccupied);
+  const CollisionChecker checker(current, ground());
+  const core::Path global{Vec3(2, 0, 0.2), Vec3(10, 0, 0.2), Vec3(12, 0, 0.2)};
+  ASSERT_EQ(checker.first_blocked_segment(global), std::optional<std::size_t>(0));
+  const PathPlanner planner(checker, PlannerOptions{2.0, 0.2});
+  const PlanResult r = planner.replan_blocked(global);
+  ASSERT_TRUE(r.ok()) << r.reason;
+  EXPECT_EQ(r.path.front(), global.front());
+  EXPECT_EQ(r.path.back(), global.back());
+  EXPECT_FALSE(checker.first_blocked_segment(r.path));
+  expect_path_clear(r.path, checker, current);
+  // Nothing blocked: the path comes back unchanged.
+  const core::Path clear{Vec3(2, 0, 0.2), Vec3(5, 0, 0.2)};
+  EXPECT_EQ(planner.replan_blocked(clear).path, clear);
+  EXPECT_THROW(static_cast<void>(planner.replan_blocked({})), std::invalid_argument);
+}
+
+TEST(PoseRepair, MovesAlongTheNormalOrDropsWithAReason) {
+  const CollisionChecker checker(tunnel_map(), aerial());
+  // An ROI on the side wall y = -2 (normal +y into the tunnel), d_view 2 m.
+  const Vec3 n(0, 1, 0);
+  core::PoseSequence poses{
+      {Vec3(5.0, 0.0, 1.5), 0.0},    // free: unchanged
+      {Vec3(6.0, -1.8, 1.5), 0.0},   // 0.2 m from the wall: moved along +n
+      {Vec3(7.0, -4.0, 1.5), 0.0},   // 2 m inside rock: beyond 0.5 d_view, dropped
+      {Vec3(15.0, -1.0, 1.5), 0.0},  // inside the dividing wall: moved sideways (along x)
+  };
+  const RepairResult r = update_plan(poses, n, 2.0, checker);
+  ASSERT_EQ(r.details.size(), 4U);
+  EXPECT_EQ(r.details[0].fix, PoseFix::kUnchanged);
+  EXPECT_EQ(r.details[1].fix, PoseFix::kMoved);
+  EXPECT_NEAR(r.details[1].pose.position.x(), 6.0, 1e-9);  // along the normal only
+  EXPECT_GT(r.details[1].pose.position.y(), -1.8);
+  EXPECT_LE(r.details[1].moved_m, 1.0);
+  EXPECT_EQ(r.details[2].fix, PoseFix::kDropped);
+  EXPECT_FALSE(r.details[2].reason.empty());
+  EXPECT_EQ(r.details[3].fix, PoseFix::kMoved);
+  EXPECT_GT(std::abs(r.details[3].pose.position.x() - 15.0), 0.3);
+  EXPECT_EQ(r.moved, 2U);
+  EXPECT_EQ(r.dropped, 1U);
+  ASSERT_EQ(r.poses.size(), 3U);
+  for (const core::ViewPose& p : r.poses) EXPECT_TRUE(pose_valid(p, checker));
+  EXPECT_THROW(static_cast<void>(update_plan(poses, Vec3::Zero(), 2.0, checker)),
+               std::invalid_argument);
+}
+
+TEST(MapChange, FindsAnAddedAndARemovedBlock) {
+  const OccupancyMap before = tunnel_map();
+  OccupancyMap after = before;
+  // Added: a 1 x 1 x 1 m block on the floor (5 x 5 x 5 voxels, all free before).
+  after.set_box(Box{Vec3(8.0, -1.0, 0.2), Vec3(9.0, 0.0, 1.2)}, Occupancy::kOccupied);
+  // Removed: a patch of the dividing wall's surface (both faces) cleared to free.
+  const Box patch{Vec3(14.4, -2.0, 0.8), Vec3(15.6, -1.2, 1.4)};
+  std::size_t patch_occupied = 0;
+  for (int i = 0; i < 200; ++i) {
+    for (int j = -20; j < 20; ++j) {
+      for (int k = 0; k < 20; ++k) {
+        const Vec3 c = kRes * (Vec3(i, j, k) + Vec3::Constant(0.5));
+        if (patch.contains(c) && before.is_occupied(c)) ++patch_occupied;
+      }
+    }
+  }
+  ASSERT_GT(patch_occupied, 0U);
+  after.set_box(patch, Occupancy::kFree);
+  const MapChange change = compare_maps(before, after);
+  EXPECT_EQ(change.became_occupied, 125U);
+  EXPECT_EQ(change.became_free, patch_occupied);
+  ASSERT_EQ(change.regions.size(), 2U);
+  const ChangedRegion& added = change.regions[0];
+  EXPECT_EQ(added.kind, ChangeKind::kBecameOccupied);
+  EXPECT_EQ(added.voxels, 125U);
+  EXPECT_NEAR(added.box.min.x(), 8.0, 1e-6);
+  EXPECT_NEAR(added.box.max.x(), 9.0, 1e-6);
+  EXPECT_NEAR(added.volume_m3, 1.0, 1e-9);
+  EXPECT_EQ(change.regions[1].kind, ChangeKind::kBecameFree);
+  const MapChange none = compare_maps(before, before);
+  EXPECT_EQ(none.became_occupied + none.became_free, 0U);
+  EXPECT_TRUE(none.regions.empty());
+  EXPECT_THROW(static_cast<void>(compare_maps(before, OccupancyMap(0.1))), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace adit::mapping
