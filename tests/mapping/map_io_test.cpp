@@ -77,6 +77,25 @@ TEST(OccupancyMap, QueriesBoundsAndStatistics) {
   EXPECT_GT(s.memory_bytes, 0U);
 }
 
+TEST(OccupancyMap, ScansAndPriorFill) {
+  OccupancyMap current(0.1);
+  // One ray along +x from the origin to a wall point 2 m away.
+  const std::vector<Vec3> hit{Vec3(2.05, 0.05, 0.05)};
+  current.insert_scan(Vec3(0.05, 0.05, 0.05), hit, 10.0);
+  EXPECT_TRUE(current.is_occupied(Vec3(2.05, 0.05, 0.05)));
+  EXPECT_TRUE(current.is_free(Vec3(1.05, 0.05, 0.05)));
+  EXPECT_TRUE(current.is_unknown(Vec3(1.05, 1.05, 0.05)));
+  // The historical map knows more: it fills only what the current map has not observed.
+  OccupancyMap prior(0.1);
+  prior.set_box(Box{Vec3(0, 0, 0), Vec3(3, 2, 0.1)}, Occupancy::kFree);
+  prior.set(Vec3(2.05, 0.05, 0.05), Occupancy::kFree);
+  current.fill_unknown_from(prior);
+  EXPECT_TRUE(current.is_free(Vec3(1.05, 1.05, 0.05)));      // from the prior
+  EXPECT_TRUE(current.is_occupied(Vec3(2.05, 0.05, 0.05)));  // the current map wins
+  EXPECT_THROW(current.fill_unknown_from(OccupancyMap(0.2)), std::invalid_argument);
+  EXPECT_THROW(current.insert_scan(Vec3(0, 0, 0), hit, 0.0), std::invalid_argument);
+}
+
 TEST(OccupancyMap, BtAndOtRoundTripByteExact) {
   const OccupancyMap map = small_map();
   for (const MapFormat format : {MapFormat::kBt, MapFormat::kOt}) {
