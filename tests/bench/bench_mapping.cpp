@@ -87,8 +87,11 @@ void BM_Ranking20x2000(benchmark::State& state) {
   for (Vec3& r : robots) r = cells[pick(rng)];
   for (Vec3& t : tasks) t = cells[pick(rng)];
   std::size_t reachable = 0;
+  double graph_s = 0.0;  // wall clock, all iterations
   for (auto _ : state) {
+    const auto t_graph = std::chrono::steady_clock::now();
     const auto m = graph.distance_matrix(robots, tasks);
+    graph_s += seconds_since(t_graph);
     reachable = 0;
     for (const auto& row : m)
       reachable += static_cast<std::size_t>(
@@ -112,8 +115,8 @@ void BM_Ranking20x2000(benchmark::State& state) {
   state.counters["naive_s"] = naive;
   state.counters["naive_solved_of_20"] = solved;
   state.counters["graph_nodes"] = static_cast<double>(graph.node_count());
-  state.counters["ratio"] =
-      benchmark::Counter(naive, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["graph_ms"] = 1e3 * graph_s / static_cast<double>(state.iterations());
+  state.counters["ratio"] = naive / (graph_s / static_cast<double>(state.iterations()));
 }
 BENCHMARK(BM_Ranking20x2000)->Unit(benchmark::kMillisecond)->MinTime(0.5);
 

@@ -159,9 +159,11 @@ PathPlanner::PathPlanner(const CollisionChecker& checker, PlannerOptions options
       const std::uint32_t u = stack.back();
       stack.pop_back();
       const internal::Block b = internal::block_of(cells_[u], origin, res);
-      for (std::int64_t dz = -1; dz <= 1; ++dz) {
-        for (std::int64_t dy = -1; dy <= 1; ++dy) {
-          for (std::int64_t dx = -1; dx <= 1; ++dx) {
+      // Valid voxels up to two apart: a superset of what any free segment between voxels
+      // (the pathway graph's fine grid) joins, so kUnreachable is never claimed wrongly there.
+      for (std::int64_t dz = -2; dz <= 2; ++dz) {
+        for (std::int64_t dy = -2; dy <= 2; ++dy) {
+          for (std::int64_t dx = -2; dx <= 2; ++dx) {
             if (ground && dx == 0 && dy == 0) continue;
             const auto it = cell_.find(internal::block_key({b[0] + dx, b[1] + dy, b[2] + dz}));
             if (it == cell_.end() || component_[it->second] != kNone) continue;

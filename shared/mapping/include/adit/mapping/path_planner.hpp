@@ -48,9 +48,8 @@ struct PlannerOptions {
 /// CollisionChecker::segment_free, validity resolution 0.5 voxel / extent, shortcut
 /// simplification; only EXACT_SOLUTION counts). Ground robots plan over floor points; start
 /// and goal go through CollisionChecker::snap. kUnreachable is decided before planning from
-/// the connected components of the valid voxels (26-neighbourhood; ground: 8-neighbourhood,
-/// floor steps of one voxel). For reproducible runs call ompl::RNG::setSeed once before the
-/// first plan. OMPL logs at WARN.
+/// the connected components of the valid voxels (joined up to two voxels apart). For reproducible
+/// runs call ompl::RNG::setSeed once before the first plan. OMPL logs at WARN.
 ///
 /// Refers to `checker`, which must outlive it. Each call builds its own OMPL problem, so
 /// concurrent calls are safe.
