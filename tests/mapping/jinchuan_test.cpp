@@ -3,6 +3,7 @@
 
 #include "adit/mapping/collision_checker.hpp"
 #include "adit/mapping/map_import.hpp"
+#include "adit/mapping/path_planner.hpp"
 #include "adit/mapping/pathway_graph.hpp"
 #include "synthetic_maps.hpp"
 #include "test_support.hpp"
@@ -99,6 +100,17 @@ TEST(Jinchuan, DriftsAreFreeAndPathsStayInThem) {
       }
     }
   }
+  // OMPL finds exact, collision-free paths between drift points over the real map too (never
+  // shorter than the straight line).
+  test::seed_ompl_once();
+  const PathPlanner planner(checker, PlannerOptions{3.0, 0.3});
+  for (std::size_t j = 1; j <= 3; ++j) {
+    const PlanResult r = planner.plan(points[0], points[j]);
+    ASSERT_TRUE(r.ok()) << to_string(r.status) << ": " << r.reason;
+    EXPECT_FALSE(checker.first_blocked_segment(r.path));
+    EXPECT_GE(r.length_m, (points[j] - points[0]).norm() * (1 - 1e-6));
+  }
+
   // Against the fine grid (5 x 5 x 5 neighbourhood): the any-angle graph is never more than 5 %
   // longer (it may be shorter: the grid zigzags over the rough floor).
   const std::vector<double> truth = grid.distances_from(*grid.node_at(points[0]));

@@ -10,7 +10,6 @@
 #include "synthetic_maps.hpp"
 
 #include <gtest/gtest.h>
-#include <ompl/util/RandomNumbers.h>
 
 #include <random>
 
@@ -53,11 +52,7 @@ void expect_path_clear(const core::Path& path, const CollisionChecker& checker,
 
 class Seeded : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    static bool once = false;
-    if (!once) ompl::RNG::setSeed(42);
-    once = true;
-  }
+  static void SetUpTestSuite() { test::seed_ompl_once(); }
 };
 
 TEST(CollisionChecker, GroundBodyNeedsFloorHeadroomAndClearance) {

@@ -5,6 +5,8 @@
 #include "adit/mapping/collision_checker.hpp"
 #include "adit/mapping/map_import.hpp"
 
+#include <ompl/util/RandomNumbers.h>
+
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -15,6 +17,15 @@
 #include <vector>
 
 namespace adit::mapping::test {
+
+/// Seeds OMPL's generator once per process (before any planner samples), for reproducible runs.
+inline void seed_ompl_once() {
+  static const bool seeded = [] {
+    ompl::RNG::setSeed(42);
+    return true;
+  }();
+  static_cast<void>(seeded);
+}
 
 /// The free space of a synthetic mine as a union of boxes (metres).
 using Openings = std::vector<Box>;
