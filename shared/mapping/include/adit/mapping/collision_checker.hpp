@@ -18,13 +18,15 @@ class VoxelGrid;
 /// Collision checks of one platform's body against a snapshot of a map.
 ///
 /// Blocked voxels are occupied ones and, unless `unknown_is_free`, unknown ones (and everything
-/// outside the map). Bodies:
+/// outside the map). A voxel touches the body when its centre is closer than radius + res/2
+/// (the body grown by the voxel's inscribed sphere). Bodies:
 /// - aerial: a sphere of `radius` around the position;
-/// - ground: the position is the point on the floor under the body's centre; valid when the
-///   voxel below it is blocked (support), and a vertical cylinder of `radius` from the floor
-///   to `height` above it touches no blocked voxel. Positions snap to the floor within one
-///   voxel up or down, and along a segment the floor may step by at most one voxel per
-///   sample.
+/// - ground: the position is the point on the floor under the body's axis; valid when the
+///   voxel under the axis is blocked, or two of its four side neighbours are (the footprint
+///   bridges one-voxel holes of a scanned floor), the feet voxel is free, and the voxel layers
+///   above it up to `height` touch no blocked voxel (the feet layer is a one-voxel step
+///   allowance). Positions snap to the floor within one voxel up or down, and along a segment
+///   the floor may step by at most one voxel per sample.
 /// Segments are sampled at most `step()` = resolution / 2 apart, symmetrically (a->b and b->a
 /// test the same points), each sample with the body grown by half the sample spacing, so that
 /// every point of a free segment is free (a segment from a position closer than that to an
