@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -13,6 +14,10 @@ namespace adit::core {
 namespace {
 
 using Vec2 = Eigen::Vector2d;
+
+// Most grid points a plan may lay over an ROI's bounding box (a 1 km x 1 km floor at the
+// paper's 1.1 m spacing is below it).
+constexpr std::size_t kMaxGridPoints = 10'000'000;
 
 // Even-odd point-in-polygon test; points on an edge (within `eps`) count as inside.
 bool inside_polygon(const std::vector<Vec2>& poly, const Vec2& p, double eps) {
@@ -81,16 +86,28 @@ std::vector<Vec3> grid_targets(const Polygon& roi, const GlobalViewPlan& plan) {
   const double extent = (hi - lo).norm();
   const double eps = 1e-9 * std::max(1.0, extent);
   // Grid lines centred on the bounding box: as many whole spacings as fit, equal margins.
-  const auto lines = [eps](double a, double b, double spacing) {
-    const auto count = static_cast<int>(std::floor((b - a) / spacing + eps)) + 1;
-    std::vector<double> out(static_cast<std::size_t>(count));
+  const auto count = [eps](double a, double b, double spacing) {
+    return std::floor((b - a) / spacing + eps) + 1.0;
+  };
+  const double count_u = count(lo.x(), hi.x(), plan.spacing_u);
+  const double count_w = count(lo.y(), hi.y(), plan.spacing_w);
+  if (!(count_u * count_w <= static_cast<double>(kMaxGridPoints))) {  // also catches inf
+    throw std::invalid_argument(
+        "view plan grid of " + std::to_string(count_u) + " x " + std::to_string(count_w) +
+        " points exceeds the limit of " + std::to_string(kMaxGridPoints) +
+        "; the ROI is too large for the camera's grid spacing (d_view, FOV, overlaps)");
+  }
+  const auto lines = [](double a, double b, double spacing, double n) {
+    const auto count = static_cast<std::size_t>(n);
+    std::vector<double> out(count);
     const double centre = 0.5 * (a + b);
-    for (int i = 0; i < count; ++i)
-      out[static_cast<std::size_t>(i)] = centre + (i - 0.5 * (count - 1)) * spacing;
+    for (std::size_t i = 0; i < count; ++i) {
+      out[i] = centre + (static_cast<double>(i) - 0.5 * static_cast<double>(count - 1)) * spacing;
+    }
     return out;
   };
-  const std::vector<double> us = lines(lo.x(), hi.x(), plan.spacing_u);
-  const std::vector<double> ws = lines(lo.y(), hi.y(), plan.spacing_w);
+  const std::vector<double> us = lines(lo.x(), hi.x(), plan.spacing_u, count_u);
+  const std::vector<double> ws = lines(lo.y(), hi.y(), plan.spacing_w, count_w);
   std::vector<Vec3> targets;
   for (std::size_t row = 0; row < ws.size(); ++row) {
     for (std::size_t k = 0; k < us.size(); ++k) {

@@ -220,6 +220,21 @@ TEST(GlobalViewPlan, RejectsInvalidInputNamingTheField) {
   PlatformLimits bad = PlatformLimits::quadruped();
   bad.max_speed = 0.0;
   expect_invalid([&] { (void)plan_global_views(kWall, CameraModel(), bad); }, "max_speed");
+  // A grid far too fine for the ROI (before: an out-of-range float-to-int cast at 1e-300).
+  for (const double d_view : {1e-5, 1e-300}) {
+    expect_invalid(
+        [&] {
+          (void)plan_global_views(kWall, CameraModel(69.5, 45.0, d_view, 0.6, 0.6),
+                                  PlatformLimits::aerial());
+        },
+        "exceeds the limit of 10000000");
+  }
+  expect_invalid(
+      [] {
+        (void)plan_global_views(kWall, CameraModel(69.5, 45.0, 2.0, 0.999999, 0.999999),
+                                PlatformLimits::aerial());
+      },
+      "grid spacing");
   expect_invalid([] { (void)viewing_direction(kWall, {}); }, "non-empty view plan");
   expect_invalid(
       [] {

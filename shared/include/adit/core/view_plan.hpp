@@ -55,7 +55,8 @@ struct GlobalViewPlan {
 /// Plans the view poses of `roi` (METHOD.md §1): Newell normal oriented to free space, overlap
 /// grid centred on the bounding box, even-odd in-polygon filter, poses at `d_view` facing the
 /// surface, ground-robot clamping. Throws std::invalid_argument naming an invalid platform
-/// field or a non-finite `floor_z`. Pure function; thread-safe if `is_free` is.
+/// field, a non-finite `floor_z`, or a grid of more than 10^7 points over the ROI's bounding
+/// box (a tiny d_view or an overlap near 1). Pure function; thread-safe if `is_free` is.
 [[nodiscard]] GlobalViewPlan plan_global_views(const Polygon& roi, const CameraModel& camera,
                                                const PlatformLimits& platform,
                                                const ViewPlanOptions& options = {});
