@@ -2,11 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace adit::core {
+namespace {
+
+// Most points a resampled path may hold (a 10 km path at 1 mm).
+constexpr std::size_t kMaxResampledPoints = 10'000'000;
+
+}  // namespace
 
 double discrete_frechet(const Path& p, const Path& q) {
   require_valid_path(p, "frechet path P");
@@ -52,8 +59,15 @@ Path resample_by_arc_length(const Path& path, double step) {
   if (step <= 0.0) {
     throw std::invalid_argument("resampling step must be > 0 m, got " + std::to_string(step));
   }
+  const double samples = path_length(path) / step;
+  if (!(samples <= static_cast<double>(kMaxResampledPoints))) {
+    throw std::invalid_argument("resampling step " + std::to_string(step) + " m gives " +
+                                std::to_string(samples) + " points, more than the limit of " +
+                                std::to_string(kMaxResampledPoints) + "; use a larger step");
+  }
   constexpr double kEndTolerance = 1e-9;
   Path out{path.front()};
+  out.reserve(static_cast<std::size_t>(samples) + 2);
   std::size_t k = 1;     // index of the next sample, at arc length k * step
   double covered = 0.0;  // arc length at the start of the current segment
   for (std::size_t i = 1; i < path.size(); ++i) {

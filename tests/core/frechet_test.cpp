@@ -98,6 +98,16 @@ TEST(ResampleByArcLength, PlacesPointsEveryStepAndKeepsTheEnd) {
   EXPECT_EQ(resample_by_arc_length({{1, 2, 3}, {1, 2, 3}}, 0.5).size(), 1u);
   expect_invalid([] { (void)resample_by_arc_length({{0, 0, 0}}, 0.0); }, "resampling step");
   expect_invalid([] { (void)resample_by_arc_length({}, 1.0); }, "resampled path");
+  expect_invalid(
+      [] {
+        (void)resample_by_arc_length({{0, 0, 0}, {100, 0, 0}}, 1e-6);
+      },
+      "more than the limit of 10000000");
+  expect_invalid(
+      [] {
+        (void)resample_by_arc_length({{0, 0, 0}, {1, 0, 0}}, 1e-320);
+      },
+      "resampling step");
 }
 
 TEST(ResampleByArcLength, RemovesTheEffectOfUnequalSampling) {

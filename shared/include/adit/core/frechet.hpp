@@ -16,7 +16,7 @@ namespace adit::core {
 /// `path` resampled at equal arc-length `step` (m): the first point, then one point every
 /// `step` along the polyline, then the last point (when not already within 1e-9 m). A path of
 /// one point or of zero length gives its first point. Throws std::invalid_argument on an empty
-/// or non-finite path or a non-positive step.
+/// or non-finite path, a non-positive step, or a step giving more than 10^7 points.
 [[nodiscard]] Path resample_by_arc_length(const Path& path, double step);
 
 /// Discrete Frechet distance after resampling both paths at the same arc-length `step`, so
