@@ -1,5 +1,7 @@
 #include "adit/core/allocation.hpp"
 
+#include "core_test_helpers.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -17,15 +19,7 @@
 namespace adit::core {
 namespace {
 
-template <typename F>
-void expect_invalid(F&& f, const std::string& needle) {
-  try {
-    f();
-    ADD_FAILURE() << "no exception; expected one mentioning '" << needle << "'";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-  }
-}
+using test::expect_invalid;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 

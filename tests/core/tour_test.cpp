@@ -1,5 +1,6 @@
 #include "adit/core/tour.hpp"
 
+#include "core_test_helpers.hpp"
 #include "test_support.hpp"
 #include "tsplib.hpp"
 
@@ -18,15 +19,7 @@
 namespace adit::core {
 namespace {
 
-template <typename F>
-void expect_invalid(F&& f, const std::string& needle) {
-  try {
-    f();
-    ADD_FAILURE() << "no exception; expected one mentioning '" << needle << "'";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-  }
-}
+using test::expect_invalid;
 
 bool is_permutation_of_indices(const std::vector<std::size_t>& order, std::size_t n) {
   std::vector<std::size_t> sorted(order);
@@ -95,11 +88,11 @@ TEST_P(TsplibTour, WithinThreePercentOfTheOptimumUnderOneSecond) {
   ADIT_REQUIRE_DATA(tsp, "tsplib/" + name + ".tsp");
   ADIT_REQUIRE_DATA(opt_tour, "tsplib/" + name + ".opt.tour");
   ADIT_REQUIRE_DATA(table, "tsplib/bestSolutions.txt");
-  const auto inst = test::read_tsplib(tsp);
-  const auto optimum = test::best_known_length(table, name);
+  const auto inst = adit::test::read_tsplib(tsp);
+  const auto optimum = adit::test::best_known_length(table, name);
   ASSERT_TRUE(optimum.has_value());
   // The reader and the metric reproduce the published optimum from the optimal tour.
-  ASSERT_EQ(inst.closed_length(test::read_tsplib_tour(opt_tour)), *optimum);
+  ASSERT_EQ(inst.closed_length(adit::test::read_tsplib_tour(opt_tour)), *optimum);
 
   const TourCostMatrix costs(inst.x.size(),
                              [&](std::size_t i, std::size_t j) { return inst.distance(i, j); });
