@@ -130,7 +130,7 @@ E enum_column(const Query& q, int col, int count) {
 /// A nullable REAL column as double: NULL reads as NaN (SQLite stores NaN as NULL).
 [[nodiscard]] double nan_column(const Query& q, int col);
 
-/// Column list and reader of an assignment row (alias `a`, 13 columns from `first`).
+/// Column list and reader of an assignment row (alias `a`, 12 columns from `first`).
 inline constexpr const char* kAssignmentColumns =
     "a.assignment_id, a.mission_id, a.task_id, a.robot_id, a.epoch, a.rank, a.distance, "
     "a.status, a.created_s, a.started_s, a.ended_s, a.reason";

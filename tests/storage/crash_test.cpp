@@ -15,8 +15,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 extern char** environ;
@@ -64,6 +66,7 @@ TEST(Crash, SigkilledWriterLosesNoAcknowledgedRecord) {
   }
   std::mt19937 rng(20261214);
   std::uniform_int_distribution<std::size_t> wait_for(1, 8);
+  std::uniform_int_distribution<int> kill_delay_us(0, 20000);
   const std::string exe = adit::test::self_executable().string();
   for (int round = 0; round < kRounds; ++round) {
     int fds[2];
@@ -83,6 +86,9 @@ TEST(Crash, SigkilledWriterLosesNoAcknowledgedRecord) {
     std::string buffer;
     std::vector<std::uint64_t> ids;
     const bool got = read_ids(fds[0], buffer, ids, wait_for(rng));
+    // A random moment within the next record's cycle (three fsync'ed transactions), not
+    // always just after an acknowledgement.
+    std::this_thread::sleep_for(std::chrono::microseconds(kill_delay_us(rng)));
     ASSERT_EQ(kill(pid, SIGKILL), 0);
     int status = 0;
     ASSERT_EQ(waitpid(pid, &status, 0), pid);

@@ -1,6 +1,7 @@
 // Contract suite of SqliteStore, run against a file database and ":memory:".
 
 #include "adit/storage/sqlite_store.hpp"
+#include "sqlite.hpp"
 #include "sqlite_util.hpp"
 #include "storage_fixture.hpp"
 #include "test_support.hpp"
@@ -570,6 +571,20 @@ TEST(StoreFile, DataSurvivesReopenAndWalIsOn) {
   SqliteStore s(path);
   EXPECT_EQ(s.tasks({}).items.size(), 2U);
   EXPECT_TRUE(std::filesystem::exists(dir / "adit.db-wal"));
+}
+
+TEST(StoreFile, EveryConnectionRunsWithTheDurabilityPragmas) {
+  adit::test::TempDir dir;
+  const auto path = dir / "adit.db";
+  { SqliteStore s(path); }
+  EXPECT_EQ(test::query_int(path, "SELECT journal_mode = 'wal' FROM pragma_journal_mode"), 1);
+  // The store's writer and readers are all internal::Connection, which sets these per session.
+  for (const bool read_only : {false, true}) {
+    internal::Connection c(path, read_only, 1234);
+    EXPECT_EQ(c.scalar("PRAGMA synchronous"), 2) << "FULL, read_only " << read_only;
+    EXPECT_EQ(c.scalar("PRAGMA foreign_keys"), 1) << "read_only " << read_only;
+    EXPECT_EQ(c.scalar("PRAGMA busy_timeout"), 1234) << "read_only " << read_only;
+  }
 }
 
 TEST(StoreFile, ReadersRunConcurrentlyWithTheWriter) {
