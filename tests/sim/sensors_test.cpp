@@ -93,6 +93,13 @@ TEST(Lidar, RejectsBadConfiguration) {
   c = LidarConfig{};
   c.rate_hz = std::nan("");
   EXPECT_THROW(Lidar{c}, std::invalid_argument);
+  c = LidarConfig{};
+  c.beams = 100000;  // beams x columns would overflow int
+  c.columns = 100000;
+  EXPECT_THROW(Lidar{c}, std::invalid_argument);
+  DepthCameraConfig k;
+  k.width = 70000;
+  EXPECT_THROW(DepthCamera{k}, std::invalid_argument);
 }
 
 DepthCameraConfig exact_camera() {

@@ -10,6 +10,10 @@ namespace internal {
 namespace {
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
+// Bounds that keep beams x columns and width x height well inside int.
+constexpr int kMaxBeams = 1024;
+constexpr int kMaxColumns = 65536;
+constexpr int kMaxImageSide = 16384;
 
 void require(bool ok, const std::string& field, const std::string& accepted, double value) {
   if (!ok || !std::isfinite(value)) {
@@ -35,8 +39,9 @@ void rotate_by_yaw(const std::vector<Eigen::Vector3f>& body, double yaw,
 
 void LidarConfig::validate() const {
   using internal::require;
-  require(beams >= 1, "lidar beams", "accepted: >= 1", beams);
-  require(columns >= 1, "lidar columns", "accepted: >= 1", columns);
+  require(beams >= 1 && beams <= internal::kMaxBeams, "lidar beams", "accepted: [1, 1024]", beams);
+  require(columns >= 1 && columns <= internal::kMaxColumns, "lidar columns", "accepted: [1, 65536]",
+          columns);
   require(vertical_min_deg >= -90.0 && vertical_min_deg <= 90.0, "lidar vertical_min_deg",
           "accepted: [-90, 90] deg", vertical_min_deg);
   require(vertical_max_deg >= vertical_min_deg && vertical_max_deg <= 90.0,
@@ -50,8 +55,10 @@ void LidarConfig::validate() const {
 
 void DepthCameraConfig::validate() const {
   using internal::require;
-  require(width >= 2, "camera width", "accepted: >= 2 px", width);
-  require(height >= 2, "camera height", "accepted: >= 2 px", height);
+  require(width >= 2 && width <= internal::kMaxImageSide, "camera width", "accepted: [2, 16384] px",
+          width);
+  require(height >= 2 && height <= internal::kMaxImageSide, "camera height",
+          "accepted: [2, 16384] px", height);
   require(hfov_deg > 0.0 && hfov_deg < 180.0, "camera hfov_deg", "accepted: (0, 180) deg",
           hfov_deg);
   require(vfov_deg > 0.0 && vfov_deg < 180.0, "camera vfov_deg", "accepted: (0, 180) deg",

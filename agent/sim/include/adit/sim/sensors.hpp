@@ -13,8 +13,8 @@ namespace adit::sim {
 
 /// A spinning multi-beam LiDAR (default: Ouster OS-0-like, 32 x 512 at 10 Hz, 90 deg FOV).
 struct LidarConfig {
-  int beams{32};                      ///< vertical channels, >= 1
-  int columns{512};                   ///< horizontal samples per sweep, >= 1
+  int beams{32};                      ///< vertical channels, [1, 1024]
+  int columns{512};                   ///< horizontal samples per sweep, [1, 65536]
   double vertical_min_deg{-45.0};     ///< lowest beam elevation, deg
   double vertical_max_deg{45.0};      ///< highest beam elevation, deg
   double min_range{0.3};              ///< m
@@ -29,8 +29,8 @@ struct LidarConfig {
 
 /// A depth camera (default: the paper's 69.5 x 45 deg, 160 x 100 px at 5 Hz).
 struct DepthCameraConfig {
-  int width{160};                 ///< pixels, >= 2
-  int height{100};                ///< pixels, >= 2
+  int width{160};                 ///< pixels, [2, 16384]
+  int height{100};                ///< pixels, [2, 16384]
   double hfov_deg{69.5};          ///< horizontal field of view, (0, 180) deg
   double vfov_deg{45.0};          ///< vertical field of view, (0, 180) deg
   double min_range{0.2};          ///< m
