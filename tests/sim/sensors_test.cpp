@@ -158,6 +158,11 @@ TEST(DepthCamera, ObliquePlaneDepthMatchesGeometry) {
   }
   EXPECT_GT(checked, 100);
   EXPECT_THROW((void)image.at(160, 0), std::out_of_range);
+  agent::DepthImage short_image = image;  // a backend that filled too few values
+  short_image.depth.resize(10);
+  EXPECT_EQ(short_image.at(9, 0), image.at(9, 0));
+  EXPECT_THROW((void)short_image.at(10, 0), std::out_of_range);
+  EXPECT_THROW((void)short_image.point(0, 1), std::out_of_range);
 }
 
 TEST(DepthCamera, OutOfRangeIsNoReturnAndPitchTiltsTheAxis) {

@@ -15,8 +15,15 @@ float DepthImage::at(int u, int v) const {
                             ") outside the " + std::to_string(intrinsics.width) + " x " +
                             std::to_string(intrinsics.height) + " depth image");
   }
-  return depth[static_cast<std::size_t>(v) * static_cast<std::size_t>(intrinsics.width) +
-               static_cast<std::size_t>(u)];
+  const std::size_t index =
+      static_cast<std::size_t>(v) * static_cast<std::size_t>(intrinsics.width) +
+      static_cast<std::size_t>(u);
+  if (index >= depth.size()) {  // a backend filled fewer than width x height values
+    throw std::out_of_range("depth image holds " + std::to_string(depth.size()) +
+                            " values, fewer than its " + std::to_string(intrinsics.width) + " x " +
+                            std::to_string(intrinsics.height) + " pixels");
+  }
+  return depth[index];
 }
 
 std::optional<core::Vec3> DepthImage::point(int u, int v) const {

@@ -69,10 +69,11 @@ struct DepthImage {
   Eigen::Isometry3d world_from_camera{Eigen::Isometry3d::Identity()};  ///< optical frame pose
   std::vector<float> depth;                                            ///< m, 0 = no return
 
-  /// Depth at pixel (u, v), m (0 = no return); throws std::out_of_range outside the image.
+  /// Depth at pixel (u, v), m (0 = no return); throws std::out_of_range outside the image or
+  /// when `depth` holds fewer than width x height values.
   [[nodiscard]] float at(int u, int v) const;
   /// World-frame point of pixel (u, v), or nullopt where there is no return; throws
-  /// std::out_of_range outside the image.
+  /// std::out_of_range as `at`.
   [[nodiscard]] std::optional<core::Vec3> point(int u, int v) const;
 };
 
