@@ -5,7 +5,11 @@
 
 #include <cmath>
 #include <atomic>
+#include <chrono>
+#include <future>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 #include <thread>
 
 namespace adit::sim {
@@ -184,6 +188,41 @@ TEST(SimulatedRobot, RejectsBadInput) {
                std::invalid_argument);
   EXPECT_THROW(robot.wait_until(std::numeric_limits<double>::infinity()), std::invalid_argument);
   EXPECT_THROW(robot.step(-1.0), std::invalid_argument);
+  EXPECT_THROW(robot.step(1e300), std::invalid_argument);  // before: an out-of-range cast
+}
+
+TEST(SimulatedRobot, UnpacedStepsAreNotOwedToThePacedClock) {
+  SimulationConfig config = fast_config();
+  config.lidar_enabled = false;
+  config.camera_enabled = false;
+  config.speed = 1.0;  // real time
+  SimulatedRobot robot(room(), core::PlatformLimits::quadruped(), {core::Vec3(2, 4, 0.8), 0.0},
+                       config);
+  robot.wait_until(0.05);
+  robot.step(120.0);  // unpaced
+  // Before: the paced clock counted the 120 unpaced seconds and slept them off.
+  auto done = std::async(std::launch::async, [&] { robot.wait_until(120.1); });
+  ASSERT_EQ(done.wait_for(std::chrono::seconds(60)), std::future_status::ready);
+  EXPECT_GE(robot.now(), 120.1 - 1e-9);
+}
+
+TEST(SimulatedRobot, RefusesSensorRatesTheClockCannotSample) {
+  const auto limits = core::PlatformLimits::quadruped();
+  const core::ViewPose start{core::Vec3(2, 4, 0.8), 0.0};
+  SimulationConfig config = fast_config();
+  config.step_s = 0.2;  // 5 Hz clock: the 10 Hz LiDAR would skip every other sweep
+  try {
+    SimulatedRobot(room(), limits, start, config);
+    ADD_FAILURE() << "a 10 Hz LiDAR on a 5 Hz clock was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("lidar rate_hz"), std::string::npos) << e.what();
+  }
+  config.lidar_enabled = false;
+  config.camera.rate_hz = 5.0;
+  SimulatedRobot ok(room(), limits, start, config);  // exactly one image per step is fine
+  ok.step(1.0);
+  ASSERT_NE(ok.latest_depth(), nullptr);
+  EXPECT_EQ(ok.latest_depth()->sequence, 6U);  // t = 0, 0.2, ..., 1.0
 }
 
 }  // namespace

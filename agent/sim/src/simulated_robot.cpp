@@ -40,6 +40,18 @@ void SimulationConfig::validate() const {
   }
   lidar.validate();
   camera.validate();
+  // The clock samples a sensor at most once per step: a faster rate would skip samples.
+  const double max_rate_hz = 1.0 / step_s;
+  if (lidar_enabled && lidar.rate_hz > max_rate_hz * (1.0 + 1e-9)) {
+    throw std::invalid_argument("simulation lidar rate_hz = " + std::to_string(lidar.rate_hz) +
+                                "; accepted: at most 1 / step_s = " + std::to_string(max_rate_hz) +
+                                " Hz");
+  }
+  if (camera_enabled && camera.rate_hz > max_rate_hz * (1.0 + 1e-9)) {
+    throw std::invalid_argument("simulation camera rate_hz = " + std::to_string(camera.rate_hz) +
+                                "; accepted: at most 1 / step_s = " + std::to_string(max_rate_hz) +
+                                " Hz");
+  }
 }
 
 SimulatedRobot::SimulatedRobot(std::shared_ptr<const World> world,
@@ -142,15 +154,20 @@ void SimulatedRobot::stop() {
 }
 
 void SimulatedRobot::step(double dt) {
-  if (!(dt >= 0.0) || !std::isfinite(dt)) {
+  constexpr double kMaxSteps = 1e12;  // keeps the step count exact and castable
+  const double steps = std::ceil(dt / config_.step_s - 1e-9);
+  if (!(dt >= 0.0) || !std::isfinite(dt) || steps > kMaxSteps) {
     throw std::invalid_argument("simulation step dt = " + std::to_string(dt) +
-                                " s; accepted: finite and >= 0");
+                                " s; accepted: finite, >= 0 and at most 1e12 steps of step_s");
   }
-  const auto n = static_cast<std::uint64_t>(std::ceil(dt / config_.step_s - 1e-9));
+  const auto n = static_cast<std::uint64_t>(std::max(steps, 0.0));
   for (std::uint64_t i = 0; i < n; ++i) {
     const std::lock_guard lock(mutex_);  // per step, so readers are not held off for long
     step_once();
   }
+  // Unpaced time is not owed to the wall clock: pacing restarts at the next paced step.
+  const std::lock_guard lock(mutex_);
+  pace_wall_start_.reset();
 }
 
 std::uint64_t SimulatedRobot::contacts() const {

@@ -28,7 +28,8 @@ struct SimulationConfig {
   double battery_drain_per_m{1.0 / 5000.0};  ///< state-of-charge lost per metre travelled
   double pose_gain{2.0};  ///< pose command: commanded speed per metre of error, 1/s
 
-  /// Throws std::invalid_argument naming the first out-of-range field.
+  /// Throws std::invalid_argument naming the first out-of-range field (also an enabled
+  /// sensor's rate above 1 / step_s: the clock samples each sensor at most once per step).
   void validate() const;
 };
 
@@ -61,7 +62,8 @@ class SimulatedRobot final : public agent::RobotBackend {
   void stop() override;
 
   /// Advances the simulation by `dt` seconds (rounded up to whole steps of `step_s`), without
-  /// pacing. Throws std::invalid_argument for a negative or non-finite `dt`.
+  /// pacing (a later paced `wait_until` paces from where this ends). Throws
+  /// std::invalid_argument for a negative or non-finite `dt` or one of more than 1e12 steps.
   void step(double dt);
 
   /// The world the robot moves in.
