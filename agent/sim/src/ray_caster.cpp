@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
-#include <utility>
 #include <vector>
 
 namespace adit::sim {
@@ -83,61 +83,46 @@ struct RayCaster::Impl {
   }
 };
 
-RayCaster::RayCaster(const TriangleMesh& mesh) : impl_(new Impl) {
-  try {
-    mesh.validate("ray caster mesh");
-    const RTCDevice device = internal::shared_device();
-    impl_->vertices.reserve(mesh.vertices.size());
-    for (const auto& v : mesh.vertices) impl_->vertices.push_back(v.cast<float>());
-    impl_->triangles = mesh.triangles;
-    impl_->scene = rtcNewScene(device);
-    rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
-    RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0,
-                                                           RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-                                                           impl_->vertices.size()));
-    auto* ib = static_cast<std::uint32_t*>(
-        rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                3 * sizeof(std::uint32_t), impl_->triangles.size()));
-    if (vb == nullptr || ib == nullptr) {
-      rtcReleaseGeometry(geometry);
-      throw std::runtime_error("Embree: cannot allocate geometry buffers");
-    }
-    for (std::size_t i = 0; i < impl_->vertices.size(); ++i) {
-      std::copy_n(impl_->vertices[i].data(), 3, vb + 3 * i);
-    }
-    for (std::size_t i = 0; i < impl_->triangles.size(); ++i) {
-      std::copy_n(impl_->triangles[i].data(), 3, ib + 3 * i);
-    }
-    rtcCommitGeometry(geometry);
-    rtcAttachGeometry(impl_->scene, geometry);
+RayCaster::RayCaster(const TriangleMesh& mesh) : impl_(std::make_unique<Impl>()) {
+  mesh.validate("ray caster mesh");
+  const RTCDevice device = internal::shared_device();
+  impl_->vertices.reserve(mesh.vertices.size());
+  for (const auto& v : mesh.vertices) impl_->vertices.push_back(v.cast<float>());
+  impl_->triangles = mesh.triangles;
+  impl_->scene = rtcNewScene(device);
+  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+  RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                         RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                                         impl_->vertices.size()));
+  auto* ib = static_cast<std::uint32_t*>(
+      rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                              3 * sizeof(std::uint32_t), impl_->triangles.size()));
+  if (vb == nullptr || ib == nullptr) {
     rtcReleaseGeometry(geometry);
-    rtcCommitScene(impl_->scene);
-    if (const RTCError error = rtcGetDeviceError(device); error != RTC_ERROR_NONE) {
-      throw std::runtime_error("Embree: scene build failed (error " +
-                               std::to_string(static_cast<int>(error)) + ")");
-    }
-    triangle_count_ = impl_->triangles.size();
-  } catch (...) {
-    delete impl_;
-    throw;
+    throw std::runtime_error("Embree: cannot allocate geometry buffers");
+  }
+  for (std::size_t i = 0; i < impl_->vertices.size(); ++i) {
+    std::copy_n(impl_->vertices[i].data(), 3, vb + 3 * i);
+  }
+  for (std::size_t i = 0; i < impl_->triangles.size(); ++i) {
+    std::copy_n(impl_->triangles[i].data(), 3, ib + 3 * i);
+  }
+  rtcCommitGeometry(geometry);
+  rtcAttachGeometry(impl_->scene, geometry);
+  rtcReleaseGeometry(geometry);
+  rtcCommitScene(impl_->scene);
+  if (const RTCError error = rtcGetDeviceError(device); error != RTC_ERROR_NONE) {
+    throw std::runtime_error("Embree: scene build failed (error " +
+                             std::to_string(static_cast<int>(error)) + ")");
   }
 }
 
-RayCaster::~RayCaster() { delete impl_; }
+RayCaster::~RayCaster() = default;
+RayCaster::RayCaster(RayCaster&& other) noexcept = default;
+RayCaster& RayCaster::operator=(RayCaster&& other) noexcept = default;
 
-RayCaster::RayCaster(RayCaster&& other) noexcept
-    : impl_(std::exchange(other.impl_, nullptr)),
-      triangle_count_(std::exchange(other.triangle_count_, 0)) {}
-
-RayCaster& RayCaster::operator=(RayCaster&& other) noexcept {
-  if (this != &other) {
-    delete impl_;
-    impl_ = std::exchange(other.impl_, nullptr);
-    triangle_count_ = std::exchange(other.triangle_count_, 0);
-  }
-  return *this;
-}
+std::size_t RayCaster::triangle_count() const { return impl_->triangles.size(); }
 
 std::optional<double> RayCaster::cast(const core::Vec3& origin, const core::Vec3& direction,
                                       double max_range) const {
@@ -212,7 +197,7 @@ double RayCaster::distance(const core::Vec3& point, double max_distance) const {
   query.radius = cap;
   RTCPointQueryContext context;
   rtcInitPointQueryContext(&context);
-  rtcPointQuery(impl_->scene, &query, &context, &Impl::closest_point, impl_);
+  rtcPointQuery(impl_->scene, &query, &context, &Impl::closest_point, impl_.get());
   // An untouched radius means nothing nearer than the cap (whatever its float rounding).
   return query.radius < cap ? std::min(static_cast<double>(query.radius), max_distance)
                             : max_distance;

@@ -4,6 +4,8 @@
 
 #include <Eigen/Core>
 
+#include <cstddef>
+#include <memory>
 #include <optional>
 #include <span>
 
@@ -39,12 +41,11 @@ class RayCaster {
   [[nodiscard]] double distance(const core::Vec3& point, double max_distance) const;
 
   /// Number of triangles in the scene.
-  [[nodiscard]] std::size_t triangle_count() const { return triangle_count_; }
+  [[nodiscard]] std::size_t triangle_count() const;
 
  private:
   struct Impl;
-  Impl* impl_{nullptr};
-  std::size_t triangle_count_{0};
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace adit::sim
