@@ -1,5 +1,7 @@
 #include "adit/storage/records.hpp"
 
+#include "store_impl.hpp"
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -62,14 +64,12 @@ AssignmentStatus assignment_status_of(core::ResultStatus status) {
   return AssignmentStatus::kFailed;
 }
 
-namespace {
-void check_times(double from_s, double to_s) {
+void internal::check_times(double from_s, double to_s, std::string_view what) {
   if (std::isnan(from_s) || std::isnan(to_s) || from_s > to_s) {
-    throw std::invalid_argument("SpatialQuery: from_s must not be NaN or after to_s (got " +
+    throw std::invalid_argument(std::string(what) + ": from_s must not be NaN or after to_s (got " +
                                 std::to_string(from_s) + ", " + std::to_string(to_s) + ")");
   }
 }
-}  // namespace
 
 SpatialQuery::SpatialQuery(const Box& bounds, std::optional<double> radius, double from_s,
                            double to_s)
@@ -81,7 +81,7 @@ SpatialQuery SpatialQuery::in_box(const Box& box, double from_s, double to_s) {
   if ((box.min.array() > box.max.array()).any()) {
     throw std::invalid_argument("SpatialQuery box: min must not exceed max on any axis");
   }
-  check_times(from_s, to_s);
+  internal::check_times(from_s, to_s, "SpatialQuery");
   return {box, std::nullopt, from_s, to_s};
 }
 
@@ -92,7 +92,7 @@ SpatialQuery SpatialQuery::near(const core::Vec3& center, double radius, double 
     throw std::invalid_argument("SpatialQuery radius must be finite and > 0 (got " +
                                 std::to_string(radius) + ")");
   }
-  check_times(from_s, to_s);
+  internal::check_times(from_s, to_s, "SpatialQuery");
   const core::Vec3 half = core::Vec3::Constant(radius);
   return {Box{center - half, center + half}, radius, from_s, to_s};
 }

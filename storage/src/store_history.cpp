@@ -87,6 +87,7 @@ PageOf<core::ProgressSample> SqliteStore::task_series(std::int64_t task_id, doub
       " FROM progress p JOIN assignments a ON a.id = p.assignment"
       " WHERE p.task_id = ? AND p.stamp_s BETWEEN ? AND ? ORDER BY p.stamp_s, p.id"
       " LIMIT ? OFFSET ?";
+  internal::check_times(from_s, to_s, "task_series");
   internal::check_page(page);
   return impl_->read([&](Connection& c) {
     Query q(c.prepare(sql.c_str()));

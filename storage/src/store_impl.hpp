@@ -75,6 +75,9 @@ namespace internal {
 /// Throws std::invalid_argument naming `field` when `value` is empty.
 void require_text(std::string_view value, std::string_view field);
 
+/// Throws std::invalid_argument naming `what` when a time bound is NaN or from_s > to_s.
+void check_times(double from_s, double to_s, std::string_view what);
+
 /// Throws std::invalid_argument unless the page limit is in 1..Page::kMaxLimit.
 void check_page(const Page& page);
 

@@ -196,6 +196,7 @@ PageOf<MissionRecord> SqliteStore::missions(const MissionQuery& query, Page page
       std::string("SELECT ") + kMissionColumns +
       " FROM missions WHERE created_s BETWEEN ?1 AND ?2 AND (?3 IS NULL OR status = ?3) "
       "ORDER BY created_s, id LIMIT ?4 OFFSET ?5";
+  internal::check_times(query.from_s, query.to_s, "MissionQuery");
   internal::check_page(page);
   return impl_->read([&](Connection& c) {
     Query q(c.prepare(sql.c_str()));

@@ -318,6 +318,10 @@ TEST_P(StoreContract, MissionsAreQueriedByTimeRangeAndStatusWithStablePaging) {
   EXPECT_THROW(static_cast<void>(s.missions({0, 1, std::nullopt}, {0, 0})), std::invalid_argument);
   EXPECT_THROW(static_cast<void>(s.missions({0, 1, std::nullopt}, {0, Page::kMaxLimit + 1})),
                std::invalid_argument);
+  // A NaN or inverted window is bad input, not an empty answer.
+  EXPECT_THROW(static_cast<void>(s.missions({t5, t3, std::nullopt}, {})), std::invalid_argument);
+  EXPECT_THROW(static_cast<void>(s.missions({std::nan(""), t5, std::nullopt}, {})),
+               std::invalid_argument);
 }
 
 TEST_P(StoreContract, AssignmentsFenceByEpoch) {
@@ -475,6 +479,9 @@ TEST_P(StoreContract, TaskSeriesSpansRunsInTimeOrderWithinTheWindow) {
   EXPECT_TRUE(p1.more);
   EXPECT_EQ(p2.items.front().stamp_s, series.items[25].stamp_s);
   EXPECT_EQ(p2.items.front().assignment_id, series.items[25].assignment_id);
+  EXPECT_THROW(static_cast<void>(s.task_series(tasks[0], 1e9, 0, {})), std::invalid_argument);
+  EXPECT_THROW(static_cast<void>(s.task_series(tasks[0], 0, std::nan(""), {})),
+               std::invalid_argument);
 }
 
 TEST_P(StoreContract, SpatialQueriesFindViewsAndRunsInABoxOrNearAPointBetweenTimes) {

@@ -156,7 +156,8 @@ class SqliteStore {
   Result<> set_mission_status(std::int64_t id, MissionStatus status, std::string_view actor);
   /// A mission.
   [[nodiscard]] std::optional<MissionRecord> mission(std::int64_t id) const;
-  /// Missions created in the query's time range (and with its status), oldest first.
+  /// Missions created in the query's time range (and with its status), oldest first. Throws
+  /// std::invalid_argument on a NaN bound or from_s > to_s.
   [[nodiscard]] PageOf<MissionRecord> missions(const MissionQuery& query, Page page) const;
 
   /// Stores an assignment (status kPending); kConflict if its id exists, kNotFound for an
@@ -204,7 +205,8 @@ class SqliteStore {
   [[nodiscard]] PageOf<TaskRun> robot_runs(std::string_view robot_id, bool failures_only,
                                            Page page) const;
   /// Progress samples of every run of a task with stamp_s in [from_s, to_s], by time
-  /// (then storage order): the task's measures as a time series.
+  /// (then storage order): the task's measures as a time series. Throws
+  /// std::invalid_argument on a NaN bound or from_s > to_s.
   [[nodiscard]] PageOf<core::ProgressSample> task_series(std::int64_t task_id, double from_s,
                                                          double to_s, Page page) const;
   /// Progress samples of one assignment, by seq.
