@@ -75,6 +75,9 @@ namespace internal {
 /// Throws std::invalid_argument naming `field` when `value` is empty.
 void require_text(std::string_view value, std::string_view field);
 
+/// Throws std::invalid_argument naming `what` when a time bound is NaN or from_s > to_s.
+void check_times(double from_s, double to_s, std::string_view what);
+
 /// Throws std::invalid_argument unless the page limit is in 1..Page::kMaxLimit.
 void check_page(const Page& page);
 
@@ -130,7 +133,7 @@ E enum_column(const Query& q, int col, int count) {
 /// A nullable REAL column as double: NULL reads as NaN (SQLite stores NaN as NULL).
 [[nodiscard]] double nan_column(const Query& q, int col);
 
-/// Column list and reader of an assignment row (alias `a`, 13 columns from `first`).
+/// Column list and reader of an assignment row (alias `a`, 12 columns from `first`).
 inline constexpr const char* kAssignmentColumns =
     "a.assignment_id, a.mission_id, a.task_id, a.robot_id, a.epoch, a.rank, a.distance, "
     "a.status, a.created_s, a.started_s, a.ended_s, a.reason";

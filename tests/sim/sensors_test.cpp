@@ -93,6 +93,13 @@ TEST(Lidar, RejectsBadConfiguration) {
   c = LidarConfig{};
   c.rate_hz = std::nan("");
   EXPECT_THROW(Lidar{c}, std::invalid_argument);
+  c = LidarConfig{};
+  c.beams = 100000;  // beams x columns would overflow int
+  c.columns = 100000;
+  EXPECT_THROW(Lidar{c}, std::invalid_argument);
+  DepthCameraConfig k;
+  k.width = 70000;
+  EXPECT_THROW(DepthCamera{k}, std::invalid_argument);
 }
 
 DepthCameraConfig exact_camera() {
@@ -151,6 +158,11 @@ TEST(DepthCamera, ObliquePlaneDepthMatchesGeometry) {
   }
   EXPECT_GT(checked, 100);
   EXPECT_THROW((void)image.at(160, 0), std::out_of_range);
+  agent::DepthImage short_image = image;  // a backend that filled too few values
+  short_image.depth.resize(10);
+  EXPECT_EQ(short_image.at(9, 0), image.at(9, 0));
+  EXPECT_THROW((void)short_image.at(10, 0), std::out_of_range);
+  EXPECT_THROW((void)short_image.point(0, 1), std::out_of_range);
 }
 
 TEST(DepthCamera, OutOfRangeIsNoReturnAndPitchTiltsTheAxis) {

@@ -1,6 +1,7 @@
 // Contract suite of SqliteStore, run against a file database and ":memory:".
 
 #include "adit/storage/sqlite_store.hpp"
+#include "sqlite.hpp"
 #include "sqlite_util.hpp"
 #include "storage_fixture.hpp"
 #include "test_support.hpp"
@@ -317,6 +318,10 @@ TEST_P(StoreContract, MissionsAreQueriedByTimeRangeAndStatusWithStablePaging) {
   EXPECT_THROW(static_cast<void>(s.missions({0, 1, std::nullopt}, {0, 0})), std::invalid_argument);
   EXPECT_THROW(static_cast<void>(s.missions({0, 1, std::nullopt}, {0, Page::kMaxLimit + 1})),
                std::invalid_argument);
+  // A NaN or inverted window is bad input, not an empty answer.
+  EXPECT_THROW(static_cast<void>(s.missions({t5, t3, std::nullopt}, {})), std::invalid_argument);
+  EXPECT_THROW(static_cast<void>(s.missions({std::nan(""), t5, std::nullopt}, {})),
+               std::invalid_argument);
 }
 
 TEST_P(StoreContract, AssignmentsFenceByEpoch) {
@@ -474,6 +479,9 @@ TEST_P(StoreContract, TaskSeriesSpansRunsInTimeOrderWithinTheWindow) {
   EXPECT_TRUE(p1.more);
   EXPECT_EQ(p2.items.front().stamp_s, series.items[25].stamp_s);
   EXPECT_EQ(p2.items.front().assignment_id, series.items[25].assignment_id);
+  EXPECT_THROW(static_cast<void>(s.task_series(tasks[0], 1e9, 0, {})), std::invalid_argument);
+  EXPECT_THROW(static_cast<void>(s.task_series(tasks[0], 0, std::nan(""), {})),
+               std::invalid_argument);
 }
 
 TEST_P(StoreContract, SpatialQueriesFindViewsAndRunsInABoxOrNearAPointBetweenTimes) {
@@ -570,6 +578,20 @@ TEST(StoreFile, DataSurvivesReopenAndWalIsOn) {
   SqliteStore s(path);
   EXPECT_EQ(s.tasks({}).items.size(), 2U);
   EXPECT_TRUE(std::filesystem::exists(dir / "adit.db-wal"));
+}
+
+TEST(StoreFile, EveryConnectionRunsWithTheDurabilityPragmas) {
+  adit::test::TempDir dir;
+  const auto path = dir / "adit.db";
+  { SqliteStore s(path); }
+  EXPECT_EQ(test::query_int(path, "SELECT journal_mode = 'wal' FROM pragma_journal_mode"), 1);
+  // The store's writer and readers are all internal::Connection, which sets these per session.
+  for (const bool read_only : {false, true}) {
+    internal::Connection c(path, read_only, 1234);
+    EXPECT_EQ(c.scalar("PRAGMA synchronous"), 2) << "FULL, read_only " << read_only;
+    EXPECT_EQ(c.scalar("PRAGMA foreign_keys"), 1) << "read_only " << read_only;
+    EXPECT_EQ(c.scalar("PRAGMA busy_timeout"), 1234) << "read_only " << read_only;
+  }
 }
 
 TEST(StoreFile, ReadersRunConcurrentlyWithTheWriter) {
