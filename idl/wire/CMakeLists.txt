@@ -1,6 +1,10 @@
 # adit::wire: the DDS layer (participants, QoS, typed publish/subscribe, conversions).
 add_library(adit_wire
+  src/in_memory_bus.cpp
+  src/log.cpp
+  src/map_transfer.cpp
   src/participant_profile.cpp
+  src/wire_limits.cpp
 )
 add_library(adit::wire ALIAS adit_wire)
 target_include_directories(adit_wire PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

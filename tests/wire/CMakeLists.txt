@@ -5,3 +5,7 @@ adit_add_test(test_wire_config
 adit_add_test(test_wire_dds OWN_MAIN
   SOURCES dds_round_trip_test.cpp
   LIBS adit::wire adit::idl fastrtps)
+
+adit_add_test(test_wire_bus
+  SOURCES bus_contract_test.cpp
+  LIBS adit::wire)
