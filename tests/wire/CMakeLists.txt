@@ -8,4 +8,4 @@ adit_add_test(test_wire_dds OWN_MAIN
 
 adit_add_test(test_wire_bus
   SOURCES bus_contract_test.cpp
-  LIBS adit::wire)
+  LIBS adit::wire adit::idl fastrtps)

@@ -2,6 +2,7 @@
 // DdsBus participants on one per-test DDS domain (localhost-only profile).
 
 #include "adit/wire/bus.hpp"
+#include "adit/wire/dds_bus.hpp"
 #include "adit/wire/in_memory_bus.hpp"
 #include "test_support.hpp"
 #include "wire_test_util.hpp"
@@ -13,6 +14,8 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <thread>
 
 namespace adit::wire {
 namespace {
@@ -24,6 +27,9 @@ class BusWorld {
  public:
   virtual ~BusWorld() = default;
   virtual std::unique_ptr<Bus> make(BusOptions options) = 0;
+  /// Waits until `writer`'s writer of `topic` reaches `n` readers (discovery), so that a
+  /// volatile sample published next is not lost; true when it did within 10 s.
+  virtual bool wait_for_readers(Bus& writer, std::string_view topic, int n) = 0;
 };
 
 class InMemoryWorld final : public BusWorld {
@@ -31,9 +37,32 @@ class InMemoryWorld final : public BusWorld {
   std::unique_ptr<Bus> make(BusOptions options) override {
     return std::make_unique<InMemoryBus>(network_, std::move(options));
   }
+  bool wait_for_readers(Bus&, std::string_view, int) override { return true; }
 
  private:
   InMemoryNetwork network_;
+};
+
+class DdsWorld final : public BusWorld {
+ public:
+  std::unique_ptr<Bus> make(BusOptions options) override {
+    ParticipantConfig config;
+    config.domain_id = domain_.id();
+    config.name = options.name;
+    return std::make_unique<DdsBus>(config, std::move(options));
+  }
+  bool wait_for_readers(Bus& writer, std::string_view topic, int n) override {
+    auto& bus = dynamic_cast<DdsBus&>(writer);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (bus.matched_readers(topic) < n) {
+      if (std::chrono::steady_clock::now() > deadline) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));  // polling a status
+    }
+    return true;
+  }
+
+ private:
+  adit::test::DdsDomain domain_;
 };
 
 using WorldFactory = std::unique_ptr<BusWorld> (*)();
@@ -44,6 +73,7 @@ struct Implementation {
 };
 
 std::unique_ptr<BusWorld> in_memory_world() { return std::make_unique<InMemoryWorld>(); }
+std::unique_ptr<BusWorld> dds_world() { return std::make_unique<DdsWorld>(); }
 
 class BusContract : public ::testing::TestWithParam<Implementation> {
  protected:
@@ -51,6 +81,9 @@ class BusContract : public ::testing::TestWithParam<Implementation> {
   std::unique_ptr<Bus> make(const std::string& name, BusOptions options = {}) {
     options.name = name;
     return world_->make(std::move(options));
+  }
+  void wait_for_readers(Bus& writer, std::string_view topic, int n = 1) {
+    ASSERT_TRUE(world_->wait_for_readers(writer, topic, n)) << "no reader of " << topic;
   }
   std::unique_ptr<BusWorld> world_;
 };
@@ -73,18 +106,17 @@ TEST_P(BusContract, EveryRecordTypeArrivesIntact) {
   auto s6 = agent->subscribe_command(commands.handler());
   auto s7 = server->subscribe_command_ack(acks.handler());
 
+  wait_for_readers(*server, "adit/robot/command");
+  wait_for_readers(*agent, "adit/task/progress");
+  wait_for_readers(*agent, "adit/robot/command_ack");
   agent->publish(test::sample_info("r1"));
   server->publish(test::sample_assignment("r1", 3));
   server->publish(test::sample_command("r1"));
   agent->publish(test::sample_result("r1"));
   agent->publish(test::sample_ack("r1"));
   // Volatile, best-effort state: repeat until it is seen (discovery may still be going on).
-  ASSERT_TRUE(states.wait(
-      [&](const auto& v) {
-        if (v.empty()) agent->publish(test::sample_state("r1", 1.0));
-        return !v.empty();
-      },
-      std::chrono::seconds(10)));
+  ASSERT_TRUE(states.wait_repeating([](const auto& v) { return !v.empty(); },
+                                    [&] { agent->publish(test::sample_state("r1", 1.0)); }));
   for (std::uint64_t i = 0; i < 5; ++i) agent->publish(test::sample_progress("r1", i));
 
   ASSERT_TRUE(infos.wait_count(1));
@@ -242,6 +274,7 @@ TEST_P(BusContract, AHandlerThatThrowsIsCountedAndDeliveryGoesOn) {
     if (c.command_id == 1) throw std::runtime_error("handler bug");
     after.push(c);
   });
+  wait_for_readers(*server, "adit/robot/command");
   auto c = test::sample_command("r1");
   c.command_id = 1;
   server->publish(c);
@@ -278,6 +311,7 @@ TEST_P(BusContract, NoHandlerCallAfterTheSubscriptionEnds) {
     ++calls;
     first.push(c);
   });
+  wait_for_readers(*server, "adit/robot/command");
   server->publish(test::sample_command("r1"));
   ASSERT_TRUE(first.wait_count(1));
   sub.reset();
@@ -297,28 +331,28 @@ TEST_P(BusContract, NoHandlerCallAfterTheSubscriptionEnds) {
 TEST_P(BusContract, LivelinessLostWhenTheStatePublisherGoesAway) {
   auto server = make("server");
   Inbox<LivelinessEvent> events;
-  Inbox<core::RobotState> states;
-  auto s1 = server->subscribe_liveliness(events.handler());
-  auto s2 = server->subscribe_robot_state(states.handler());
+  auto sub = server->subscribe_liveliness(events.handler());
+  const auto has = [](bool alive) {
+    return [alive](const std::vector<LivelinessEvent>& v) {
+      for (const auto& e : v) {
+        if (e.robot_id == "r9" && e.alive == alive) return true;
+      }
+      return false;
+    };
+  };
   {
     auto agent = make("agent");
-    ASSERT_TRUE(states.wait(
-        [&](const auto& v) {
-          if (v.empty()) agent->publish(test::sample_state("r9", 1.0));
-          return !v.empty();
-        },
-        std::chrono::seconds(10)));
+    // Best effort: publish until the first state is seen (which is the "alive" evidence).
+    ASSERT_TRUE(
+        events.wait_repeating(has(true), [&] { agent->publish(test::sample_state("r9", 1.0)); }));
+    EXPECT_FALSE(has(false)(events.items()));
   }
-  ASSERT_TRUE(events.wait([](const auto& v) {
-    for (const auto& e : v) {
-      if (e.robot_id == "r9" && !e.alive) return true;
-    }
-    return false;
-  }));
+  ASSERT_TRUE(events.wait(has(false)));
 }
 
 INSTANTIATE_TEST_SUITE_P(Implementations, BusContract,
-                         ::testing::Values(Implementation{"InMemoryBus", &in_memory_world}),
+                         ::testing::Values(Implementation{"InMemoryBus", &in_memory_world},
+                                           Implementation{"DdsBus", &dds_world}),
                          [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace

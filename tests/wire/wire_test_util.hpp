@@ -38,6 +38,18 @@ class Inbox {
     std::unique_lock lock(mutex_);
     return cv_.wait_for(lock, timeout, [&] { return pred(items_); });
   }
+  /// Runs `action` (e.g. a best-effort publish) every 100 ms until `pred(items)` holds or
+  /// `timeout` passes; returns whether it held.
+  bool wait_repeating(const std::function<bool(const std::vector<T>&)>& pred,
+                      const std::function<void()>& action,
+                      std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      action();
+      if (wait(pred, std::chrono::milliseconds(100))) return true;
+    }
+    return false;
+  }
   /// Waits for at least `n` items.
   bool wait_count(std::size_t n, std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
     return wait([n](const std::vector<T>& v) { return v.size() >= n; }, timeout);

@@ -1,11 +1,16 @@
 #include "adit/wire/dds_qos.hpp"
 
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
 #include <arpa/inet.h>
+#include <tinyxml2.h>
 
+#include <cerrno>
+#include <cstring>
+#include <fstream>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -105,10 +110,55 @@ eprosima::fastrtps::Duration_t to_duration(std::chrono::milliseconds ms) {
   return {s, ns};
 }
 
+// Fast DDS only logs a broken or missing profile file and goes on with defaults (PLATFORM.md
+// trap 8), so the file is checked here first and every refusal is an exception with a reason.
+DomainParticipantQos qos_from_xml(const ParticipantConfig& config) {
+  const std::string& path = config.profile_file;
+  const std::string what = "DDS profile file '" + path + "'";
+  {
+    std::ifstream in(path);
+    if (!in) throw std::invalid_argument(what + " cannot be read: " + std::strerror(errno));
+  }
+  tinyxml2::XMLDocument doc;
+  if (doc.LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS) {
+    throw std::invalid_argument(what + " is not well-formed XML: " + doc.ErrorStr());
+  }
+  const tinyxml2::XMLElement* root = doc.RootElement();
+  if (root != nullptr && std::strcmp(root->Name(), "dds") == 0) {
+    root = root->FirstChildElement("profiles");
+  }
+  if (root == nullptr || std::strcmp(root->Name(), "profiles") != 0) {
+    throw std::invalid_argument(what + " has no <profiles> element (Fast DDS XML profiles)");
+  }
+  bool found = false;
+  for (auto* e = root->FirstChildElement("participant"); e != nullptr;
+       e = e->NextSiblingElement("participant")) {
+    const char* name = e->Attribute("profile_name");
+    if (name != nullptr && config.profile_name == name) found = true;
+  }
+  if (!found) {
+    throw std::invalid_argument(what + " has no <participant profile_name=\"" +
+                                config.profile_name + "\">");
+  }
+  auto* factory = eprosima::fastdds::dds::DomainParticipantFactory::get_instance();
+  using eprosima::fastrtps::types::ReturnCode_t;
+  if (factory->load_XML_profiles_file(path) != ReturnCode_t::RETCODE_OK) {
+    throw std::invalid_argument(what + " was rejected by Fast DDS (see its log line above)");
+  }
+  DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(config.profile_name, qos) !=
+      ReturnCode_t::RETCODE_OK) {
+    throw std::invalid_argument(what + ": Fast DDS has no valid participant profile '" +
+                                config.profile_name + "'");
+  }
+  return qos;
+}
+
 }  // namespace
 
 DomainParticipantQos participant_qos(const ParticipantConfig& config) {
   config.validate();
+  if (!config.profile_file.empty()) return qos_from_xml(config);
   DomainParticipantQos qos;
   qos.name(config.name);
   auto& builtin = qos.wire_protocol().builtin;

@@ -33,6 +33,11 @@ struct ParticipantConfig {
   std::chrono::milliseconds announcement_period{500};
   std::chrono::milliseconds lease_duration{3000};
   std::chrono::milliseconds heartbeat_period{200};  ///< reliable writers' heartbeat
+  /// Fast DDS XML profile file (deploy/dds/*.xml); when set, the participant QoS (transports,
+  /// discovery, lease) comes from its profile `profile_name` instead of the fields above,
+  /// except `domain_id` and `heartbeat_period`.
+  std::string profile_file;
+  std::string profile_name{"adit_participant"};  ///< participant profile in `profile_file`
 
   /// Throws std::invalid_argument naming the bad field and what is accepted.
   void validate() const;

@@ -1,0 +1,86 @@
+#include "adit/wire/dds_qos.hpp"
+
+namespace adit::wire::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+
+namespace {
+
+constexpr int kProgressDepth = 1000;  // per writer: ~100 s of 10 Hz progress
+constexpr int kCommandDepth = 100;
+constexpr int kRequestDepth = 64;
+
+bool latched(Topic t) {
+  return t == Topic::kRobotInfo || t == Topic::kAssignment || t == Topic::kTaskResult ||
+         t == Topic::kMapChunk;
+}
+
+int depth(Topic t) {
+  switch (t) {
+    case Topic::kProgress: return kProgressDepth;
+    case Topic::kCommand:
+    case Topic::kCommandAck: return kCommandDepth;
+    case Topic::kMapRequest: return kRequestDepth;
+    default: return 1;
+  }
+}
+
+eprosima::fastrtps::Duration_t duration(std::chrono::milliseconds ms) {
+  return {static_cast<int32_t>(ms.count() / 1000),
+          static_cast<uint32_t>((ms.count() % 1000) * 1000000)};
+}
+
+template <class Qos>
+void common(Qos& q, Topic t) {
+  q.reliability().kind =
+      t == Topic::kRobotState ? fdds::BEST_EFFORT_RELIABILITY_QOS : fdds::RELIABLE_RELIABILITY_QOS;
+  q.durability().kind =
+      latched(t) ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = depth(t);
+  // <= 0 is unlimited: one instance per robot / map chunk, however many there are.
+  q.resource_limits().max_samples = 0;
+  q.resource_limits().max_instances = 0;
+  q.resource_limits().max_samples_per_instance = 0;
+  q.resource_limits().allocated_samples = 1;
+  q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
+  q.data_sharing().off();  // no /dev/shm segments unless the SHM transport is asked for
+}
+
+}  // namespace
+
+std::string_view topic_name(Topic t) {
+  switch (t) {
+    case Topic::kRobotInfo: return "adit/robot/info";
+    case Topic::kRobotState: return "adit/robot/state";
+    case Topic::kAssignment: return "adit/task/assignment";
+    case Topic::kProgress: return "adit/task/progress";
+    case Topic::kTaskResult: return "adit/task/result";
+    case Topic::kCommand: return "adit/robot/command";
+    case Topic::kCommandAck: return "adit/robot/command_ack";
+    case Topic::kMapChunk: return "adit/map/chunk";
+    case Topic::kMapRequest: return "adit/map/request";
+  }
+  return "adit/unknown";
+}
+
+fdds::DataWriterQos writer_qos(Topic t, const ParticipantConfig& config) {
+  fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
+  common(q, t);
+  q.reliable_writer_qos().times.heartbeatPeriod = duration(config.heartbeat_period);
+  if (t == Topic::kRobotState) {
+    q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+    q.liveliness().lease_duration = duration(config.lease_duration);
+    q.liveliness().announcement_period = duration(config.announcement_period);
+  }
+  return q;
+}
+
+fdds::DataReaderQos reader_qos(Topic t) {
+  fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
+  common(q, t);
+  if (t == Topic::kRobotState) q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+  return q;
+}
+
+}  // namespace adit::wire::dds
