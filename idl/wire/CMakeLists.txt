@@ -6,6 +6,8 @@ add_library(adit_wire
   src/log.cpp
   src/map_transfer.cpp
   src/participant_profile.cpp
+  src/presence_monitor.cpp
+  src/shutdown_signal.cpp
   src/topic_qos.cpp
   src/wire_limits.cpp
 )

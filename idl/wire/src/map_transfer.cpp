@@ -181,6 +181,24 @@ void MapAssembler::on_chunk(const MapChunk& c, Clock::time_point now) {
       it = transfers_.end();
     }
     if (it == transfers_.end()) {
+      // One transfer per (sender, map): a newer version supersedes an older incomplete one,
+      // and a chunk older than the one in progress is stale (e.g. a late joiner's history).
+      bool stale = false;
+      for (auto i = transfers_.begin(); i != transfers_.end();) {
+        const auto& [sender, id, version] = i->first;
+        if (sender == c.sender_id && id == c.map_id) {
+          if (version > c.version) stale = true;
+          if (version < c.version) {
+            i = transfers_.erase(i);
+            continue;
+          }
+        }
+        ++i;
+      }
+      if (stale) {
+        ++stats_.map_chunks_duplicate;
+        return;
+      }
       Transfer t;
       t.format = c.format;
       t.count = c.count;
