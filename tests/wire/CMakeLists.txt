@@ -14,3 +14,7 @@ adit_add_test(test_wire_bus
 adit_add_test(test_wire_multiprocess OWN_MAIN
   SOURCES multi_process_test.cpp
   LIBS adit::wire fastrtps)
+
+adit_add_bench(bench_wire
+  SOURCES ../bench/bench_wire.cpp
+  LIBS adit::wire)

@@ -147,8 +147,8 @@ int run_agent(int domain, const std::string& robot, int lease_ms) {
   return 0;
 }
 
-// Every test gets a domain of its own: ids stay held until the process ends, so a test
-// never meets the ghost of a killed participant of an earlier test.
+// Every test gets a domain of its own, held until the process ends, so that tests run in
+// one process (not only under ctest) never meet an earlier test's killed participants.
 class MultiProcess : public ::testing::Test {
  protected:
   MultiProcess() : domain_(*held().emplace_back(std::make_unique<adit::test::DdsDomain>())) {}

@@ -337,6 +337,12 @@ class DdsCore : public std::enable_shared_from_this<DdsCore> {
   void add_topic() {
     constexpr Topic t = Wire<Core>::kTopic;
     fdds::TypeSupport type(new typename Wire<Core>::Type());
+    // No XTypes type objects on the wire: Fast DDS 2.9's TypeObjectFactory is not
+    // thread-safe, and building a remote type during discovery while this process still
+    // registers its own types crashed agents (SIGSEGV in TypeIdentifier::_d()). Both sides
+    // use the same generated types; names and keys suffice to match.
+    type->auto_fill_type_object(false);
+    type->auto_fill_type_information(false);
     check(type.register_type(participant_), "register_type " + type.get_type_name());
     const std::string name(dds::topic_name(t));
     topics_[slot_of(t)] =

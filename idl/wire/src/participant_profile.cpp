@@ -104,6 +104,8 @@ using eprosima::fastrtps::rtps::Locator_t;
 
 namespace {
 
+constexpr std::uint32_t kSocketBufferBytes = 4u << 20;
+
 eprosima::fastrtps::Duration_t to_duration(std::chrono::milliseconds ms) {
   const auto s = static_cast<int32_t>(ms.count() / 1000);
   const auto ns = static_cast<uint32_t>((ms.count() % 1000) * 1000000);
@@ -168,6 +170,10 @@ DomainParticipantQos participant_qos(const ParticipantConfig& config) {
 
   auto udp = std::make_shared<UDPv4TransportDescriptor>();
   udp->maxInitialPeersRange = 32;  // unicast discovery reaches more than 4 participants
+  // Room for a burst of 64 KB fragments of a 1 MiB map chunk: fewer drops to repair (the
+  // kernel caps this at net.core.[rw]mem_max).
+  udp->sendBufferSize = kSocketBufferBytes;
+  udp->receiveBufferSize = kSocketBufferBytes;
   qos.transport().use_builtin_transports = false;
 
   switch (config.profile) {

@@ -9,6 +9,7 @@ namespace {
 constexpr int kProgressDepth = 1000;  // per writer: ~100 s of 10 Hz progress
 constexpr int kCommandDepth = 100;
 constexpr int kRequestDepth = 64;
+constexpr int kMaxInstances = 4096;
 
 bool latched(Topic t) {
   return t == Topic::kRobotInfo || t == Topic::kAssignment || t == Topic::kTaskResult ||
@@ -38,10 +39,10 @@ void common(Qos& q, Topic t) {
       latched(t) ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = depth(t);
-  // <= 0 is unlimited: one instance per robot / map chunk, however many there are.
-  q.resource_limits().max_samples = 0;
-  q.resource_limits().max_instances = 0;
-  q.resource_limits().max_samples_per_instance = 0;
+  // Finite, generous limits: one instance per robot / map chunk (4096 chunks = 4 GiB).
+  q.resource_limits().max_instances = kMaxInstances;
+  q.resource_limits().max_samples_per_instance = depth(t);
+  q.resource_limits().max_samples = kMaxInstances * depth(t);
   q.resource_limits().allocated_samples = 1;
   q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
   q.data_sharing().off();  // no /dev/shm segments unless the SHM transport is asked for
