@@ -5,7 +5,7 @@
      (replace 127.0.0.1 by the server host's address; the prefix is server id 0's default). -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
-    <participant profile_name="adit_participant">
+    <participant profile_name="adit_discovery_server">
       <rtps>
         <builtin>
           <discovery_config>

@@ -12,7 +12,7 @@
         <maxInitialPeersRange>32</maxInitialPeersRange>
       </transport_descriptor>
     </transport_descriptors>
-    <participant profile_name="adit_participant">
+    <participant profile_name="adit_local">
       <rtps>
         <userTransports><transport_id>adit_udp_loopback</transport_id></userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>

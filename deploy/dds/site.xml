@@ -11,7 +11,7 @@
         <maxInitialPeersRange>32</maxInitialPeersRange>
       </transport_descriptor>
     </transport_descriptors>
-    <participant profile_name="adit_participant">
+    <participant profile_name="adit_site">
       <rtps>
         <userTransports><transport_id>adit_udp_site</transport_id></userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>

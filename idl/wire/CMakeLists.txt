@@ -5,6 +5,7 @@ add_library(adit_wire
   src/in_memory_bus.cpp
   src/log.cpp
   src/map_transfer.cpp
+  src/participant_options.cpp
   src/participant_profile.cpp
   src/presence_monitor.cpp
   src/shutdown_signal.cpp

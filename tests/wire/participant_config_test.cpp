@@ -2,6 +2,7 @@
 #include "adit/wire/participant_config.hpp"
 
 #include "adit/wire/dds_bus.hpp"
+#include "adit/wire/participant_options.hpp"
 #include "test_support.hpp"
 #include "wire_test_util.hpp"
 
@@ -61,6 +62,31 @@ TEST(ParticipantConfig, SiteNeedsAnInterfaceAndDiscoveryServerNeedsEndpoints) {
   EXPECT_NO_THROW(c.validate());
 }
 
+TEST(ParticipantOptions, FlagsAndTheDeployedConfigFileSetTheConfig) {
+  ParticipantConfig c;
+  const char* argv[] = {"adit-agent", "--dds-domain=17", "--robot",
+                        "r1",         "--dds-shm=true",  "--dds-heartbeat-ms=100"};
+  const auto rest = apply_dds_flags(c, 6, argv);
+  EXPECT_EQ(rest, (std::vector<std::string>{"--robot", "r1"}));
+  EXPECT_EQ(c.domain_id, 17);
+  EXPECT_TRUE(c.shared_memory);
+  EXPECT_EQ(c.heartbeat_period.count(), 100);
+  apply_dds_config_file(c, std::string(ADIT_SOURCE_DIR) + "/deploy/dds/adit-dds.conf");
+  EXPECT_EQ(c.domain_id, 0);
+  EXPECT_FALSE(c.shared_memory);
+  EXPECT_EQ(c.profile, NetworkProfile::kLocal);
+  EXPECT_EQ(c.lease_duration.count(), 3000);
+  EXPECT_NO_THROW(c.validate());
+  try {
+    apply_dds_option(c, "dds-domain", "seven");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("dds-domain must be an integer"), std::string::npos);
+  }
+  EXPECT_THROW(apply_dds_option(c, "dds-colour", "red"), std::invalid_argument);
+  EXPECT_THROW(apply_dds_config_file(c, "/nonexistent/adit.conf"), std::invalid_argument);
+}
+
 std::string error_of(const ParticipantConfig& c) {
   try {
     DdsBus bus(c);
@@ -86,6 +112,7 @@ TEST(ParticipantConfig, BadDomainAndBadProfileFilesAreClearErrorsNotExits) {
                                         "</profiles></dds>";
   }
   c.profile_file = (dir / "other.xml").string();
+  c.profile_name = "adit_participant";
   EXPECT_NE(error_of(c).find("no <participant profile_name=\"adit_participant\">"),
             std::string::npos)
       << error_of(c);
@@ -103,6 +130,19 @@ TEST(ParticipantConfig, TheDeployedLocalXmlProfileCarriesAnExchange) {
   a.publish(test::sample_assignment("x1", 5));
   ASSERT_TRUE(got.wait_count(1));
   EXPECT_EQ(got.items()[0].epoch, 5u);
+}
+
+TEST(ParticipantConfig, TheDeployedSiteAndDiscoveryServerProfilesParse) {
+  // QoS only: no participant is created, so nothing is sent.
+  for (const char* file : {"site.xml", "discovery-server.xml", "local.xml"}) {
+    ParticipantConfig c;
+    c.profile_file = std::string(ADIT_SOURCE_DIR) + "/deploy/dds/" + file;
+    EXPECT_NO_THROW((void)dds::participant_qos(c)) << file;
+  }
+  ParticipantConfig c;
+  c.profile_file = std::string(ADIT_SOURCE_DIR) + "/deploy/dds/discovery-server.xml";
+  EXPECT_EQ(dds::participant_qos(c).wire_protocol().builtin.discovery_config.discoveryProtocol,
+            eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT);
 }
 
 }  // namespace

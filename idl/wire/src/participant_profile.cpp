@@ -11,6 +11,8 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <map>
+#include <mutex>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -132,15 +134,28 @@ DomainParticipantQos qos_from_xml(const ParticipantConfig& config) {
   if (root == nullptr || std::strcmp(root->Name(), "profiles") != 0) {
     throw std::invalid_argument(what + " has no <profiles> element (Fast DDS XML profiles)");
   }
+  std::string name = config.profile_name;
   bool found = false;
   for (auto* e = root->FirstChildElement("participant"); e != nullptr;
        e = e->NextSiblingElement("participant")) {
-    const char* name = e->Attribute("profile_name");
-    if (name != nullptr && config.profile_name == name) found = true;
+    const char* n = e->Attribute("profile_name");
+    if (n == nullptr) continue;
+    if (name.empty()) name = n;  // empty: the file's first participant profile
+    if (name == n) found = true;
   }
   if (!found) {
     throw std::invalid_argument(what + " has no <participant profile_name=\"" +
-                                config.profile_name + "\">");
+                                (name.empty() ? std::string("...") : name) + "\">");
+  }
+  // Fast DDS keeps profiles process-wide and ignores a second profile of the same name.
+  static std::mutex mutex;
+  static std::map<std::string, std::string> loaded_from;  // profile name -> file
+  std::lock_guard lock(mutex);
+  const auto [it, fresh] = loaded_from.try_emplace(name, path);
+  if (!fresh && it->second != path) {
+    throw std::invalid_argument(what + ": participant profile '" + name +
+                                "' was already loaded from '" + it->second +
+                                "' in this process; give each file its own profile name");
   }
   auto* factory = eprosima::fastdds::dds::DomainParticipantFactory::get_instance();
   using eprosima::fastrtps::types::ReturnCode_t;
@@ -148,10 +163,9 @@ DomainParticipantQos qos_from_xml(const ParticipantConfig& config) {
     throw std::invalid_argument(what + " was rejected by Fast DDS (see its log line above)");
   }
   DomainParticipantQos qos;
-  if (factory->get_participant_qos_from_profile(config.profile_name, qos) !=
-      ReturnCode_t::RETCODE_OK) {
-    throw std::invalid_argument(what + ": Fast DDS has no valid participant profile '" +
-                                config.profile_name + "'");
+  if (factory->get_participant_qos_from_profile(name, qos) != ReturnCode_t::RETCODE_OK) {
+    throw std::invalid_argument(what + ": Fast DDS has no valid participant profile '" + name +
+                                "'");
   }
   return qos;
 }

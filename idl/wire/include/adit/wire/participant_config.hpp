@@ -37,7 +37,8 @@ struct ParticipantConfig {
   /// discovery, lease) comes from its profile `profile_name` instead of the fields above,
   /// except `domain_id` and `heartbeat_period`.
   std::string profile_file;
-  std::string profile_name{"adit_participant"};  ///< participant profile in `profile_file`
+  /// Participant profile in `profile_file`; empty: the file's first one.
+  std::string profile_name;
 
   /// Throws std::invalid_argument naming the bad field and what is accepted.
   void validate() const;
