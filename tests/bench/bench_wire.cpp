@@ -6,6 +6,7 @@
 // Run: ./build/tests/bench/bench_wire
 
 #include "adit/wire/dds_bus.hpp"
+#include "adit/wire/in_memory_bus.hpp"
 #include "adit/wire/presence_monitor.hpp"
 #include "adit/wire/shutdown_signal.hpp"
 #include "test_support.hpp"
@@ -149,6 +150,34 @@ void run(int agents) {
   }
 }
 
+// Baseline in the same run: the same 20 MB map and assignments over InMemoryBus (chunking,
+// reassembly, checksum and handler threads, no transport).
+void in_memory_baseline() {
+  wire::InMemoryNetwork network;
+  wire::InMemoryBus server(network);
+  wire::InMemoryBus agent_bus(network);
+  wire::test::Inbox<core::MapBlob> maps;
+  wire::test::Inbox<core::Assignment> got;
+  auto s1 = agent_bus.subscribe_map(maps.handler());
+  auto s2 = agent_bus.subscribe_assignment(got.handler());
+  const auto map = wire::test::make_map("mine", 1, 20 * 1024 * 1024);
+  const auto t0 = Clock::now();
+  server.publish(map);
+  maps.wait_count(1, 60s);
+  std::printf("baseline InMemoryBus: 20 MB map %.3f s; ",
+              std::chrono::duration<double>(Clock::now() - t0).count());
+  std::vector<double> ms;
+  for (std::uint64_t epoch = 1; epoch <= 200; ++epoch) {
+    const auto t = Clock::now();
+    server.publish(wire::test::sample_assignment("r0", epoch));
+    got.wait_count(epoch, 5s);
+    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t).count());
+  }
+  std::sort(ms.begin(), ms.end());
+  std::printf("assignment one way p50 %.3f ms, p99 %.3f ms\n", ms[ms.size() / 2],
+              ms[ms.size() * 99 / 100]);
+}
+
 // Server CPU share while receiving 50 robots' state at 10 Hz (with a PresenceMonitor fed
 // by it), against the same server idle in the same run (baseline).
 void state_load() {
@@ -190,6 +219,7 @@ int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   if (argc == 4 && std::strcmp(argv[1], "--fleet") == 0)
     return fleet(std::stoi(argv[2]), std::stoi(argv[3]));
+  in_memory_baseline();
   run(1);
   run(5);
   state_load();

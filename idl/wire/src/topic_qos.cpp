@@ -10,6 +10,7 @@ constexpr int kProgressDepth = 1000;  // per writer: ~100 s of 10 Hz progress
 constexpr int kCommandDepth = 100;
 constexpr int kRequestDepth = 64;
 constexpr int kMaxInstances = 4096;
+constexpr int kReaderSamplesPerInstance = 64;
 
 bool latched(Topic t) {
   return t == Topic::kRobotInfo || t == Topic::kAssignment || t == Topic::kTaskResult ||
@@ -80,7 +81,16 @@ fdds::DataWriterQos writer_qos(Topic t, const ParticipantConfig& config) {
 fdds::DataReaderQos reader_qos(Topic t) {
   fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
   common(q, t);
-  if (t == Topic::kRobotState) q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+  if (t == Topic::kRobotState) {
+    q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+  } else {
+    // Reliable readers keep all (the bus takes every sample at once): a KEEP_LAST reader
+    // replacing an untaken sample of an instance - a re-sent map chunk - hit a Fast DDS 2.9
+    // assertion (DataReaderHistory::update_instance_nts) in the 5-agent benchmark.
+    q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+    q.resource_limits().max_samples_per_instance = kReaderSamplesPerInstance;
+    q.resource_limits().max_samples = kMaxInstances * kReaderSamplesPerInstance;
+  }
   return q;
 }
 
