@@ -1,7 +1,14 @@
 #include "adit/wire/dds_qos.hpp"
 #include "adit/wire/participant_config.hpp"
 
+#include "adit/wire/dds_bus.hpp"
+#include "adit/wire/participant_options.hpp"
+#include "test_support.hpp"
+#include "wire_test_util.hpp"
+
 #include <gtest/gtest.h>
+
+#include <fstream>
 
 #include <stdexcept>
 
@@ -53,6 +60,89 @@ TEST(ParticipantConfig, SiteNeedsAnInterfaceAndDiscoveryServerNeedsEndpoints) {
   EXPECT_THROW(c.validate(), std::invalid_argument);
   c.discovery_servers = {"127.0.0.1:11811"};
   EXPECT_NO_THROW(c.validate());
+}
+
+TEST(ParticipantOptions, FlagsAndTheDeployedConfigFileSetTheConfig) {
+  ParticipantConfig c;
+  const char* argv[] = {"adit-agent", "--dds-domain=17", "--robot",
+                        "r1",         "--dds-shm=true",  "--dds-heartbeat-ms=100"};
+  const auto rest = apply_dds_flags(c, 6, argv);
+  EXPECT_EQ(rest, (std::vector<std::string>{"--robot", "r1"}));
+  EXPECT_EQ(c.domain_id, 17);
+  EXPECT_TRUE(c.shared_memory);
+  EXPECT_EQ(c.heartbeat_period.count(), 100);
+  apply_dds_config_file(c, std::string(ADIT_SOURCE_DIR) + "/deploy/dds/adit-dds.conf");
+  EXPECT_EQ(c.domain_id, 0);
+  EXPECT_FALSE(c.shared_memory);
+  EXPECT_EQ(c.profile, NetworkProfile::kLocal);
+  EXPECT_EQ(c.lease_duration.count(), 3000);
+  EXPECT_NO_THROW(c.validate());
+  try {
+    apply_dds_option(c, "dds-domain", "seven");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("dds-domain must be an integer"), std::string::npos);
+  }
+  EXPECT_THROW(apply_dds_option(c, "dds-colour", "red"), std::invalid_argument);
+  EXPECT_THROW(apply_dds_config_file(c, "/nonexistent/adit.conf"), std::invalid_argument);
+}
+
+std::string error_of(const ParticipantConfig& c) {
+  try {
+    DdsBus bus(c);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ParticipantConfig, BadDomainAndBadProfileFilesAreClearErrorsNotExits) {
+  adit::test::TempDir dir;
+  ParticipantConfig c;
+  c.domain_id = 233;
+  EXPECT_NE(error_of(c).find("0..232"), std::string::npos);
+  c.domain_id = 0;
+  c.profile_file = (dir / "missing.xml").string();
+  EXPECT_NE(error_of(c).find("cannot be read"), std::string::npos) << error_of(c);
+  { std::ofstream(dir / "broken.xml") << "<dds><profiles><participant profile_name=\"x\">"; }
+  c.profile_file = (dir / "broken.xml").string();
+  EXPECT_NE(error_of(c).find("not well-formed XML"), std::string::npos) << error_of(c);
+  {
+    std::ofstream(dir / "other.xml") << "<dds><profiles><participant profile_name=\"other\"/>"
+                                        "</profiles></dds>";
+  }
+  c.profile_file = (dir / "other.xml").string();
+  c.profile_name = "adit_participant";
+  EXPECT_NE(error_of(c).find("no <participant profile_name=\"adit_participant\">"),
+            std::string::npos)
+      << error_of(c);
+}
+
+TEST(ParticipantConfig, TheDeployedLocalXmlProfileCarriesAnExchange) {
+  adit::test::DdsDomain domain;
+  ParticipantConfig c;
+  c.domain_id = domain.id();
+  c.profile_file = std::string(ADIT_SOURCE_DIR) + "/deploy/dds/local.xml";
+  DdsBus a(c);
+  DdsBus b(c);
+  test::Inbox<core::Assignment> got;
+  auto sub = b.subscribe_assignment(got.handler());
+  a.publish(test::sample_assignment("x1", 5));
+  ASSERT_TRUE(got.wait_count(1));
+  EXPECT_EQ(got.items()[0].epoch, 5u);
+}
+
+TEST(ParticipantConfig, TheDeployedSiteAndDiscoveryServerProfilesParse) {
+  // QoS only: no participant is created, so nothing is sent.
+  for (const char* file : {"site.xml", "discovery-server.xml", "local.xml"}) {
+    ParticipantConfig c;
+    c.profile_file = std::string(ADIT_SOURCE_DIR) + "/deploy/dds/" + file;
+    EXPECT_NO_THROW((void)dds::participant_qos(c)) << file;
+  }
+  ParticipantConfig c;
+  c.profile_file = std::string(ADIT_SOURCE_DIR) + "/deploy/dds/discovery-server.xml";
+  EXPECT_EQ(dds::participant_qos(c).wire_protocol().builtin.discovery_config.discoveryProtocol,
+            eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT);
 }
 
 }  // namespace

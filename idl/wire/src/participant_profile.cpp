@@ -1,11 +1,18 @@
 #include "adit/wire/dds_qos.hpp"
 
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
 #include <arpa/inet.h>
+#include <tinyxml2.h>
 
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <mutex>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -99,16 +106,75 @@ using eprosima::fastrtps::rtps::Locator_t;
 
 namespace {
 
+constexpr std::uint32_t kSocketBufferBytes = 4u << 20;
+
 eprosima::fastrtps::Duration_t to_duration(std::chrono::milliseconds ms) {
   const auto s = static_cast<int32_t>(ms.count() / 1000);
   const auto ns = static_cast<uint32_t>((ms.count() % 1000) * 1000000);
   return {s, ns};
 }
 
+// Fast DDS only logs a broken or missing profile file and goes on with defaults (PLATFORM.md
+// trap 8), so the file is checked here first and every refusal is an exception with a reason.
+DomainParticipantQos qos_from_xml(const ParticipantConfig& config) {
+  const std::string& path = config.profile_file;
+  const std::string what = "DDS profile file '" + path + "'";
+  {
+    std::ifstream in(path);
+    if (!in) throw std::invalid_argument(what + " cannot be read: " + std::strerror(errno));
+  }
+  tinyxml2::XMLDocument doc;
+  if (doc.LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS) {
+    throw std::invalid_argument(what + " is not well-formed XML: " + doc.ErrorStr());
+  }
+  const tinyxml2::XMLElement* root = doc.RootElement();
+  if (root != nullptr && std::strcmp(root->Name(), "dds") == 0) {
+    root = root->FirstChildElement("profiles");
+  }
+  if (root == nullptr || std::strcmp(root->Name(), "profiles") != 0) {
+    throw std::invalid_argument(what + " has no <profiles> element (Fast DDS XML profiles)");
+  }
+  std::string name = config.profile_name;
+  bool found = false;
+  for (auto* e = root->FirstChildElement("participant"); e != nullptr;
+       e = e->NextSiblingElement("participant")) {
+    const char* n = e->Attribute("profile_name");
+    if (n == nullptr) continue;
+    if (name.empty()) name = n;  // empty: the file's first participant profile
+    if (name == n) found = true;
+  }
+  if (!found) {
+    throw std::invalid_argument(what + " has no <participant profile_name=\"" +
+                                (name.empty() ? std::string("...") : name) + "\">");
+  }
+  // Fast DDS keeps profiles process-wide and ignores a second profile of the same name.
+  static std::mutex mutex;
+  static std::map<std::string, std::string> loaded_from;  // profile name -> file
+  std::lock_guard lock(mutex);
+  const auto [it, fresh] = loaded_from.try_emplace(name, path);
+  if (!fresh && it->second != path) {
+    throw std::invalid_argument(what + ": participant profile '" + name +
+                                "' was already loaded from '" + it->second +
+                                "' in this process; give each file its own profile name");
+  }
+  auto* factory = eprosima::fastdds::dds::DomainParticipantFactory::get_instance();
+  using eprosima::fastrtps::types::ReturnCode_t;
+  if (factory->load_XML_profiles_file(path) != ReturnCode_t::RETCODE_OK) {
+    throw std::invalid_argument(what + " was rejected by Fast DDS (see its log line above)");
+  }
+  DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(name, qos) != ReturnCode_t::RETCODE_OK) {
+    throw std::invalid_argument(what + ": Fast DDS has no valid participant profile '" + name +
+                                "'");
+  }
+  return qos;
+}
+
 }  // namespace
 
 DomainParticipantQos participant_qos(const ParticipantConfig& config) {
   config.validate();
+  if (!config.profile_file.empty()) return qos_from_xml(config);
   DomainParticipantQos qos;
   qos.name(config.name);
   auto& builtin = qos.wire_protocol().builtin;
@@ -118,6 +184,10 @@ DomainParticipantQos participant_qos(const ParticipantConfig& config) {
 
   auto udp = std::make_shared<UDPv4TransportDescriptor>();
   udp->maxInitialPeersRange = 32;  // unicast discovery reaches more than 4 participants
+  // Room for a burst of 64 KB fragments of a 1 MiB map chunk: fewer drops to repair (the
+  // kernel caps this at net.core.[rw]mem_max).
+  udp->sendBufferSize = kSocketBufferBytes;
+  udp->receiveBufferSize = kSocketBufferBytes;
   qos.transport().use_builtin_transports = false;
 
   switch (config.profile) {
