@@ -3,3 +3,9 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
   add_subdirectory(sim)
 endif()
 # adit::agent (mission executor, tracker) and adit-agent: added by issue 7.
+add_library(adit_agent
+  src/tracking_controller.cpp
+)
+add_library(adit::agent ALIAS adit_agent)
+target_include_directories(adit_agent PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(adit_agent PUBLIC adit::core PRIVATE adit::options)
