@@ -8,4 +8,4 @@ add_library(adit_agent
 )
 add_library(adit::agent ALIAS adit_agent)
 target_include_directories(adit_agent PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(adit_agent PUBLIC adit::core PRIVATE adit::options)
+target_link_libraries(adit_agent PUBLIC adit::core adit::robot_backend PRIVATE adit::options)

@@ -109,7 +109,7 @@ void TrackingController::reset() {
   predicted_.clear();
 }
 
-VelocityCommand TrackingController::solve(const MotionState& state,
+VelocityCommand TrackingController::solve(const Odometry& state,
                                           const core::PoseSequence& reference,
                                           const ObstacleQuery& obstacles) {
   if (reference.empty()) {
@@ -237,7 +237,7 @@ VelocityCommand TrackingController::solve(const MotionState& state,
     velocities_[static_cast<std::size_t>(k)] = x.segment<3>(3 * k);
     predicted_.push_back(position_at(x, k));
   }
-  return VelocityCommand{velocities_.front(), w(0)};
+  return VelocityCommand{velocities_.front(), w(0), CommandFrame::kWorld};
 }
 
 }  // namespace adit::agent

@@ -11,8 +11,8 @@
 
 namespace {
 
-using adit::agent::MotionState;
 using adit::agent::ObstacleQuery;
+using adit::agent::Odometry;
 using adit::agent::TrackingConfig;
 using adit::agent::TrackingController;
 using adit::agent::VelocityCommand;
@@ -22,7 +22,7 @@ using adit::core::Vec3;
 using adit::core::ViewPose;
 
 struct PlantRun {
-  MotionState final;
+  Odometry final;
   double max_speed{0.0};
   double max_accel{0.0};
   double max_yaw_rate{0.0};
@@ -30,7 +30,7 @@ struct PlantRun {
 };
 
 // Applies each command for one control period to an integrator; records the extremes.
-PlantRun simulate(TrackingController& controller, MotionState state, const PoseSequence& reference,
+PlantRun simulate(TrackingController& controller, Odometry state, const PoseSequence& reference,
                   const ObstacleQuery& obstacles, const std::vector<Vec3>& obstacle_points,
                   int steps) {
   const double dt = controller.config().step_s;
@@ -59,7 +59,7 @@ TEST(TrackingController, ReachesGoalWithinLimits) {
   TrackingController controller(limits, config);
   const PoseSequence reference{ViewPose{Vec3(3.0, 0.0, 0.5), 0.0},
                                ViewPose{Vec3(6.0, 2.0, 0.5), 0.0}};
-  const PlantRun run = simulate(controller, MotionState{}, reference, nullptr, {}, 200);
+  const PlantRun run = simulate(controller, Odometry{}, reference, nullptr, {}, 200);
   EXPECT_LT((run.final.position - Vec3(6.0, 2.0, 0.5)).norm(), 0.05);
   EXPECT_LT(run.final.velocity.norm(), 0.05);
   EXPECT_LE(run.max_speed, limits.max_speed + 1e-9);
@@ -74,7 +74,7 @@ TEST(TrackingController, TurnsAtTheYawRateLimit) {
   TrackingController controller(limits, TrackingConfig{});
   // Target heading just past +pi from yaw 3.0: the short way round crosses the wrap.
   const PoseSequence reference{ViewPose{Vec3::Zero(), -3.0}};
-  MotionState start;
+  Odometry start;
   start.yaw = 3.0;
   const PlantRun run = simulate(controller, start, reference, nullptr, {}, 60);
   EXPECT_NEAR(adit::core::wrap_angle(run.final.yaw + 3.0), 0.0, 0.02);
@@ -101,13 +101,13 @@ TEST(TrackingController, KeepsClearanceFromAnObstacleNextToThePath) {
   };
   const PoseSequence reference{ViewPose{Vec3(6.0, 0.0, 0.5), 0.0}};
   const PlantRun guarded =
-      simulate(controller, MotionState{Vec3(0, 0, 0.5), 0.0, Vec3::Zero(), 0.0}, reference, nearest,
-               pillar, 200);
+      simulate(controller, Odometry{0.0, Vec3(0, 0, 0.5), 0.0, Vec3::Zero(), 0.0}, reference,
+               nearest, pillar, 200);
   EXPECT_GE(guarded.min_clearance, limits.radius + 0.1);
   EXPECT_LT((guarded.final.position - Vec3(6.0, 0.0, 0.5)).norm(), 0.1);
 
   TrackingController blind(limits, config);
-  const PlantRun unguarded = simulate(blind, MotionState{Vec3(0, 0, 0.5), 0.0, Vec3::Zero(), 0.0},
+  const PlantRun unguarded = simulate(blind, Odometry{0.0, Vec3(0, 0, 0.5), 0.0, Vec3::Zero(), 0.0},
                                       reference, nullptr, pillar, 200);
   EXPECT_LT(unguarded.min_clearance, limits.radius);  // the test can fail without the term
 }
@@ -120,9 +120,9 @@ TEST(TrackingController, RejectsBadInput) {
   bad.step_s = std::nan("");
   EXPECT_THROW(TrackingController(PlatformLimits::quadruped(), bad), std::invalid_argument);
   TrackingController controller(PlatformLimits::aerial(), TrackingConfig{});
-  EXPECT_THROW((void)controller.solve(MotionState{}, {}, nullptr), std::invalid_argument);
+  EXPECT_THROW((void)controller.solve(Odometry{}, {}, nullptr), std::invalid_argument);
   const PoseSequence nan_pose{ViewPose{Vec3(std::nan(""), 0, 0), 0.0}};
-  EXPECT_THROW((void)controller.solve(MotionState{}, nan_pose, nullptr), std::invalid_argument);
+  EXPECT_THROW((void)controller.solve(Odometry{}, nan_pose, nullptr), std::invalid_argument);
 }
 
 }  // namespace

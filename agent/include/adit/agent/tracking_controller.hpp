@@ -1,5 +1,6 @@
 #pragma once
 
+#include "adit/agent/robot_backend.hpp"
 #include "adit/core/geometry.hpp"
 #include "adit/core/platform.hpp"
 
@@ -8,20 +9,6 @@
 #include <vector>
 
 namespace adit::agent {
-
-/// Kinematic state the controller starts from (world frame, SI units).
-struct MotionState {
-  core::Vec3 position{core::Vec3::Zero()};  ///< camera position, m
-  double yaw{0.0};                          ///< heading, rad
-  core::Vec3 velocity{core::Vec3::Zero()};  ///< current linear velocity, m/s
-  double yaw_rate{0.0};                     ///< current yaw rate, rad/s
-};
-
-/// A velocity command: world-frame linear velocity (m/s) and yaw rate (rad/s).
-struct VelocityCommand {
-  core::Vec3 linear{core::Vec3::Zero()};
-  double yaw_rate{0.0};
-};
 
 /// Nearest obstacle point to a position (world frame, m); nullopt when none is near.
 /// Called many times per solve from the controller's thread.
@@ -73,7 +60,8 @@ class TrackingController {
   /// Command for the next step toward `reference` (at least one pose, all finite);
   /// `obstacles` may be empty (no clearance term). Throws std::invalid_argument on an empty
   /// or non-finite reference or a non-finite state.
-  [[nodiscard]] VelocityCommand solve(const MotionState& state, const core::PoseSequence& reference,
+  /// The state is the robot's odometry (its stamp is not used); the command is world-frame.
+  [[nodiscard]] VelocityCommand solve(const Odometry& state, const core::PoseSequence& reference,
                                       const ObstacleQuery& obstacles);
 
   /// Positions predicted by the last solve (H entries, m), for logging and tests.
