@@ -88,7 +88,6 @@ void TrackingConfig::validate() const {
     throw std::invalid_argument("TrackingConfig.iterations must be in [1, 50]");
   }
   require_positive(step_s, "step_s");
-  require_positive(cruise_speed, "cruise_speed");
   require_positive(weight_position, "weight_position");
   require_non_negative(weight_terminal, "weight_terminal");
   require_positive(weight_smooth, "weight_smooth");
@@ -110,8 +109,11 @@ void TrackingController::reset() {
 }
 
 VelocityCommand TrackingController::solve(const Odometry& state,
-                                          const core::PoseSequence& reference,
+                                          const core::PoseSequence& reference, double speed,
                                           const ObstacleQuery& obstacles) {
+  if (!std::isfinite(speed) || speed <= 0.0) {
+    throw std::invalid_argument("TrackingController::solve: speed must be finite and > 0");
+  }
   if (reference.empty()) {
     throw std::invalid_argument("TrackingController::solve: reference must hold >= 1 pose");
   }
@@ -126,10 +128,9 @@ VelocityCommand TrackingController::solve(const Odometry& state,
 
   const int h = config_.horizon;
   const double dt = config_.step_s;
-  const double speed = std::min(config_.cruise_speed, limits_.max_speed);
   const bool ground = limits_.kind == core::PlatformKind::kGround;
   const double keep_out = limits_.radius + config_.clearance;
-  const ReferenceSamples ref = sample_reference(state.position, reference, speed, dt, h);
+  const ReferenceSamples ref = sample_reference(state.position, reference, std::min(speed, limits_.max_speed), dt, h);
 
   // Warm start: the previous velocities shifted by one step (the yaw problem is linear).
   std::rotate(velocities_.begin(), velocities_.begin() + 1, velocities_.end());

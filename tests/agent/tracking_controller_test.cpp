@@ -31,12 +31,12 @@ struct PlantRun {
 
 // Applies each command for one control period to an integrator; records the extremes.
 PlantRun simulate(TrackingController& controller, Odometry state, const PoseSequence& reference,
-                  const ObstacleQuery& obstacles, const std::vector<Vec3>& obstacle_points,
+                  double speed, const ObstacleQuery& obstacles, const std::vector<Vec3>& obstacle_points,
                   int steps) {
   const double dt = controller.config().step_s;
   PlantRun run;
   for (int i = 0; i < steps; ++i) {
-    const VelocityCommand cmd = controller.solve(state, reference, obstacles);
+    const VelocityCommand cmd = controller.solve(state, reference, speed, obstacles);
     run.max_speed = std::max(run.max_speed, cmd.linear.norm());
     run.max_accel = std::max(run.max_accel, (cmd.linear - state.velocity).norm() / dt);
     run.max_yaw_rate = std::max(run.max_yaw_rate, std::abs(cmd.yaw_rate));
@@ -54,12 +54,10 @@ PlantRun simulate(TrackingController& controller, Odometry state, const PoseSequ
 
 TEST(TrackingController, ReachesGoalWithinLimits) {
   const PlatformLimits limits = PlatformLimits::quadruped();
-  TrackingConfig config;
-  config.cruise_speed = 5.0;  // above the platform's limit: the limit must win
-  TrackingController controller(limits, config);
+  TrackingController controller(limits, TrackingConfig{});
   const PoseSequence reference{ViewPose{Vec3(3.0, 0.0, 0.5), 0.0},
                                ViewPose{Vec3(6.0, 2.0, 0.5), 0.0}};
-  const PlantRun run = simulate(controller, Odometry{}, reference, nullptr, {}, 200);
+  const PlantRun run = simulate(controller, Odometry{}, reference, 5.0, nullptr, {}, 200);  // 5 m/s: over the limit
   EXPECT_LT((run.final.position - Vec3(6.0, 2.0, 0.5)).norm(), 0.05);
   EXPECT_LT(run.final.velocity.norm(), 0.05);
   EXPECT_LE(run.max_speed, limits.max_speed + 1e-9);
@@ -76,7 +74,7 @@ TEST(TrackingController, TurnsAtTheYawRateLimit) {
   const PoseSequence reference{ViewPose{Vec3::Zero(), -3.0}};
   Odometry start;
   start.yaw = 3.0;
-  const PlantRun run = simulate(controller, start, reference, nullptr, {}, 60);
+  const PlantRun run = simulate(controller, start, reference, 0.6, nullptr, {}, 60);
   EXPECT_NEAR(adit::core::wrap_angle(run.final.yaw + 3.0), 0.0, 0.02);
   EXPECT_LE(run.max_yaw_rate, 0.5 + 1e-9);
   EXPECT_LT((run.final.position).norm(), 1e-6);
@@ -102,13 +100,13 @@ TEST(TrackingController, KeepsClearanceFromAnObstacleNextToThePath) {
   const PoseSequence reference{ViewPose{Vec3(6.0, 0.0, 0.5), 0.0}};
   const PlantRun guarded =
       simulate(controller, Odometry{0.0, Vec3(0, 0, 0.5), 0.0, Vec3::Zero(), 0.0}, reference,
-               nearest, pillar, 200);
+               0.6, nearest, pillar, 200);
   EXPECT_GE(guarded.min_clearance, limits.radius + 0.1);
   EXPECT_LT((guarded.final.position - Vec3(6.0, 0.0, 0.5)).norm(), 0.1);
 
   TrackingController blind(limits, config);
   const PlantRun unguarded = simulate(blind, Odometry{0.0, Vec3(0, 0, 0.5), 0.0, Vec3::Zero(), 0.0},
-                                      reference, nullptr, pillar, 200);
+                                      reference, 0.6, nullptr, pillar, 200);
   EXPECT_LT(unguarded.min_clearance, limits.radius);  // the test can fail without the term
 }
 
@@ -120,9 +118,9 @@ TEST(TrackingController, RejectsBadInput) {
   bad.step_s = std::nan("");
   EXPECT_THROW(TrackingController(PlatformLimits::quadruped(), bad), std::invalid_argument);
   TrackingController controller(PlatformLimits::aerial(), TrackingConfig{});
-  EXPECT_THROW((void)controller.solve(Odometry{}, {}, nullptr), std::invalid_argument);
+  EXPECT_THROW((void)controller.solve(Odometry{}, {}, 0.5, nullptr), std::invalid_argument);
   const PoseSequence nan_pose{ViewPose{Vec3(std::nan(""), 0, 0), 0.0}};
-  EXPECT_THROW((void)controller.solve(Odometry{}, nan_pose, nullptr), std::invalid_argument);
+  EXPECT_THROW((void)controller.solve(Odometry{}, nan_pose, 0.5, nullptr), std::invalid_argument);
 }
 
 }  // namespace

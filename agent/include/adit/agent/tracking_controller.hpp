@@ -19,7 +19,6 @@ struct TrackingConfig {
   int horizon{15};              ///< prediction steps H
   double step_s{0.1};           ///< prediction step dt = the control period, s
   int iterations{4};            ///< Gauss-Newton iterations per solve (clearance is nonlinear)
-  double cruise_speed{0.6};     ///< speed along the reference, m/s (capped by the platform)
   double weight_position{1.0};  ///< weight of |p_k - r_k|^2
   double weight_terminal{4.0};  ///< extra weight of the last step's position error
   double weight_smooth{0.3};  ///< weight of |v_k - v_{k-1}|^2 (and yaw-rate changes), incl. v_{-1}
@@ -36,7 +35,7 @@ struct TrackingConfig {
 /// Model: the camera position integrates the commanded velocity, `p_{k+1} = p_k + dt v_k`,
 /// and the heading the yaw rate. Decision variables are the H velocities and yaw rates.
 /// Cost over the horizon: squared distance to a reference that moves along the given
-/// path at `cruise_speed` (arc-length parametrised, stopping at its end), plus a heavier
+/// path at the requested speed (arc-length parametrised, stopping at its end), plus a heavier
 /// terminal term, a smoothness term on velocity changes (which also ties `v_0` to the
 /// current velocity), the wrapped yaw error to the heading of the pose being approached,
 /// and a clearance penalty `max(0, radius + clearance - d)^2` on the distance `d` from
@@ -57,12 +56,13 @@ class TrackingController {
   /// Throws std::invalid_argument when `limits` or `config` is invalid.
   TrackingController(core::PlatformLimits limits, TrackingConfig config);
 
-  /// Command for the next step toward `reference` (at least one pose, all finite);
-  /// `obstacles` may be empty (no clearance term). Throws std::invalid_argument on an empty
-  /// or non-finite reference or a non-finite state.
-  /// The state is the robot's odometry (its stamp is not used); the command is world-frame.
+  /// Command for the next step toward `reference` (at least one pose, all finite), walked at
+  /// `speed` (m/s, > 0, capped by the platform); `obstacles` may be empty (no clearance
+  /// term). The state is the robot's odometry (its stamp is not used); the command is in the
+  /// world frame. Throws std::invalid_argument on an empty or non-finite reference, a
+  /// non-finite state or a non-positive speed.
   [[nodiscard]] VelocityCommand solve(const Odometry& state, const core::PoseSequence& reference,
-                                      const ObstacleQuery& obstacles);
+                                      double speed, const ObstacleQuery& obstacles);
 
   /// Positions predicted by the last solve (H entries, m), for logging and tests.
   [[nodiscard]] const core::Path& predicted() const { return predicted_; }

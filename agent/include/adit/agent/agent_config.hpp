@@ -1,0 +1,59 @@
+#pragma once
+
+#include "adit/agent/tracking_controller.hpp"
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+namespace adit::agent {
+
+/// Which plan the agent tracks while inspecting.
+enum class AgentMode {
+  kAdaptive,  ///< Algorithm 1: the adaptive decision each tick (METHOD.md §5)
+  kBaseline,  ///< the paper's comparison: the global tour tracked directly, never replanned
+};
+
+/// What the agent does while the link to the server is lost mid-task.
+enum class LinkLossPolicy {
+  kFinish,  ///< carry on with the task, buffering progress (ARCHITECTURE.md)
+  kHold,    ///< stop where it is and wait for the link, buffering progress
+};
+
+/// Stable names ("adaptive"/"baseline", "finish"/"hold").
+[[nodiscard]] std::string_view to_string(AgentMode mode);
+[[nodiscard]] std::string_view to_string(LinkLossPolicy policy);
+/// Parse the names above; throw std::invalid_argument listing the accepted names.
+[[nodiscard]] AgentMode agent_mode_from_string(std::string_view name);
+[[nodiscard]] LinkLossPolicy link_loss_policy_from_string(std::string_view name);
+
+/// Settings of one agent (SI units; times on the robot clock unless said otherwise).
+/// Validated by `validate()`.
+struct AgentConfig {
+  std::string robot_id{"robot"};
+  AgentMode mode{AgentMode::kAdaptive};
+  LinkLossPolicy on_link_loss{LinkLossPolicy::kFinish};
+  double tick_hz{10.0};          ///< planning and control rate, Hz (the tracker's step is 1/rate)
+  double map_update_hz{1.0};     ///< LiDAR insertion into the current map M_C, Hz
+  double map_max_range{12.0};    ///< rays inserted into M_C are capped at this range, m
+  int map_scan_stride{4};        ///< insert every n-th LiDAR return into M_C (cost, PLATFORM.md)
+  double segment_length{4.0};    ///< NavigateToTask: route pieces checked against M_C, m
+  double waypoint_tolerance{0.4};  ///< a route waypoint counts as reached within this, m
+  double navigation_speed{0.8};    ///< cruise speed on the route, m/s (capped by the platform)
+  double inspection_speed{0.4};    ///< cruise speed along view poses, m/s
+  double visit_tolerance{0.3};     ///< a tour pose is visited within this distance, m
+  double planner_time_s{1.0};      ///< OMPL time budget per (re)plan, s (wall)
+  double task_timeout_s{900.0};    ///< whole task, s
+  double stall_timeout_s{90.0};    ///< no newly visited pose for this long fails the task, s
+  std::uint32_t progress_every{1};  ///< one progress sample every n ticks (1: every tick)
+  double state_hz{5.0};             ///< RobotState (heartbeat) rate, Hz
+  double link_timeout_s{3.0};  ///< no assignment refresh for this long = link lost, s (link clock)
+  double map_wait_s{10.0};     ///< an assignment waits this long for its map, s (link clock)
+  std::uint64_t seed{1};       ///< seeds the tour search and OMPL
+  TrackingConfig tracking;     ///< step_s is set from tick_hz
+
+  /// Throws std::invalid_argument naming the first bad field and the accepted range.
+  void validate() const;
+};
+
+}  // namespace adit::agent

@@ -1,0 +1,175 @@
+#include "adit/agent/agent.hpp"
+
+#include <cstdio>
+#include <exception>
+#include <stdexcept>
+#include <utility>
+
+namespace adit::agent {
+namespace {
+
+void log_error(const char* what, const std::exception& e) {
+  std::fprintf(stderr, "adit-agent: %s: %s\n", what, e.what());
+}
+
+}  // namespace
+
+LinkClock steady_link_clock() {
+  return [] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  };
+}
+
+Agent::Agent(wire::Bus& bus, RobotBackend& robot, AgentConfig config, LinkClock link_clock)
+    : bus_(bus),
+      robot_(robot),
+      config_(std::move(config)),
+      link_clock_(std::move(link_clock)),
+      executor_(robot, config_) {
+  if (!link_clock_) throw std::invalid_argument("Agent: link_clock must be set");
+  last_refresh_ = link_clock_();
+  subscriptions_.push_back(
+      bus_.subscribe_assignment([this](const core::Assignment& a) { receive(a); }));
+  subscriptions_.push_back(bus_.subscribe_command([this](const core::Command& c) { receive(c); }));
+  subscriptions_.push_back(bus_.subscribe_map([this](const core::MapBlob& m) { receive(m); }));
+  core::RobotInfo info;
+  info.robot_id = config_.robot_id;
+  info.limits = robot_.limits();
+  info.sensors = "lidar depth";
+  info.software_version = "0.1.0";
+  bus_.publish(info);
+}
+
+Agent::~Agent() {
+  for (auto& s : subscriptions_) s.reset();
+}
+
+void Agent::receive(Inbound record) {
+  const bool mine = std::visit(
+      [&](const auto& r) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(r)>, core::MapBlob>) {
+          return true;
+        } else {
+          return r.robot_id == config_.robot_id;
+        }
+      },
+      record);
+  if (!mine) return;
+  {
+    const std::lock_guard lock(inbox_mutex_);
+    inbox_.push_back(std::move(record));
+  }
+  inbox_cv_.notify_all();
+}
+
+bool Agent::wait_for_input(std::chrono::milliseconds timeout) {
+  std::unique_lock lock(inbox_mutex_);
+  return inbox_cv_.wait_for(lock, timeout, [&] { return !inbox_.empty(); });
+}
+
+void Agent::step() {
+  std::deque<Inbound> inbox;
+  {
+    const std::lock_guard lock(inbox_mutex_);
+    inbox.swap(inbox_);
+  }
+  const double now = link_clock_();
+  ExecutorOutput out;
+  for (auto& record : inbox) {
+    try {
+      if (auto* map = std::get_if<core::MapBlob>(&record)) {
+        executor_.add_map(*map);
+      } else if (auto* command = std::get_if<core::Command>(&record)) {
+        out.append(executor_.handle(*command));
+      } else {
+        last_refresh_ = now;
+        waiting_for_map_.emplace_back(std::get<core::Assignment>(record), now);
+      }
+    } catch (const std::exception& e) {
+      log_error("dropped an invalid record", e);
+    }
+  }
+  // Assignments are handled in arrival order once their map is here (or the wait is over).
+  while (!waiting_for_map_.empty()) {
+    const auto& [a, arrived] = waiting_for_map_.front();
+    if (!a.revoked && !executor_.has_map(a.map_id, a.map_version) &&
+        now - arrived < config_.map_wait_s) {
+      break;
+    }
+    out.append(executor_.handle(a));
+    waiting_for_map_.erase(waiting_for_map_.begin());
+  }
+
+  const bool up = now - last_refresh_ < config_.link_timeout_s;
+  if (up && !link_up_) {
+    // Reconnected: everything of the current (or last) assignment again; the server dedups.
+    for (const auto& s : history_) outbox_.emplace_back(s);
+    if (last_result_) outbox_.emplace_back(*last_result_);
+    if (last_map_) outbox_.emplace_back(*last_map_);
+  }
+  link_up_ = up;
+  executor_.set_hold(!up && config_.on_link_loss == LinkLossPolicy::kHold);
+
+  out.append(executor_.tick());
+  dispatch(std::move(out));
+  if (link_up_) flush();
+
+  const double stamp = robot_.now();
+  if (stamp >= next_state_s_) {
+    next_state_s_ = stamp + 1.0 / config_.state_hz;
+    try {
+      bus_.publish(executor_.state());
+    } catch (const std::exception& e) {
+      log_error("robot state not sent", e);
+    }
+  }
+}
+
+void Agent::dispatch(ExecutorOutput out) {
+  for (auto& ack : out.acks) outbox_.emplace_back(std::move(ack));
+  for (auto& sample : out.progress) {
+    if (!history_.empty() && history_.front().assignment_id != sample.assignment_id) {
+      history_.clear();
+      last_result_.reset();
+      last_map_.reset();
+    }
+    history_.push_back(sample);
+    outbox_.emplace_back(std::move(sample));
+  }
+  if (out.result) {
+    last_result_ = out.result;
+    outbox_.emplace_back(std::move(*out.result));
+  }
+  if (out.observed_map) {
+    last_map_ = out.observed_map;
+    outbox_.emplace_back(std::move(*out.observed_map));
+  }
+}
+
+void Agent::flush() {
+  while (!outbox_.empty()) {
+    try {
+      std::visit([&](const auto& record) { bus_.publish(record); }, outbox_.front());
+    } catch (const std::invalid_argument& e) {
+      log_error("record does not fit the wire, dropped", e);
+    } catch (const std::exception& e) {
+      log_error("transport refused a record, retrying next period", e);
+      return;
+    }
+    outbox_.pop_front();
+  }
+}
+
+void Agent::run(const std::atomic<bool>& stop) {
+  const double period = 1.0 / config_.tick_hz;
+  double next = robot_.now();
+  while (!stop.load()) {
+    step();
+    next += period;
+    robot_.wait_until(next);
+  }
+  robot_.stop();
+}
+
+}  // namespace adit::agent

@@ -1,0 +1,669 @@
+#include "adit/agent/mission_executor.hpp"
+
+#include "adit/core/adaptive_planner.hpp"
+#include "adit/core/nearest_point.hpp"
+#include "adit/core/polygon.hpp"
+#include "adit/core/tour.hpp"
+#include "adit/core/utility.hpp"
+#include "adit/core/view_plan.hpp"
+#include "adit/mapping/collision_checker.hpp"
+#include "adit/mapping/occupancy_map.hpp"
+#include "adit/mapping/path_planner.hpp"
+#include "adit/mapping/pose_repair.hpp"
+#include "sensing.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace adit::agent {
+namespace internal {
+
+/// Everything one assignment needs while it runs (and after, for the way home).
+struct Task {
+  core::Assignment assignment;
+  core::Vec3 view_direction{core::Vec3::UnitX()};
+  mapping::OccupancyMap current;  // M_C: M_H plus the scans of this run
+  std::unique_ptr<mapping::CollisionChecker> checker;
+  double last_map_update_s{-std::numeric_limits<double>::infinity()};
+  core::TaskPhase phase{core::TaskPhase::kNavigating};
+  bool paused{false};
+  bool returning{false};  // the route leads home, not to the task
+
+  // NavigateToTask
+  core::Path route;  // body points (ground: floor points), cut into segments
+  core::PoseSequence route_poses;  // camera poses along `route`, ending at the goal pose
+  std::size_t next_waypoint{1};
+  double camera_height{0.0};  // ground: camera above the floor point, m
+  int replans{0};
+
+  // Inspection
+  std::unique_ptr<core::AdaptivePlanner> planner;
+  core::PoseSequence tour;
+  std::vector<PoseRepairNote> repairs;
+  std::unique_ptr<core::KdTreeCloud> cloud;
+  std::uint64_t cloud_sequence{0};
+  double feet_z{0.0};
+
+  // Measures
+  double start_s{0.0};
+  double last_visit_s{0.0};
+  double path_length{0.0};
+  core::Vec3 last_position{core::Vec3::Zero()};
+  std::uint64_t seq{0};
+  std::uint64_t ticks{0};
+  std::uint64_t depth_sequence{0};
+  double utility{std::numeric_limits<double>::quiet_NaN()};
+  double viewing_distance{std::numeric_limits<double>::quiet_NaN()};
+  double utility_sum{0.0};
+  std::uint64_t utility_count{0};
+  double utility_min{std::numeric_limits<double>::infinity()};
+  double error_sq_sum{0.0};
+  std::uint64_t error_count{0};
+  std::uint64_t inspect_ticks{0};
+  std::uint64_t adaptive_ticks{0};
+  core::TrackingMode mode{core::TrackingMode::kGlobal};
+  double gamma_s{0.0};
+  double rmse_before{0.0};
+  double rmse_after{0.0};
+  std::size_t views_visited{0};
+
+  Task(core::Assignment a, mapping::OccupancyMap map)
+      : assignment(std::move(a)), current(std::move(map)) {}
+};
+
+}  // namespace internal
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool is_ground(const core::PlatformLimits& limits) {
+  return limits.kind == core::PlatformKind::kGround;
+}
+
+std::string format_point(const core::Vec3& p) {
+  std::ostringstream s;
+  s.precision(3);
+  s << "(" << p.x() << ", " << p.y() << ", " << p.z() << ")";
+  return s.str();
+}
+
+// Inserts points every `spacing` metres so that no piece of the route is longer.
+core::Path segment_route(const core::Path& path, double spacing) {
+  core::Path out{path.front()};
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const core::Vec3 a = path[i - 1];
+    const core::Vec3 b = path[i];
+    const int pieces = std::max(1, static_cast<int>(std::ceil((b - a).norm() / spacing)));
+    for (int k = 1; k <= pieces; ++k) out.push_back(a + (b - a) * (double(k) / pieces));
+  }
+  return out;
+}
+
+}  // namespace
+
+void ExecutorOutput::append(ExecutorOutput other) {
+  for (auto& a : other.acks) acks.push_back(std::move(a));
+  for (auto& p : other.progress) progress.push_back(std::move(p));
+  if (other.result) result = std::move(other.result);
+  if (other.observed_map) observed_map = std::move(other.observed_map);
+}
+
+MissionExecutor::MissionExecutor(RobotBackend& robot, AgentConfig config)
+    : robot_(robot),
+      config_([&] {
+        config.tracking.step_s = 1.0 / config.tick_hz;
+        config.validate();
+        return config;
+      }()),
+      controller_(robot.limits(), config_.tracking),
+      home_(robot.odometry().pose()) {}
+
+MissionExecutor::~MissionExecutor() = default;
+
+void MissionExecutor::add_map(const core::MapBlob& map) {
+  (void)mapping::OccupancyMap::from_blob(map);  // validates checksum, format and bytes
+  maps_[{map.map_id, map.version}] = map;
+}
+
+bool MissionExecutor::has_map(const std::string& map_id, std::uint64_t version) const {
+  return maps_.count({map_id, version}) > 0;
+}
+
+core::TaskPhase MissionExecutor::phase() const {
+  if (!task_) return core::TaskPhase::kIdle;
+  if (task_->paused || (hold_ && busy())) return core::TaskPhase::kPaused;
+  if (task_->returning && task_->phase == core::TaskPhase::kNavigating) {
+    return core::TaskPhase::kReturning;
+  }
+  return task_->phase;
+}
+
+bool MissionExecutor::busy() const {
+  return task_ && !task_->returning && task_->phase != core::TaskPhase::kDone;
+}
+
+const std::vector<PoseRepairNote>& MissionExecutor::repairs() const {
+  static const std::vector<PoseRepairNote> kNone;
+  return task_ ? task_->repairs : kNone;
+}
+
+int MissionExecutor::replans() const { return task_ ? task_->replans : 0; }
+
+const core::PoseSequence& MissionExecutor::tour() const {
+  static const core::PoseSequence kNone;
+  return task_ ? task_->tour : kNone;
+}
+
+std::vector<bool> MissionExecutor::visited() const {
+  if (!task_ || !task_->planner) return {};
+  return task_->planner->visited();
+}
+
+core::RobotState MissionExecutor::state() const {
+  const Odometry odom = robot_.odometry();
+  core::RobotState s;
+  s.robot_id = config_.robot_id;
+  s.stamp_s = odom.stamp_s;
+  s.pose = odom.pose();
+  s.phase = phase();
+  s.mode = task_ ? task_->mode : core::TrackingMode::kGlobal;
+  s.battery = robot_.battery();
+  if (assignment_) {
+    s.assignment_id = assignment_->assignment_id;
+    s.epoch = assignment_->epoch;
+  }
+  return s;
+}
+
+void MissionExecutor::set_hold(bool hold) { hold_ = hold; }
+
+std::optional<std::pair<core::ErrorCode, std::string>> MissionExecutor::validate(
+    const core::Assignment& a) const {
+  using core::ErrorCode;
+  if (a.view_plan.empty()) return std::pair{ErrorCode::kInvalidArgument, "view_plan is empty"};
+  for (std::size_t i = 0; i < a.view_plan.size(); ++i) {
+    const auto& pose = a.view_plan[i];
+    if (!pose.position.allFinite() || !std::isfinite(pose.yaw)) {
+      return std::pair{ErrorCode::kInvalidArgument,
+                       "view_plan[" + std::to_string(i) + "] is not finite"};
+    }
+  }
+  if (!(a.deviation_threshold > 0.0 && a.deviation_threshold < 1.0)) {
+    return std::pair{ErrorCode::kInvalidArgument, "deviation_threshold must be in (0, 1)"};
+  }
+  if (a.horizon < 1 || a.horizon > 64) {
+    return std::pair{ErrorCode::kInvalidArgument, "horizon must be in [1, 64]"};
+  }
+  try {
+    const core::Polygon roi(a.roi);
+    (void)core::viewing_direction(roi, a.view_plan);
+  } catch (const std::invalid_argument& e) {
+    return std::pair{ErrorCode::kInvalidArgument, std::string("roi: ") + e.what()};
+  }
+  if (!has_map(a.map_id, a.map_version)) {
+    return std::pair{ErrorCode::kUnknownMap, "map '" + a.map_id + "' version " +
+                                                 std::to_string(a.map_version) +
+                                                 " is not known to this agent"};
+  }
+  return std::nullopt;
+}
+
+ExecutorOutput MissionExecutor::refuse(const core::Assignment& a, core::ErrorCode code,
+                                       std::string reason) const {
+  ExecutorOutput out;
+  out.acks.push_back(core::CommandAck{config_.robot_id, 0, a.assignment_id, code, reason});
+  core::TaskResult r;
+  r.robot_id = config_.robot_id;
+  r.assignment_id = a.assignment_id;
+  r.epoch = a.epoch;
+  r.task_id = a.task_id;
+  r.status = core::ResultStatus::kRefused;
+  r.reason = std::move(reason);
+  r.views_planned = static_cast<std::uint32_t>(a.view_plan.size());
+  out.result = std::move(r);
+  return out;
+}
+
+ExecutorOutput MissionExecutor::handle(const core::Assignment& a) {
+  if (a.robot_id != config_.robot_id || a.epoch < highest_epoch_) return {};
+  const bool current = assignment_ && assignment_->assignment_id == a.assignment_id;
+  if (a.revoked) {
+    highest_epoch_ = std::max(highest_epoch_, a.epoch);
+    if (current && busy()) return finish(core::ResultStatus::kAborted, "revoked by the server");
+    return {};
+  }
+  if (current && a.epoch == assignment_->epoch) return {};  // a refresh of the current one
+  highest_epoch_ = a.epoch;
+  ExecutorOutput out;
+  if (busy()) {
+    out = finish(core::ResultStatus::kAborted,
+                 "superseded by assignment '" + a.assignment_id + "'");
+  }
+  if (const auto problem = validate(a)) {
+    out.append(refuse(a, problem->first, problem->second));
+    return out;
+  }
+  out.append(start(a));
+  return out;
+}
+
+ExecutorOutput MissionExecutor::handle(const core::Command& c) {
+  ExecutorOutput out;
+  if (c.robot_id != config_.robot_id) return out;
+  core::CommandAck ack{config_.robot_id, c.command_id,
+                       assignment_ ? assignment_->assignment_id : std::string{},
+                       core::ErrorCode::kOk, ""};
+  const auto reply = [&](core::ErrorCode code, std::string message) {
+    ack.code = code;
+    ack.message = std::move(message);
+    out.acks.push_back(ack);
+    return out;
+  };
+  if (assignment_ && c.epoch < assignment_->epoch) {
+    return reply(core::ErrorCode::kStaleEpoch, "command epoch " + std::to_string(c.epoch) +
+                                                   " is older than the assignment's " +
+                                                   std::to_string(assignment_->epoch));
+  }
+  switch (c.kind) {
+    case core::CommandKind::kPause:
+      if (!busy()) return reply(core::ErrorCode::kInvalidArgument, "no task to pause");
+      task_->paused = true;
+      robot_.stop();
+      return reply(core::ErrorCode::kOk, "paused");
+    case core::CommandKind::kResume:
+      if (!task_ || !task_->paused) return reply(core::ErrorCode::kInvalidArgument, "not paused");
+      task_->paused = false;
+      return reply(core::ErrorCode::kOk, "resumed");
+    case core::CommandKind::kAbort:
+      if (!busy()) return reply(core::ErrorCode::kInvalidArgument, "no task to abort");
+      out = finish(core::ResultStatus::kAborted, "aborted by command");
+      return reply(core::ErrorCode::kOk, "aborted");
+    case core::CommandKind::kReturnHome: {
+      if (!task_) {
+        return reply(core::ErrorCode::kInvalidArgument, "no map to plan the way home over");
+      }
+      if (busy()) out = finish(core::ResultStatus::kAborted, "returning home on command");
+      const Odometry odom = robot_.odometry();
+      if (const auto problem = plan_route(odom.position, home_)) {
+        return reply(core::ErrorCode::kInternal, "no way home: " + *problem);
+      }
+      task_->returning = true;
+      task_->paused = false;
+      task_->phase = core::TaskPhase::kNavigating;
+      return reply(core::ErrorCode::kOk, "returning home");
+    }
+  }
+  return reply(core::ErrorCode::kInvalidArgument, "unknown command kind");
+}
+
+std::optional<core::Vec3> MissionExecutor::body_point(const core::Vec3& camera) const {
+  if (!is_ground(robot_.limits())) {
+    return task_->checker->is_free(camera) ? std::optional<core::Vec3>(camera) : std::nullopt;
+  }
+  return task_->checker->valid_position(
+      camera, robot_.limits().camera_z_max + task_->current.resolution());
+}
+
+std::optional<std::string> MissionExecutor::plan_route(const core::Vec3& from,
+                                                       const core::ViewPose& goal) {
+  internal::Task& t = *task_;
+  const auto start = body_point(from);
+  const auto end = body_point(goal.position);
+  if (!start) return "the robot's position " + format_point(from) + " is not valid in the map";
+  if (!end) return "the goal " + format_point(goal.position) + " is not valid in the map";
+  const mapping::PathPlanner planner(
+      *t.checker, mapping::PlannerOptions{config_.planner_time_s, 0.2,
+                                          static_cast<std::uint32_t>(config_.seed)});
+  const mapping::PlanResult plan = planner.plan(*start, *end);
+  if (!plan.ok()) return std::string(mapping::to_string(plan.status)) + ": " + plan.reason;
+  t.route = segment_route(plan.path, config_.segment_length);
+  t.route_poses.clear();
+  const core::Vec3 lift(0, 0, t.camera_height);
+  for (std::size_t i = 0; i < t.route.size(); ++i) {
+    const core::Vec3 d =
+        t.route[std::min(i + 1, t.route.size() - 1)] - t.route[i == 0 ? 0 : i - 1];
+    t.route_poses.push_back({t.route[i] + lift, std::atan2(d.y(), d.x())});
+  }
+  t.route_poses.back() = goal;
+  t.next_waypoint = 1;
+  controller_.reset();
+  return std::nullopt;
+}
+
+ExecutorOutput MissionExecutor::start(const core::Assignment& a) {
+  const core::MapBlob& blob = maps_.at({a.map_id, a.map_version});
+  task_ = std::make_unique<internal::Task>(a, mapping::OccupancyMap::from_blob(blob));
+  assignment_ = a;
+  controller_.reset();
+  internal::Task& t = *task_;
+  const Odometry odom = robot_.odometry();
+  t.start_s = odom.stamp_s;
+  t.last_visit_s = odom.stamp_s;
+  t.last_position = odom.position;
+  t.view_direction = core::viewing_direction(core::Polygon(a.roi), a.view_plan);
+  t.checker = std::make_unique<mapping::CollisionChecker>(t.current, robot_.limits());
+
+  ExecutorOutput out;
+  out.acks.push_back(
+      core::CommandAck{config_.robot_id, 0, a.assignment_id, core::ErrorCode::kOk, "accepted"});
+
+  // NavigateToTask: the entry pose is the valid view pose (over M_H) nearest to the robot.
+  const mapping::RepairResult prior = mapping::update_plan(
+      a.view_plan, -t.view_direction, a.camera.d_view(), *t.checker);
+  if (prior.poses.empty()) {
+    out.append(finish(core::ResultStatus::kUnreachable,
+                      "every view pose is in collision in the historical map"));
+    return out;
+  }
+  const core::ViewPose goal = *std::min_element(
+      prior.poses.begin(), prior.poses.end(), [&](const auto& p, const auto& q) {
+        return (p.position - odom.position).squaredNorm() <
+               (q.position - odom.position).squaredNorm();
+      });
+  if (is_ground(robot_.limits())) {
+    const auto floor = body_point(odom.position);
+    t.camera_height = floor ? odom.position.z() - floor->z() : robot_.limits().camera_z_min;
+  }
+  if (const auto problem = plan_route(odom.position, goal)) {
+    out.append(finish(core::ResultStatus::kUnreachable,
+                      "no route to the task over the historical map: " + *problem));
+    return out;
+  }
+  emit_progress(out, odom);
+  return out;
+}
+
+void MissionExecutor::update_current_map(const Odometry& odom) {
+  internal::Task& t = *task_;
+  if (odom.stamp_s - t.last_map_update_s < 1.0 / config_.map_update_hz) return;
+  const auto scan = robot_.latest_scan();
+  if (!scan) return;
+  t.last_map_update_s = odom.stamp_s;
+  std::vector<core::Vec3> points;
+  points.reserve(scan->points.size() / static_cast<std::size_t>(config_.map_scan_stride) + 1);
+  for (std::size_t i = 0; i < scan->points.size();
+       i += static_cast<std::size_t>(config_.map_scan_stride)) {
+    points.push_back(scan->points[i]);
+  }
+  t.current.insert_scan(scan->origin, points, config_.map_max_range);
+  t.checker = std::make_unique<mapping::CollisionChecker>(t.current, robot_.limits());
+}
+
+ExecutorOutput MissionExecutor::tick() {
+  const auto wall_start = std::chrono::steady_clock::now();
+  ExecutorOutput out;
+  const Odometry odom = robot_.odometry();
+  trace_ = TickTrace{odom.stamp_s, phase(), core::TrackingMode::kGlobal, std::nullopt, 0.0};
+  if (!task_ || task_->phase == core::TaskPhase::kDone) {
+    robot_.stop();
+  } else {
+    internal::Task& t = *task_;
+    t.path_length += (odom.position - t.last_position).norm();
+    t.last_position = odom.position;
+    if (t.paused || (hold_ && busy())) {
+      robot_.stop();
+      if (busy()) emit_progress(out, odom);
+    } else if (busy() && odom.stamp_s - t.start_s > config_.task_timeout_s) {
+      out = finish(core::ResultStatus::kFailed,
+                   "timed out after " + std::to_string(config_.task_timeout_s) + " s");
+    } else {
+      update_current_map(odom);
+      if (t.phase == core::TaskPhase::kNavigating) {
+        navigate(out, odom);
+      } else if (t.phase == core::TaskPhase::kInspecting) {
+        inspect(out, odom);
+      }
+    }
+  }
+  trace_.phase = phase();
+  trace_.planning_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return out;
+}
+
+void MissionExecutor::navigate(ExecutorOutput& out, const Odometry& odom) {
+  internal::Task& t = *task_;
+  while (t.next_waypoint + 1 < t.route_poses.size() &&
+         (odom.position - t.route_poses[t.next_waypoint].position).norm() <
+             config_.waypoint_tolerance) {
+    ++t.next_waypoint;
+  }
+  // The piece being driven and the next one must be free in M_C; else re-plan over M_C.
+  core::Path ahead{t.route[t.next_waypoint - 1]};
+  for (std::size_t i = t.next_waypoint; i < std::min(t.route.size(), t.next_waypoint + 2); ++i) {
+    ahead.push_back(t.route[i]);
+  }
+  if (const auto blocked = t.checker->first_blocked_segment(ahead)) {
+    ++t.replans;
+    const core::Vec3 where = ahead[std::min(*blocked + 1, ahead.size() - 1)];
+    const core::Vec3 from = body_point(odom.position) ? odom.position
+                                                      : t.route_poses[t.next_waypoint - 1].position;
+    if (const auto problem = plan_route(from, t.route_poses.back())) {
+      if (t.returning) {
+        t.phase = core::TaskPhase::kDone;
+        robot_.stop();
+        return;
+      }
+      out.append(finish(core::ResultStatus::kUnreachable,
+                        "route blocked near " + format_point(where) +
+                            " and no other route over the current map: " + *problem));
+      return;
+    }
+  }
+  const core::ViewPose& goal = t.route_poses.back();
+  if (t.next_waypoint + 1 >= t.route_poses.size() &&
+      (odom.position - goal.position).norm() < config_.waypoint_tolerance) {
+    if (t.returning) {
+      t.phase = core::TaskPhase::kDone;
+      robot_.stop();
+      return;
+    }
+    begin_inspection(out, odom);
+    return;
+  }
+  const core::PoseSequence reference(
+      t.route_poses.begin() + static_cast<std::ptrdiff_t>(t.next_waypoint - 1),
+      t.route_poses.end());
+  robot_.command_velocity(
+      controller_.solve(odom, reference, config_.navigation_speed, nullptr));
+  trace_.reference = reference.size() > 1 ? reference[1] : reference.front();
+  if (!t.returning) emit_progress(out, odom);
+}
+
+void MissionExecutor::begin_inspection(ExecutorOutput& out, const Odometry& odom) {
+  internal::Task& t = *task_;
+  t.last_map_update_s = -std::numeric_limits<double>::infinity();
+  update_current_map(odom);  // the freshest M_C for isCollisionFree
+  const core::Assignment& a = t.assignment;
+  const mapping::RepairResult repaired =
+      mapping::update_plan(a.view_plan, -t.view_direction, a.camera.d_view(), *t.checker);
+  for (const auto& d : repaired.details) {
+    if (d.fix == mapping::PoseFix::kUnchanged) continue;
+    t.repairs.push_back(PoseRepairNote{d.index, d.fix == mapping::PoseFix::kDropped, d.moved_m,
+                                       d.fix == mapping::PoseFix::kDropped
+                                           ? d.reason
+                                           : "moved " + std::to_string(d.moved_m) +
+                                                 " m out of collision"});
+  }
+  if (repaired.poses.empty()) {
+    out.append(finish(core::ResultStatus::kFailed,
+                      "every view pose is in collision in the current map"));
+    return;
+  }
+  core::TourOptions tour_options;
+  tour_options.seed = config_.seed;
+  tour_options.max_iterations = 200'000;
+  tour_options.time_budget_s = std::numeric_limits<double>::infinity();
+  const core::Tour tour =
+      core::plan_visiting_tour(odom.position, core::positions(repaired.poses), tour_options);
+  for (const std::size_t i : tour.order) t.tour.push_back(repaired.poses[i]);
+  core::AdaptiveOptions options;
+  options.horizon = a.horizon;
+  options.deviation_threshold = a.deviation_threshold;
+  options.visit_tolerance = config_.visit_tolerance;
+  t.planner = std::make_unique<core::AdaptivePlanner>(t.tour, a.camera, robot_.limits(),
+                                                      t.view_direction, options);
+  t.phase = core::TaskPhase::kInspecting;
+  t.last_visit_s = odom.stamp_s;
+  controller_.reset();
+  inspect(out, odom);
+}
+
+void MissionExecutor::inspect(ExecutorOutput& out, const Odometry& odom) {
+  internal::Task& t = *task_;
+  const bool ground = is_ground(robot_.limits());
+  if (const auto scan = robot_.latest_scan(); scan && scan->sequence != t.cloud_sequence) {
+    t.cloud = std::make_unique<core::KdTreeCloud>(scan->points);
+    t.cloud_sequence = scan->sequence;
+  }
+  if (!t.cloud) {
+    robot_.stop();
+    return;
+  }
+  if (ground) {
+    if (const auto floor = body_point(odom.position)) t.feet_z = floor->z();
+  }
+  const core::TickResult r = t.planner->tick(odom.pose(), t.feet_z, *t.cloud);
+  if (r.views_visited > t.views_visited) t.last_visit_s = odom.stamp_s;
+  t.views_visited = r.views_visited;
+  const bool baseline = config_.mode == AgentMode::kBaseline;
+  t.mode = baseline ? core::TrackingMode::kGlobal : r.mode;
+  t.gamma_s = r.gamma_s;
+  t.rmse_before = r.rmse_before;
+  t.rmse_after = r.rmse_after;
+  ++t.inspect_ticks;
+  if (t.mode == core::TrackingMode::kAdaptive) ++t.adaptive_ticks;
+
+  if (const auto depth = robot_.latest_depth(); depth && depth->sequence != t.depth_sequence) {
+    t.depth_sequence = depth->sequence;
+    const core::ViewpointUtility u =
+        core::viewpoint_utility(internal::to_core(*depth), depth->intrinsics.max_range);
+    t.utility = u.utility;
+    t.viewing_distance = internal::central_depth(*depth);
+    if (std::isfinite(t.utility)) {
+      t.utility_sum += t.utility;
+      ++t.utility_count;
+      t.utility_min = std::min(t.utility_min, t.utility);
+    }
+  }
+  if (std::isfinite(t.viewing_distance)) {
+    const double e = t.viewing_distance - t.assignment.camera.d_view();
+    t.error_sq_sum += e * e;
+    ++t.error_count;
+  }
+  emit_progress(out, odom);
+  if (r.complete) {
+    std::string reason;
+    const auto dropped = std::count_if(t.repairs.begin(), t.repairs.end(),
+                                       [](const PoseRepairNote& n) { return n.dropped; });
+    if (dropped > 0) {
+      reason = std::to_string(dropped) + " view pose(s) dropped in UpdatePlan:";
+      for (const auto& n : t.repairs) {
+        if (n.dropped) reason += " #" + std::to_string(n.index) + " " + n.reason + ";";
+      }
+    }
+    out.append(finish(core::ResultStatus::kCompleted, reason));
+    return;
+  }
+  if (odom.stamp_s - t.last_visit_s > config_.stall_timeout_s) {
+    out.append(finish(core::ResultStatus::kFailed,
+                      "no view pose visited for " + std::to_string(config_.stall_timeout_s) +
+                          " s (" + std::to_string(t.views_visited) + " of " +
+                          std::to_string(t.tour.size()) + " visited)"));
+    return;
+  }
+
+  // Never hand the tracker a pose that is in collision in M_C: keep the valid prefix, or
+  // fall back to the next tour pose, or hold.
+  const core::PoseSequence& chosen = baseline ? r.global_segment : r.path;
+  core::PoseSequence safe;
+  for (const auto& pose : chosen) {
+    if (!mapping::pose_valid(pose, *t.checker)) break;
+    safe.push_back(pose);
+  }
+  if (safe.empty() && !r.global_segment.empty() &&
+      mapping::pose_valid(r.global_segment.front(), *t.checker)) {
+    safe.push_back(r.global_segment.front());
+  }
+  if (safe.empty()) {
+    robot_.stop();
+    return;
+  }
+  const double keep_out = robot_.limits().radius + config_.tracking.clearance + 0.3;
+  core::PointFilter filter;
+  filter.max_range = keep_out;
+  if (ground) filter.min_z = t.feet_z + 0.25;
+  const core::KdTreeCloud& cloud = *t.cloud;
+  const ObstacleQuery obstacles = [&](const core::Vec3& p) -> std::optional<core::Vec3> {
+    const auto n = cloud.nearest(p, filter);
+    if (!n) return std::nullopt;
+    return n->point;
+  };
+  robot_.command_velocity(controller_.solve(odom, safe, config_.inspection_speed, obstacles));
+  trace_.mode = t.mode;
+  trace_.reference = safe.front();
+}
+
+void MissionExecutor::emit_progress(ExecutorOutput& out, const Odometry& odom) {
+  internal::Task& t = *task_;
+  const bool last = t.phase == core::TaskPhase::kDone;
+  if (!last && t.ticks++ % config_.progress_every != 0) return;
+  core::ProgressSample s;
+  s.robot_id = config_.robot_id;
+  s.assignment_id = t.assignment.assignment_id;
+  s.epoch = t.assignment.epoch;
+  s.seq = t.seq++;
+  s.stamp_s = odom.stamp_s;
+  s.phase = last ? core::TaskPhase::kDone : phase();
+  s.pose = odom.pose();
+  s.mode = t.mode;
+  s.gamma_s = t.gamma_s;
+  s.viewing_distance = t.phase == core::TaskPhase::kInspecting || last ? t.viewing_distance : kNaN;
+  s.viewing_distance_error = std::abs(s.viewing_distance - t.assignment.camera.d_view());
+  s.utility = t.phase == core::TaskPhase::kInspecting || last ? t.utility : kNaN;
+  s.rmse_before = t.rmse_before;
+  s.rmse_after = t.rmse_after;
+  s.views_visited = static_cast<std::uint32_t>(t.views_visited);
+  s.views_planned = static_cast<std::uint32_t>(t.assignment.view_plan.size());
+  s.path_length = t.path_length;
+  out.progress.push_back(std::move(s));
+}
+
+ExecutorOutput MissionExecutor::finish(core::ResultStatus status, std::string reason) {
+  ExecutorOutput out;
+  internal::Task& t = *task_;
+  robot_.stop();
+  const Odometry odom = robot_.odometry();
+  t.phase = core::TaskPhase::kDone;
+  t.paused = false;
+  emit_progress(out, odom);
+  core::TaskResult r;
+  r.robot_id = config_.robot_id;
+  r.assignment_id = t.assignment.assignment_id;
+  r.epoch = t.assignment.epoch;
+  r.task_id = t.assignment.task_id;
+  r.status = status;
+  r.reason = std::move(reason);
+  r.duration_s = odom.stamp_s - t.start_s;
+  r.path_length = t.path_length;
+  r.views_visited = static_cast<std::uint32_t>(t.views_visited);
+  r.views_planned = static_cast<std::uint32_t>(t.assignment.view_plan.size());
+  r.mean_utility = t.utility_count > 0 ? t.utility_sum / double(t.utility_count) : kNaN;
+  r.min_utility = t.utility_count > 0 ? t.utility_min : kNaN;
+  r.rms_distance_error =
+      t.error_count > 0 ? std::sqrt(t.error_sq_sum / double(t.error_count)) : kNaN;
+  r.adaptive_share =
+      t.inspect_ticks > 0 ? double(t.adaptive_ticks) / double(t.inspect_ticks) : 0.0;
+  out.result = std::move(r);
+  out.observed_map = t.current.to_blob(t.assignment.map_id + "/observed/" + config_.robot_id +
+                                           "/" + t.assignment.assignment_id,
+                                       t.assignment.map_version);
+  return out;
+}
+
+}  // namespace adit::agent
