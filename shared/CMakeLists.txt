@@ -11,6 +11,7 @@ add_library(adit_core
   src/nearest_point.cpp
   src/platform.cpp
   src/polygon.cpp
+  src/tour.cpp
   src/utility.cpp
   src/view_plan.cpp
 )

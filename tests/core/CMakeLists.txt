@@ -5,9 +5,11 @@ adit_add_test(test_core
     frechet_test.cpp
     local_planner_test.cpp
     nearest_point_test.cpp
+    tour_test.cpp
     types_test.cpp
     utility_test.cpp
     view_plan_test.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/../support/tsplib.cpp
   LIBS adit::core nlohmann_json::nlohmann_json)
 
 adit_add_bench(bench_core SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../bench/bench_core.cpp LIBS adit::core)
