@@ -4,8 +4,14 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
 endif()
 # adit::agent (mission executor, tracker) and adit-agent: added by issue 7.
 add_library(adit_agent
+  src/agent.cpp
+  src/agent_config.cpp
+  src/mission_executor.cpp
+  src/sensing.cpp
   src/tracking_controller.cpp
 )
 add_library(adit::agent ALIAS adit_agent)
-target_include_directories(adit_agent PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(adit_agent PUBLIC adit::core adit::robot_backend PRIVATE adit::options)
+target_include_directories(adit_agent PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(adit_agent PUBLIC adit::core adit::robot_backend adit::wire
+                                 PRIVATE adit::mapping adit::options)

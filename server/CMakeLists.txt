@@ -1,1 +1,10 @@
-# Library target of this folder: added by its issue (see README.md).
+# adit::server: for now the dispatcher that stands in for adit-server (issue 7) - publishes
+# maps and assignments, records progress and results - and its report helpers.
+add_library(adit_server
+  src/dispatcher.cpp
+  src/run_report.cpp
+)
+add_library(adit::server ALIAS adit_server)
+target_include_directories(adit_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(adit_server PUBLIC adit::core adit::wire adit::mapping
+                                  PRIVATE nlohmann_json::nlohmann_json adit::options)

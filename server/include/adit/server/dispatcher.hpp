@@ -1,0 +1,108 @@
+#pragma once
+
+#include "adit/core/camera.hpp"
+#include "adit/core/mission.hpp"
+#include "adit/core/platform.hpp"
+#include "adit/core/polygon.hpp"
+#include "adit/wire/bus.hpp"
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace adit::mapping {
+class OccupancyMap;
+}
+
+namespace adit::server {
+
+/// Everything the dispatcher heard about one assignment.
+struct AssignmentRecord {
+  core::Assignment assignment;                        ///< as last published
+  std::map<std::uint64_t, core::ProgressSample> progress;  ///< by seq, duplicates dropped
+  std::uint64_t duplicates{0};                        ///< progress samples received again
+  std::optional<core::TaskResult> result;
+  std::vector<core::CommandAck> acks;
+  std::optional<core::MapBlob> observed_map;
+};
+
+/// Whether every progress sample of an assignment arrived.
+struct SequenceCheck {
+  std::size_t received{0};             ///< distinct seqs
+  std::uint64_t duplicates{0};
+  std::vector<std::uint64_t> missing;  ///< seqs below the highest one that never arrived
+  bool final_received{false};          ///< the sample with phase kDone is here
+
+  /// Final sample here and nothing missing.
+  [[nodiscard]] bool complete() const { return final_received && missing.empty(); }
+};
+
+/// The global view plan of an ROI for one platform over M_H, as an assignment (the
+/// server's part of Algorithm 1: GenerateGlobalViewPlan). The ROI's free side and the floor
+/// under it come from `historical`. Throws std::invalid_argument for an invalid ROI or
+/// platform, or when the plan has no pose.
+[[nodiscard]] core::Assignment plan_assignment(const mapping::OccupancyMap& historical,
+                                               const core::Polygon& roi,
+                                               const core::CameraModel& camera,
+                                               const core::PlatformLimits& platform);
+
+/// Stands in for adit-server (until it exists; then a test tool): publishes maps and
+/// assignments over the Bus, keeps each active assignment's lease fresh, sends commands and
+/// records progress (de-duplicated by seq), acknowledgements, results and observed maps.
+///
+/// Thread-safe: Bus handlers record under a mutex; the waiting functions block the caller
+/// (host time, bounded by their timeout).
+class Dispatcher {
+ public:
+  /// Subscribes on `bus` (which must outlive the dispatcher).
+  explicit Dispatcher(wire::Bus& bus);
+  ~Dispatcher();
+  Dispatcher(const Dispatcher&) = delete;
+  Dispatcher& operator=(const Dispatcher&) = delete;
+
+  /// Publishes a map version (latched).
+  void publish_map(const core::MapBlob& map);
+  /// Publishes an assignment and starts recording it; throws std::invalid_argument when an
+  /// assignment with that id is already recorded with a newer epoch.
+  void assign(const core::Assignment& assignment);
+  /// Re-publishes every assignment that has no result yet (the agents' link lease). Call
+  /// about once a second.
+  void refresh();
+  /// Takes an assignment away: re-publishes it with epoch + 1 and `revoked` set. Throws
+  /// std::invalid_argument for an unknown id.
+  void revoke(const std::string& assignment_id);
+  /// Sends a command to a robot with the epoch of its assignment; returns the command id.
+  std::uint64_t command(const std::string& assignment_id, core::CommandKind kind);
+
+  /// Waits until the assignment has a result; false on timeout.
+  [[nodiscard]] bool wait_for_result(const std::string& assignment_id,
+                                     std::chrono::milliseconds timeout) const;
+  /// Waits until the result is here and `check` is complete; false on timeout.
+  [[nodiscard]] bool wait_for_all_progress(const std::string& assignment_id,
+                                           std::chrono::milliseconds timeout) const;
+  /// Waits until an acknowledgement of `command_id` arrived; nullopt on timeout.
+  [[nodiscard]] std::optional<core::CommandAck> wait_for_ack(
+      const std::string& assignment_id, std::uint64_t command_id,
+      std::chrono::milliseconds timeout) const;
+  /// A copy of what was recorded; throws std::invalid_argument for an unknown id.
+  [[nodiscard]] AssignmentRecord record(const std::string& assignment_id) const;
+  /// The sequence check of an assignment; throws std::invalid_argument for an unknown id.
+  [[nodiscard]] SequenceCheck check(const std::string& assignment_id) const;
+
+ private:
+  [[nodiscard]] static SequenceCheck check_locked(const AssignmentRecord& r);
+
+  wire::Bus& bus_;
+  mutable std::mutex mutex_;
+  mutable std::condition_variable changed_;
+  std::map<std::string, AssignmentRecord> records_;
+  std::uint64_t next_command_id_{1};
+  std::vector<wire::Subscription> subscriptions_;  // last: reset first on destruction
+};
+
+}  // namespace adit::server

@@ -1,0 +1,210 @@
+#include "adit/server/dispatcher.hpp"
+
+#include "adit/core/view_plan.hpp"
+#include "adit/mapping/occupancy_map.hpp"
+
+#include <cstdio>
+#include <stdexcept>
+
+namespace adit::server {
+namespace {
+
+// Height of the floor under `p` in the map: the top of the first occupied voxel below it.
+double floor_below(const mapping::OccupancyMap& map, const core::Vec3& p, double fallback) {
+  const double step = map.resolution();
+  for (double dz = 0.0; dz < 10.0; dz += step) {
+    const core::Vec3 q = p - core::Vec3(0, 0, dz);
+    if (map.is_occupied(q)) return q.z() + 0.5 * step;
+  }
+  return fallback;
+}
+
+// Reports carry the epoch they were made under: the current one, or the one a revoke ended.
+bool current_epoch(const AssignmentRecord& r, std::uint64_t epoch) {
+  return epoch == r.assignment.epoch || (r.assignment.revoked && epoch + 1 == r.assignment.epoch);
+}
+
+}  // namespace
+
+core::Assignment plan_assignment(const mapping::OccupancyMap& historical,
+                                 const core::Polygon& roi, const core::CameraModel& camera,
+                                 const core::PlatformLimits& platform) {
+  core::ViewPlanOptions options;
+  options.is_free = [&](const core::Vec3& p) { return historical.is_free(p); };
+  double lowest = roi.vertices().front().z();
+  for (const auto& v : roi.vertices()) lowest = std::min(lowest, v.z());
+  // The floor in front of the ROI, on its free side (either side of the polygon is tried).
+  const core::Vec3 front = roi.centroid() + roi.normal() * camera.d_view();
+  const core::Vec3 back = roi.centroid() - roi.normal() * camera.d_view();
+  options.floor_z = floor_below(historical, historical.is_free(front) ? front : back, lowest);
+  const core::GlobalViewPlan plan = core::plan_global_views(roi, camera, platform, options);
+  if (plan.views.empty()) throw std::invalid_argument("plan_assignment: the ROI got no view pose");
+  core::Assignment a;
+  a.roi = roi.vertices();
+  a.camera = camera;
+  a.view_plan = plan.poses();
+  return a;
+}
+
+Dispatcher::Dispatcher(wire::Bus& bus) : bus_(bus) {
+  const auto with_record = [this](const std::string& id, auto&& fn) {
+    {
+      const std::lock_guard lock(mutex_);
+      const auto it = records_.find(id);
+      if (it == records_.end()) return;
+      fn(it->second);
+    }
+    changed_.notify_all();
+  };
+  subscriptions_.push_back(bus_.subscribe_progress([=](const core::ProgressSample& s) {
+    with_record(s.assignment_id, [&](AssignmentRecord& r) {
+      if (!current_epoch(r, s.epoch)) return;  // fencing: an older epoch is ignored
+      if (!r.progress.emplace(s.seq, s).second) ++r.duplicates;
+    });
+  }));
+  subscriptions_.push_back(bus_.subscribe_task_result([=](const core::TaskResult& t) {
+    with_record(t.assignment_id, [&](AssignmentRecord& r) {
+      if (current_epoch(r, t.epoch)) r.result = t;
+    });
+  }));
+  subscriptions_.push_back(bus_.subscribe_command_ack([=](const core::CommandAck& a) {
+    with_record(a.assignment_id, [&](AssignmentRecord& r) { r.acks.push_back(a); });
+  }));
+  subscriptions_.push_back(bus_.subscribe_map([=](const core::MapBlob& m) {
+    // Observed maps are named "<map>/observed/<robot>/<assignment>".
+    const auto slash = m.map_id.rfind('/');
+    if (m.map_id.find("/observed/") == std::string::npos || slash == std::string::npos) return;
+    with_record(m.map_id.substr(slash + 1), [&](AssignmentRecord& r) { r.observed_map = m; });
+  }));
+}
+
+Dispatcher::~Dispatcher() {
+  for (auto& s : subscriptions_) s.reset();
+}
+
+void Dispatcher::publish_map(const core::MapBlob& map) { bus_.publish(map); }
+
+void Dispatcher::assign(const core::Assignment& assignment) {
+  {
+    const std::lock_guard lock(mutex_);
+    auto& r = records_[assignment.assignment_id];
+    if (r.assignment.epoch > assignment.epoch) {
+      throw std::invalid_argument("Dispatcher::assign: assignment '" + assignment.assignment_id +
+                                  "' already has a newer epoch");
+    }
+    r = AssignmentRecord{};
+    r.assignment = assignment;
+  }
+  bus_.publish(assignment);
+}
+
+void Dispatcher::refresh() {
+  std::vector<core::Assignment> active;
+  {
+    const std::lock_guard lock(mutex_);
+    for (const auto& [id, r] : records_) {
+      if (!r.result && !r.assignment.revoked) active.push_back(r.assignment);
+    }
+  }
+  for (const auto& a : active) bus_.publish(a);
+}
+
+void Dispatcher::revoke(const std::string& assignment_id) {
+  core::Assignment a;
+  {
+    const std::lock_guard lock(mutex_);
+    const auto it = records_.find(assignment_id);
+    if (it == records_.end()) {
+      throw std::invalid_argument("Dispatcher::revoke: unknown assignment '" + assignment_id + "'");
+    }
+    ++it->second.assignment.epoch;
+    it->second.assignment.revoked = true;
+    a = it->second.assignment;
+  }
+  bus_.publish(a);
+}
+
+std::uint64_t Dispatcher::command(const std::string& assignment_id, core::CommandKind kind) {
+  core::Command c;
+  {
+    const std::lock_guard lock(mutex_);
+    const auto it = records_.find(assignment_id);
+    if (it == records_.end()) {
+      throw std::invalid_argument("Dispatcher::command: unknown assignment '" + assignment_id +
+                                  "'");
+    }
+    c.robot_id = it->second.assignment.robot_id;
+    c.epoch = it->second.assignment.epoch;
+    c.command_id = next_command_id_++;
+    c.kind = kind;
+  }
+  bus_.publish(c);
+  return c.command_id;
+}
+
+bool Dispatcher::wait_for_result(const std::string& assignment_id,
+                                 std::chrono::milliseconds timeout) const {
+  std::unique_lock lock(mutex_);
+  return changed_.wait_for(lock, timeout, [&] {
+    const auto it = records_.find(assignment_id);
+    return it != records_.end() && it->second.result.has_value();
+  });
+}
+
+bool Dispatcher::wait_for_all_progress(const std::string& assignment_id,
+                                       std::chrono::milliseconds timeout) const {
+  std::unique_lock lock(mutex_);
+  return changed_.wait_for(lock, timeout, [&] {
+    const auto it = records_.find(assignment_id);
+    return it != records_.end() && it->second.result && check_locked(it->second).complete();
+  });
+}
+
+std::optional<core::CommandAck> Dispatcher::wait_for_ack(const std::string& assignment_id,
+                                                         std::uint64_t command_id,
+                                                         std::chrono::milliseconds timeout) const {
+  std::unique_lock lock(mutex_);
+  std::optional<core::CommandAck> found;
+  changed_.wait_for(lock, timeout, [&] {
+    const auto it = records_.find(assignment_id);
+    if (it == records_.end()) return false;
+    for (const auto& a : it->second.acks) {
+      if (a.command_id == command_id) found = a;
+    }
+    return found.has_value();
+  });
+  return found;
+}
+
+AssignmentRecord Dispatcher::record(const std::string& assignment_id) const {
+  const std::lock_guard lock(mutex_);
+  const auto it = records_.find(assignment_id);
+  if (it == records_.end()) {
+    throw std::invalid_argument("Dispatcher::record: unknown assignment '" + assignment_id + "'");
+  }
+  return it->second;
+}
+
+SequenceCheck Dispatcher::check(const std::string& assignment_id) const {
+  const std::lock_guard lock(mutex_);
+  const auto it = records_.find(assignment_id);
+  if (it == records_.end()) {
+    throw std::invalid_argument("Dispatcher::check: unknown assignment '" + assignment_id + "'");
+  }
+  return check_locked(it->second);
+}
+
+SequenceCheck Dispatcher::check_locked(const AssignmentRecord& r) {
+  SequenceCheck c;
+  c.received = r.progress.size();
+  c.duplicates = r.duplicates;
+  std::uint64_t expected = 0;
+  for (const auto& [seq, sample] : r.progress) {
+    for (; expected < seq; ++expected) c.missing.push_back(expected);
+    expected = seq + 1;
+    if (sample.phase == core::TaskPhase::kDone) c.final_received = true;
+  }
+  return c;
+}
+
+}  // namespace adit::server
