@@ -1,6 +1,7 @@
 # adit::core: the inspection method as a pure library (Eigen only).
 add_library(adit_core
   src/adaptive_planner.cpp
+  src/allocation.cpp
   src/alignment.cpp
   src/camera.cpp
   src/checksum.cpp

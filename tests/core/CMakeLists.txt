@@ -2,6 +2,7 @@ adit_add_test(test_core
   SOURCES
     adaptive_planner_test.cpp
     alignment_test.cpp
+    allocation_test.cpp
     frechet_test.cpp
     local_planner_test.cpp
     nearest_point_test.cpp
