@@ -5,6 +5,7 @@ endif()
 # adit::agent (mission executor, tracker) and adit-agent: added by issue 7.
 add_library(adit_agent
   src/agent.cpp
+  src/agent_cli.cpp
   src/agent_config.cpp
   src/mission_executor.cpp
   src/sensing.cpp
@@ -14,4 +15,8 @@ add_library(adit::agent ALIAS adit_agent)
 target_include_directories(adit_agent PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(adit_agent PUBLIC adit::core adit::robot_backend adit::wire
-                                 PRIVATE adit::mapping adit::options)
+                                 PRIVATE adit::mapping adit::sim adit::options)
+
+# adit-agent: a thin main over run_agent_cli.
+add_executable(adit-agent main.cpp)
+target_link_libraries(adit-agent PRIVATE adit::agent adit::options)

@@ -1,5 +1,6 @@
 #include "adit/agent/agent.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <stdexcept>
@@ -167,7 +168,10 @@ void Agent::run(const std::atomic<bool>& stop) {
   while (!stop.load()) {
     step();
     next += period;
-    robot_.wait_until(next);
+    // Idle: wait for the server on the host clock rather than spin the robot clock.
+    if (!executor_.busy()) (void)wait_for_input(std::chrono::milliseconds(100));
+    robot_.wait_until(std::max(next, robot_.now()));
+    next = std::max(next, robot_.now());
   }
   robot_.stop();
 }

@@ -12,6 +12,8 @@
 #include "adit/mapping/pose_repair.hpp"
 #include "sensing.hpp"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -34,7 +36,7 @@ struct Task {
   bool returning{false};  // the route leads home, not to the task
 
   // NavigateToTask
-  core::Path route;  // body points (ground: floor points), cut into segments
+  core::Path route;                // body points (ground: floor points), cut into segments
   core::PoseSequence route_poses;  // camera poses along `route`, ending at the goal pose
   std::size_t next_waypoint{1};
   double camera_height{0.0};  // ground: camera above the floor point, m
@@ -241,8 +243,8 @@ ExecutorOutput MissionExecutor::handle(const core::Assignment& a) {
   highest_epoch_ = a.epoch;
   ExecutorOutput out;
   if (busy()) {
-    out = finish(core::ResultStatus::kAborted,
-                 "superseded by assignment '" + a.assignment_id + "'");
+    out =
+        finish(core::ResultStatus::kAborted, "superseded by assignment '" + a.assignment_id + "'");
   }
   if (const auto problem = validate(a)) {
     out.append(refuse(a, problem->first, problem->second));
@@ -305,8 +307,8 @@ std::optional<core::Vec3> MissionExecutor::body_point(const core::Vec3& camera) 
   if (!is_ground(robot_.limits())) {
     return task_->checker->is_free(camera) ? std::optional<core::Vec3>(camera) : std::nullopt;
   }
-  return task_->checker->valid_position(
-      camera, robot_.limits().camera_z_max + task_->current.resolution());
+  return task_->checker->valid_position(camera,
+                                        robot_.limits().camera_z_max + task_->current.resolution());
 }
 
 std::optional<std::string> MissionExecutor::plan_route(const core::Vec3& from,
@@ -325,8 +327,7 @@ std::optional<std::string> MissionExecutor::plan_route(const core::Vec3& from,
   t.route_poses.clear();
   const core::Vec3 lift(0, 0, t.camera_height);
   for (std::size_t i = 0; i < t.route.size(); ++i) {
-    const core::Vec3 d =
-        t.route[std::min(i + 1, t.route.size() - 1)] - t.route[i == 0 ? 0 : i - 1];
+    const core::Vec3 d = t.route[std::min(i + 1, t.route.size() - 1)] - t.route[i == 0 ? 0 : i - 1];
     t.route_poses.push_back({t.route[i] + lift, std::atan2(d.y(), d.x())});
   }
   t.route_poses.back() = goal;
@@ -353,15 +354,15 @@ ExecutorOutput MissionExecutor::start(const core::Assignment& a) {
       core::CommandAck{config_.robot_id, 0, a.assignment_id, core::ErrorCode::kOk, "accepted"});
 
   // NavigateToTask: the entry pose is the valid view pose (over M_H) nearest to the robot.
-  const mapping::RepairResult prior = mapping::update_plan(
-      a.view_plan, -t.view_direction, a.camera.d_view(), *t.checker);
+  const mapping::RepairResult prior =
+      mapping::update_plan(a.view_plan, -t.view_direction, a.camera.d_view(), *t.checker);
   if (prior.poses.empty()) {
     out.append(finish(core::ResultStatus::kUnreachable,
                       "every view pose is in collision in the historical map"));
     return out;
   }
-  const core::ViewPose goal = *std::min_element(
-      prior.poses.begin(), prior.poses.end(), [&](const auto& p, const auto& q) {
+  const core::ViewPose goal =
+      *std::min_element(prior.poses.begin(), prior.poses.end(), [&](const auto& p, const auto& q) {
         return (p.position - odom.position).squaredNorm() <
                (q.position - odom.position).squaredNorm();
       });
@@ -441,8 +442,8 @@ void MissionExecutor::navigate(ExecutorOutput& out, const Odometry& odom) {
   if (const auto blocked = t.checker->first_blocked_segment(ahead)) {
     ++t.replans;
     const core::Vec3 where = ahead[std::min(*blocked + 1, ahead.size() - 1)];
-    const core::Vec3 from = body_point(odom.position) ? odom.position
-                                                      : t.route_poses[t.next_waypoint - 1].position;
+    const core::Vec3 from =
+        body_point(odom.position) ? odom.position : t.route_poses[t.next_waypoint - 1].position;
     if (const auto problem = plan_route(from, t.route_poses.back())) {
       if (t.returning) {
         t.phase = core::TaskPhase::kDone;
@@ -469,8 +470,7 @@ void MissionExecutor::navigate(ExecutorOutput& out, const Odometry& odom) {
   const core::PoseSequence reference(
       t.route_poses.begin() + static_cast<std::ptrdiff_t>(t.next_waypoint - 1),
       t.route_poses.end());
-  robot_.command_velocity(
-      controller_.solve(odom, reference, config_.navigation_speed, nullptr));
+  robot_.command_velocity(controller_.solve(odom, reference, config_.navigation_speed, nullptr));
   trace_.reference = reference.size() > 1 ? reference[1] : reference.front();
   if (!t.returning) emit_progress(out, odom);
 }
@@ -484,15 +484,15 @@ void MissionExecutor::begin_inspection(ExecutorOutput& out, const Odometry& odom
       mapping::update_plan(a.view_plan, -t.view_direction, a.camera.d_view(), *t.checker);
   for (const auto& d : repaired.details) {
     if (d.fix == mapping::PoseFix::kUnchanged) continue;
-    t.repairs.push_back(PoseRepairNote{d.index, d.fix == mapping::PoseFix::kDropped, d.moved_m,
-                                       d.fix == mapping::PoseFix::kDropped
-                                           ? d.reason
-                                           : "moved " + std::to_string(d.moved_m) +
-                                                 " m out of collision"});
+    t.repairs.push_back(
+        PoseRepairNote{d.index, d.fix == mapping::PoseFix::kDropped, d.moved_m,
+                       d.fix == mapping::PoseFix::kDropped
+                           ? d.reason
+                           : "moved " + std::to_string(d.moved_m) + " m out of collision"});
   }
   if (repaired.poses.empty()) {
-    out.append(finish(core::ResultStatus::kFailed,
-                      "every view pose is in collision in the current map"));
+    out.append(
+        finish(core::ResultStatus::kFailed, "every view pose is in collision in the current map"));
     return;
   }
   core::TourOptions tour_options;
@@ -657,13 +657,19 @@ ExecutorOutput MissionExecutor::finish(core::ResultStatus status, std::string re
   r.min_utility = t.utility_count > 0 ? t.utility_min : kNaN;
   r.rms_distance_error =
       t.error_count > 0 ? std::sqrt(t.error_sq_sum / double(t.error_count)) : kNaN;
-  r.adaptive_share =
-      t.inspect_ticks > 0 ? double(t.adaptive_ticks) / double(t.inspect_ticks) : 0.0;
+  r.adaptive_share = t.inspect_ticks > 0 ? double(t.adaptive_ticks) / double(t.inspect_ticks) : 0.0;
   out.result = std::move(r);
-  out.observed_map = t.current.to_blob(t.assignment.map_id + "/observed/" + config_.robot_id +
-                                           "/" + t.assignment.assignment_id,
-                                       t.assignment.map_version);
+  out.observed_map = t.current.to_blob(
+      t.assignment.map_id + "/observed/" + config_.robot_id + "/" + t.assignment.assignment_id,
+      t.assignment.map_version);
   return out;
 }
 
 }  // namespace adit::agent
+
+// Work-around, to be removed once the mapping branch commits its fix: pose_repair.cpp
+// (adit::mapping) calls Vector3d::cross() without including <Eigen/Geometry>, which leaves
+// the member template uninstantiated there (undefined reference at link time).
+template Eigen::MatrixBase<Eigen::Vector3d>::cross_product_return_type<Eigen::Vector3d>::type
+Eigen::MatrixBase<Eigen::Vector3d>::cross<Eigen::Vector3d>(
+    const Eigen::MatrixBase<Eigen::Vector3d>&) const;

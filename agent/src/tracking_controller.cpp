@@ -130,7 +130,8 @@ VelocityCommand TrackingController::solve(const Odometry& state,
   const double dt = config_.step_s;
   const bool ground = limits_.kind == core::PlatformKind::kGround;
   const double keep_out = limits_.radius + config_.clearance;
-  const ReferenceSamples ref = sample_reference(state.position, reference, std::min(speed, limits_.max_speed), dt, h);
+  const ReferenceSamples ref =
+      sample_reference(state.position, reference, std::min(speed, limits_.max_speed), dt, h);
 
   // Warm start: the previous velocities shifted by one step (the yaw problem is linear).
   std::rotate(velocities_.begin(), velocities_.begin() + 1, velocities_.end());

@@ -26,8 +26,8 @@ bool current_epoch(const AssignmentRecord& r, std::uint64_t epoch) {
 
 }  // namespace
 
-core::Assignment plan_assignment(const mapping::OccupancyMap& historical,
-                                 const core::Polygon& roi, const core::CameraModel& camera,
+core::Assignment plan_assignment(const mapping::OccupancyMap& historical, const core::Polygon& roi,
+                                 const core::CameraModel& camera,
                                  const core::PlatformLimits& platform) {
   core::ViewPlanOptions options;
   options.is_free = [&](const core::Vec3& p) { return historical.is_free(p); };

@@ -93,8 +93,8 @@ void write_progress_csv(const std::filesystem::path& path, const AssignmentRecor
         << p.pose.position.x() << ',' << p.pose.position.y() << ',' << p.pose.position.z() << ','
         << p.pose.yaw << ',' << core::to_string(p.mode) << ',' << p.gamma_s << ','
         << p.viewing_distance << ',' << p.viewing_distance_error << ',' << p.utility << ','
-        << p.rmse_before << ',' << p.rmse_after << ',' << p.views_visited << ','
-        << p.views_planned << ',' << p.path_length << '\n';
+        << p.rmse_before << ',' << p.rmse_after << ',' << p.views_visited << ',' << p.views_planned
+        << ',' << p.path_length << '\n';
   }
   if (!out) throw std::runtime_error("cannot write " + path.string());
 }
@@ -158,8 +158,7 @@ std::string comparison_table(const std::vector<RunSummary>& runs) {
   };
   for (const auto& r : runs) {
     rows[0].second.push_back(r.status);
-    rows[1].second.push_back(std::isfinite(r.settle_time_s) ? fixed(r.settle_time_s, 1)
-                                                            : "never");
+    rows[1].second.push_back(std::isfinite(r.settle_time_s) ? fixed(r.settle_time_s, 1) : "never");
     rows[2].second.push_back(fixed(r.mean_utility, 3));
     rows[3].second.push_back(fixed(r.min_utility, 3));
     rows[4].second.push_back(fixed(r.rms_distance_error, 3));

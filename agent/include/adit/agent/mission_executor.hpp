@@ -21,7 +21,7 @@ struct Task;
 
 /// What one input or tick produced for the server (the Agent sends it over the Bus).
 struct ExecutorOutput {
-  std::vector<core::CommandAck> acks;         ///< answers to assignments and commands
+  std::vector<core::CommandAck> acks;          ///< answers to assignments and commands
   std::vector<core::ProgressSample> progress;  ///< seq increasing by one, no gaps
   std::optional<core::TaskResult> result;      ///< how the current assignment ended
   std::optional<core::MapBlob> observed_map;   ///< M_C at the end of an assignment
@@ -44,7 +44,7 @@ struct TickTrace {
   core::TaskPhase phase{core::TaskPhase::kIdle};
   core::TrackingMode mode{core::TrackingMode::kGlobal};
   std::optional<core::ViewPose> reference;  ///< first pose given to the tracker
-  double planning_s{0.0};  ///< wall time of the tick's planning + control, s
+  double planning_s{0.0};                   ///< wall time of the tick's planning + control, s
 };
 
 /// Algorithm 1 of the paper (METHOD.md §3-§6) for one robot, one assignment at a time.

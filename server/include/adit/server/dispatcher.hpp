@@ -23,9 +23,9 @@ namespace adit::server {
 
 /// Everything the dispatcher heard about one assignment.
 struct AssignmentRecord {
-  core::Assignment assignment;                        ///< as last published
+  core::Assignment assignment;                             ///< as last published
   std::map<std::uint64_t, core::ProgressSample> progress;  ///< by seq, duplicates dropped
-  std::uint64_t duplicates{0};                        ///< progress samples received again
+  std::uint64_t duplicates{0};                             ///< progress samples received again
   std::optional<core::TaskResult> result;
   std::vector<core::CommandAck> acks;
   std::optional<core::MapBlob> observed_map;
@@ -33,7 +33,7 @@ struct AssignmentRecord {
 
 /// Whether every progress sample of an assignment arrived.
 struct SequenceCheck {
-  std::size_t received{0};             ///< distinct seqs
+  std::size_t received{0};  ///< distinct seqs
   std::uint64_t duplicates{0};
   std::vector<std::uint64_t> missing;  ///< seqs below the highest one that never arrived
   bool final_received{false};          ///< the sample with phase kDone is here
