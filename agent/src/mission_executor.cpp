@@ -45,6 +45,10 @@ struct Task {
   // Inspection
   std::unique_ptr<core::AdaptivePlanner> planner;
   core::PoseSequence tour;
+  std::vector<std::size_t> tour_plan_index;  // view-plan index of each tour pose
+  std::size_t visited_before{0};             // visited under earlier tours of this task
+  std::optional<double> camera_z;            // ground: the one inspection camera height
+  double repaired_at_s{-1.0};                // map update the last re-repair used
   std::vector<PoseRepairNote> repairs;
   std::unique_ptr<core::KdTreeCloud> cloud;
   std::uint64_t cloud_sequence{0};
@@ -312,7 +316,7 @@ std::optional<core::Vec3> MissionExecutor::body_point(const core::Vec3& camera) 
 }
 
 std::optional<std::string> MissionExecutor::plan_route(const core::Vec3& from,
-                                                       const core::ViewPose& goal) {
+                                                       core::ViewPose goal) {
   internal::Task& t = *task_;
   const auto start = body_point(from);
   const auto end = body_point(goal.position);
@@ -479,39 +483,94 @@ void MissionExecutor::begin_inspection(ExecutorOutput& out, const Odometry& odom
   internal::Task& t = *task_;
   t.last_map_update_s = -std::numeric_limits<double>::infinity();
   update_current_map(odom);  // the freshest M_C for isCollisionFree
+  std::vector<std::size_t> all(t.assignment.view_plan.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  t.phase = core::TaskPhase::kInspecting;
+  t.last_visit_s = odom.stamp_s;
+  if (!plan_views(out, odom, all)) return;
+  inspect(out, odom);
+}
+
+bool MissionExecutor::plan_views(ExecutorOutput& out, const Odometry& odom,
+                                 const std::vector<std::size_t>& plan_indices) {
+  internal::Task& t = *task_;
   const core::Assignment& a = t.assignment;
+  core::PoseSequence input;
+  for (const std::size_t i : plan_indices) input.push_back(a.view_plan[i]);
   const mapping::RepairResult repaired =
-      mapping::update_plan(a.view_plan, -t.view_direction, a.camera.d_view(), *t.checker);
+      mapping::update_plan(input, -t.view_direction, a.camera.d_view(), *t.checker);
+  std::vector<std::size_t> kept;  // plan index of each repaired pose
   for (const auto& d : repaired.details) {
+    const std::size_t index = plan_indices[d.index];
+    if (d.fix != mapping::PoseFix::kDropped) kept.push_back(index);
     if (d.fix == mapping::PoseFix::kUnchanged) continue;
     t.repairs.push_back(
-        PoseRepairNote{d.index, d.fix == mapping::PoseFix::kDropped, d.moved_m,
+        PoseRepairNote{index, d.fix == mapping::PoseFix::kDropped, d.moved_m,
                        d.fix == mapping::PoseFix::kDropped
                            ? d.reason
                            : "moved " + std::to_string(d.moved_m) + " m out of collision"});
   }
   if (repaired.poses.empty()) {
-    out.append(
-        finish(core::ResultStatus::kFailed, "every view pose is in collision in the current map"));
-    return;
+    out.append(t.views_visited > 0 ? finish(core::ResultStatus::kCompleted, drop_reason())
+                                   : finish(core::ResultStatus::kFailed,
+                                            "every view pose is in collision in the current map"));
+    return false;
+  }
+  // A ground robot's Pi_LVP has no vertical step (METHOD.md §5.2), so a prediction can never
+  // reach a pose that differs from the robot only in camera height, and the aligned
+  // counterparts of CheckThreshold would sit at heights the robot does not hold. The agent
+  // therefore inspects at one camera height per task - the median of the plan's (already
+  // clamped) heights, commanded throughout - and poses that differ only in height are
+  // visited together.
+  core::PoseSequence poses = repaired.poses;
+  if (is_ground(robot_.limits())) {
+    if (!t.camera_z) {
+      std::vector<double> heights;
+      for (const auto& p : poses) heights.push_back(p.position.z());
+      std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
+      t.camera_z = heights[heights.size() / 2];
+      if (const auto floor = body_point(odom.position)) {
+        t.camera_z = std::clamp(*t.camera_z, floor->z() + robot_.limits().camera_z_min,
+                                floor->z() + robot_.limits().camera_z_max);
+      }
+    }
+    for (auto& p : poses) p.position.z() = *t.camera_z;
   }
   core::TourOptions tour_options;
   tour_options.seed = config_.seed;
   tour_options.max_iterations = 200'000;
   tour_options.time_budget_s = std::numeric_limits<double>::infinity();
   const core::Tour tour =
-      core::plan_visiting_tour(odom.position, core::positions(repaired.poses), tour_options);
-  for (const std::size_t i : tour.order) t.tour.push_back(repaired.poses[i]);
+      core::plan_visiting_tour(odom.position, core::positions(poses), tour_options);
+  t.tour.clear();
+  t.tour_plan_index.clear();
+  for (const std::size_t i : tour.order) {
+    t.tour.push_back(poses[i]);
+    t.tour_plan_index.push_back(kept[i]);
+  }
   core::AdaptiveOptions options;
   options.horizon = a.horizon;
   options.deviation_threshold = a.deviation_threshold;
   options.visit_tolerance = config_.visit_tolerance;
   t.planner = std::make_unique<core::AdaptivePlanner>(t.tour, a.camera, robot_.limits(),
                                                       t.view_direction, options);
-  t.phase = core::TaskPhase::kInspecting;
-  t.last_visit_s = odom.stamp_s;
+  t.visited_before = t.views_visited;
   controller_.reset();
-  inspect(out, odom);
+  return true;
+}
+
+std::string MissionExecutor::drop_reason() const {
+  const internal::Task& t = *task_;
+  std::string reason;
+  const auto dropped = std::count_if(t.repairs.begin(), t.repairs.end(),
+                                     [](const PoseRepairNote& n) { return n.dropped; });
+  if (dropped > 0) {
+    reason = std::to_string(dropped) + " view pose(s) dropped in UpdatePlan:";
+    for (const auto& n : t.repairs) {
+      if (n.dropped) reason += " #" + std::to_string(n.index) + " " + n.reason + ";";
+    }
+  }
+  return reason;
 }
 
 void MissionExecutor::inspect(ExecutorOutput& out, const Odometry& odom) {
@@ -529,8 +588,8 @@ void MissionExecutor::inspect(ExecutorOutput& out, const Odometry& odom) {
     if (const auto floor = body_point(odom.position)) t.feet_z = floor->z();
   }
   const core::TickResult r = t.planner->tick(odom.pose(), t.feet_z, *t.cloud);
-  if (r.views_visited > t.views_visited) t.last_visit_s = odom.stamp_s;
-  t.views_visited = r.views_visited;
+  if (t.visited_before + r.views_visited > t.views_visited) t.last_visit_s = odom.stamp_s;
+  t.views_visited = t.visited_before + r.views_visited;
   const bool baseline = config_.mode == AgentMode::kBaseline;
   t.mode = baseline ? core::TrackingMode::kGlobal : r.mode;
   t.gamma_s = r.gamma_s;
@@ -558,16 +617,7 @@ void MissionExecutor::inspect(ExecutorOutput& out, const Odometry& odom) {
   }
   emit_progress(out, odom);
   if (r.complete) {
-    std::string reason;
-    const auto dropped = std::count_if(t.repairs.begin(), t.repairs.end(),
-                                       [](const PoseRepairNote& n) { return n.dropped; });
-    if (dropped > 0) {
-      reason = std::to_string(dropped) + " view pose(s) dropped in UpdatePlan:";
-      for (const auto& n : t.repairs) {
-        if (n.dropped) reason += " #" + std::to_string(n.index) + " " + n.reason + ";";
-      }
-    }
-    out.append(finish(core::ResultStatus::kCompleted, reason));
+    out.append(finish(core::ResultStatus::kCompleted, drop_reason()));
     return;
   }
   if (odom.stamp_s - t.last_visit_s > config_.stall_timeout_s) {
@@ -578,22 +628,43 @@ void MissionExecutor::inspect(ExecutorOutput& out, const Odometry& odom) {
     return;
   }
 
-  // Never hand the tracker a pose that is in collision in M_C: keep the valid prefix, or
-  // fall back to the next tour pose, or hold.
+  // The first pose of the chosen path goes to the tracker (METHOD.md §5.7); never a pose in
+  // collision in M_C: else the next tour pose, else hold.
+  std::optional<core::ViewPose> target;
   const core::PoseSequence& chosen = baseline ? r.global_segment : r.path;
-  core::PoseSequence safe;
-  for (const auto& pose : chosen) {
-    if (!mapping::pose_valid(pose, *t.checker)) break;
-    safe.push_back(pose);
+  if (!chosen.empty()) target = chosen.front();
+  if (target && ground) target->position.z() = t.tour.front().position.z();  // one height
+  // Clear = valid in M_C and no point of the newest sweep within the body's reach at the
+  // camera or half-way down to the feet (M_C lags the sweep by up to 1 / map_update_hz).
+  core::PointFilter body;
+  body.max_range = robot_.limits().radius + 0.1;
+  if (ground) body.min_z = t.feet_z + 0.2;
+  const auto clear = [&](const core::ViewPose& p) {
+    if (!mapping::pose_valid(p, *t.checker) || t.cloud->nearest(p.position, body)) return false;
+    const core::Vec3 mid(p.position.x(), p.position.y(), 0.5 * (p.position.z() + t.feet_z));
+    return !ground || !t.cloud->nearest(mid, body);
+  };
+  if (target && !clear(*target)) target.reset();
+  if (!target && !r.global_segment.empty() && clear(r.global_segment.front())) {
+    target = r.global_segment.front();
   }
-  if (safe.empty() && !r.global_segment.empty() &&
-      mapping::pose_valid(r.global_segment.front(), *t.checker)) {
-    safe.push_back(r.global_segment.front());
-  }
-  if (safe.empty()) {
+  if (!target) {
+    // What the robot sees has changed since UpdatePlan: with the newest sweep in M_C, repair
+    // the poses still to visit and plan a new tour (once per map update; else hold).
     robot_.stop();
+    if (t.repaired_at_s == t.last_map_update_s) return;
+    t.last_map_update_s = -std::numeric_limits<double>::infinity();
+    update_current_map(odom);
+    t.repaired_at_s = t.last_map_update_s;
+    std::vector<std::size_t> unvisited;
+    const std::vector<bool>& visited = t.planner->visited();
+    for (std::size_t i = 0; i < t.tour.size(); ++i) {
+      if (!visited[i]) unvisited.push_back(t.tour_plan_index[i]);
+    }
+    (void)plan_views(out, odom, unvisited);
     return;
   }
+  const core::PoseSequence safe{*target};
   const double keep_out = robot_.limits().radius + config_.tracking.clearance + 0.3;
   core::PointFilter filter;
   filter.max_range = keep_out;

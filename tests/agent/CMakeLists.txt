@@ -1,3 +1,6 @@
 adit_add_test(test_agent
-  SOURCES tracking_controller_test.cpp
-  LIBS adit::agent)
+  SOURCES
+    mission_harness.cpp
+    scenario_test.cpp
+    tracking_controller_test.cpp
+  LIBS adit::agent adit::server adit::sim adit::mapping adit::wire adit::octomap)

@@ -31,8 +31,8 @@ struct PlantRun {
 
 // Applies each command for one control period to an integrator; records the extremes.
 PlantRun simulate(TrackingController& controller, Odometry state, const PoseSequence& reference,
-                  double speed, const ObstacleQuery& obstacles, const std::vector<Vec3>& obstacle_points,
-                  int steps) {
+                  double speed, const ObstacleQuery& obstacles,
+                  const std::vector<Vec3>& obstacle_points, int steps) {
   const double dt = controller.config().step_s;
   PlantRun run;
   for (int i = 0; i < steps; ++i) {
@@ -57,7 +57,8 @@ TEST(TrackingController, ReachesGoalWithinLimits) {
   TrackingController controller(limits, TrackingConfig{});
   const PoseSequence reference{ViewPose{Vec3(3.0, 0.0, 0.5), 0.0},
                                ViewPose{Vec3(6.0, 2.0, 0.5), 0.0}};
-  const PlantRun run = simulate(controller, Odometry{}, reference, 5.0, nullptr, {}, 200);  // 5 m/s: over the limit
+  const PlantRun run =
+      simulate(controller, Odometry{}, reference, 5.0, nullptr, {}, 200);  // 5 m/s: over the limit
   EXPECT_LT((run.final.position - Vec3(6.0, 2.0, 0.5)).norm(), 0.05);
   EXPECT_LT(run.final.velocity.norm(), 0.05);
   EXPECT_LE(run.max_speed, limits.max_speed + 1e-9);
@@ -99,8 +100,8 @@ TEST(TrackingController, KeepsClearanceFromAnObstacleNextToThePath) {
   };
   const PoseSequence reference{ViewPose{Vec3(6.0, 0.0, 0.5), 0.0}};
   const PlantRun guarded =
-      simulate(controller, Odometry{0.0, Vec3(0, 0, 0.5), 0.0, Vec3::Zero(), 0.0}, reference,
-               0.6, nearest, pillar, 200);
+      simulate(controller, Odometry{0.0, Vec3(0, 0, 0.5), 0.0, Vec3::Zero(), 0.0}, reference, 0.6,
+               nearest, pillar, 200);
   EXPECT_GE(guarded.min_clearance, limits.radius + 0.1);
   EXPECT_LT((guarded.final.position - Vec3(6.0, 0.0, 0.5)).norm(), 0.1);
 

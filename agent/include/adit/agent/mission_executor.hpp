@@ -123,12 +123,18 @@ class MissionExecutor {
   // The body point the map checks for a camera position (ground: the floor under it).
   [[nodiscard]] std::optional<core::Vec3> body_point(const core::Vec3& camera) const;
   // Plans the route from `from` (camera) to `goal` over M_C; nullopt on success, else why.
-  [[nodiscard]] std::optional<std::string> plan_route(const core::Vec3& from,
-                                                      const core::ViewPose& goal);
+  // `goal` by value: callers pass the current route's end, which this replaces.
+  [[nodiscard]] std::optional<std::string> plan_route(const core::Vec3& from, core::ViewPose goal);
   void navigate(ExecutorOutput& out, const Odometry& odom);
   void inspect(ExecutorOutput& out, const Odometry& odom);
   void update_current_map(const Odometry& odom);
   void begin_inspection(ExecutorOutput& out, const Odometry& odom);
+  // UpdatePlan over M_C for these view-plan poses, then ComputeVisitingTour from the robot
+  // and a new adaptive planner; false when the task ended (nothing left to visit).
+  [[nodiscard]] bool plan_views(ExecutorOutput& out, const Odometry& odom,
+                                const std::vector<std::size_t>& plan_indices);
+  // "n view pose(s) dropped ..." for the result, empty when none was dropped.
+  [[nodiscard]] std::string drop_reason() const;
   void emit_progress(ExecutorOutput& out, const Odometry& odom);
 
   RobotBackend& robot_;

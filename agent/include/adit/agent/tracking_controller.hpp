@@ -23,8 +23,8 @@ struct TrackingConfig {
   double weight_terminal{4.0};  ///< extra weight of the last step's position error
   double weight_smooth{0.3};  ///< weight of |v_k - v_{k-1}|^2 (and yaw-rate changes), incl. v_{-1}
   double weight_yaw{1.0};     ///< weight of the wrapped yaw error^2
-  double weight_clearance{60.0};  ///< weight of max(0, clearance - d)^2
-  double clearance{0.25};         ///< wanted gap between the body (radius) and obstacles, m
+  double weight_clearance{400.0};  ///< weight of max(0, clearance - d)^2
+  double clearance{0.25};          ///< wanted gap between the body (radius) and obstacles, m
 
   /// Throws std::invalid_argument naming the first bad field and the accepted range.
   void validate() const;

@@ -1,0 +1,122 @@
+#include "mission_harness.hpp"
+
+#include "adit/mapping/occupancy_map.hpp"
+
+#include <octomap/OcTree.h>
+
+#include <chrono>
+#include <map>
+#include <mutex>
+
+namespace adit::test {
+
+const ScenarioData& scenario_data(const std::string& name) {
+  static std::mutex mutex;
+  static std::map<std::string, std::unique_ptr<ScenarioData>> cache;
+  const std::lock_guard lock(mutex);
+  auto& slot = cache[name];
+  if (!slot) {
+    slot = std::make_unique<ScenarioData>();
+    slot->scenario = sim::generate_scenario(name, 1);
+    mapping::OccupancyMap map(sim::build_historical_octree(
+        slot->scenario.historical, slot->scenario.survey, slot->scenario.map_resolution));
+    slot->historical = map.to_blob(name, 1);
+  }
+  return *slot;
+}
+
+MissionHarness::MissionHarness(const ScenarioData& data, HarnessOptions options)
+    : data_(data),
+      server_bus_(std::make_unique<wire::InMemoryBus>(network_)),
+      dispatcher_(std::make_unique<server::Dispatcher>(*server_bus_)),
+      world_(std::make_shared<const sim::World>(data.scenario.truth)) {
+  const auto historical = mapping::OccupancyMap::from_blob(data.historical);
+  for (const auto& [robot_index, task_index] : options.robot_tasks) {
+    const sim::ScenarioRobot& r = data.scenario.robots.at(robot_index);
+    const sim::ScenarioTask& t = data.scenario.tasks.at(task_index);
+    HarnessRobot h;
+    sim::SimulationConfig sim_config;
+    sim_config.seed = options.seed + robot_index;
+    h.robot = std::make_unique<sim::SimulatedRobot>(world_, r.limits, r.start, sim_config);
+    h.bus = std::make_unique<wire::InMemoryBus>(network_);
+    agent::AgentConfig config;
+    config.robot_id = r.name;
+    config.mode = options.mode;
+    config.on_link_loss = options.on_link_loss;
+    config.seed = options.seed;
+    sim::SimulatedRobot* clock = h.robot.get();
+    h.agent =
+        std::make_unique<agent::Agent>(*h.bus, *h.robot, config, [clock] { return clock->now(); });
+    h.assignment = server::plan_assignment(historical, t.roi, t.camera, r.limits);
+    h.assignment.robot_id = r.name;
+    h.assignment.assignment_id = data.scenario.name + "-" + t.name + "-" + r.name;
+    h.assignment.epoch = 1;
+    h.assignment.task_id = static_cast<std::int64_t>(task_index) + 1;
+    h.assignment.task_name = t.name;
+    h.assignment.map_id = data.historical.map_id;
+    h.assignment.map_version = data.historical.version;
+    robots_.push_back(std::move(h));
+  }
+}
+
+MissionHarness::~MissionHarness() {
+  for (auto& r : robots_) r.agent.reset();
+}
+
+bool MissionHarness::start() {
+  dispatcher_->publish_map(data_.historical);
+  for (const auto& r : robots_) dispatcher_->assign(r.assignment);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  for (auto& r : robots_) {
+    while (!r.agent->executor().busy() && !r.agent->executor().assignment()) {
+      if (std::chrono::steady_clock::now() > deadline) return false;
+      (void)r.agent->wait_for_input(std::chrono::milliseconds(50));
+      r.agent->step();  // the robot clock does not move
+    }
+  }
+  return true;
+}
+
+void MissionHarness::step() {
+  const double period = 1.0 / robots_.front().agent->executor().config().tick_hz;
+  for (auto& r : robots_) {
+    r.agent->step();
+    tick_times_.push_back(r.agent->executor().trace().planning_s);
+  }
+  const double next = now() + period;
+  for (auto& r : robots_) r.robot->wait_until(next);
+  if (refreshing_ && now() >= next_refresh_s_) {
+    next_refresh_s_ = now() + 1.0;
+    dispatcher_->refresh();
+    // The refresh is the agents' link evidence: let it land before the clock moves on.
+    for (auto& r : robots_) {
+      if (r.agent->executor().busy()) (void)r.agent->wait_for_input(std::chrono::seconds(2));
+    }
+  }
+}
+
+double MissionHarness::run(double max_sim_s, const std::function<void()>& per_tick) {
+  const auto busy = [&] {
+    for (const auto& r : robots_) {
+      if (r.agent->executor().busy()) return true;
+    }
+    return false;
+  };
+  while (busy() && now() < max_sim_s) {
+    step();
+    if (per_tick) per_tick();
+  }
+  step();  // sends what the last tick produced
+  return now();
+}
+
+bool MissionHarness::wait_for_reports() const {
+  for (const auto& r : robots_) {
+    if (!dispatcher_->wait_for_all_progress(r.assignment.assignment_id, std::chrono::seconds(10))) {
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace adit::test
