@@ -1,0 +1,172 @@
+// Robustness of the agent (issue 7, item 7): bad assignments refused with reasons, stale
+// epochs ignored, revoke and commands, link loss with buffered progress re-sent.
+
+#include "mission_harness.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace {
+
+using adit::agent::LinkLossPolicy;
+using adit::core::CommandKind;
+using adit::core::ErrorCode;
+using adit::core::ResultStatus;
+using adit::core::TaskPhase;
+using adit::test::HarnessOptions;
+using adit::test::MissionHarness;
+using adit::test::scenario_data;
+
+constexpr auto kWait = std::chrono::seconds(10);
+
+void run_for(MissionHarness& h, double sim_s) {
+  const double end = h.now() + sim_s;
+  while (h.now() < end) h.step();
+}
+
+// Publishes `a` on the server bus and steps the agent (clock held) until it has reacted.
+void deliver(MissionHarness& h, const adit::core::Assignment& a) {
+  h.server_bus().publish(a);
+  ASSERT_TRUE(h.robot(0).agent->wait_for_input(kWait));
+  h.robot(0).agent->step();
+}
+
+class Refusal : public ::testing::TestWithParam<int> {};
+
+TEST_P(Refusal, BadAssignmentIsRefusedWithReason) {
+  MissionHarness h(scenario_data("nominal"), {});
+  h.dispatcher().publish_map(h.data().historical);
+  adit::core::Assignment a = h.assignment(0);
+  ErrorCode expected = ErrorCode::kInvalidArgument;
+  std::string fragment;
+  switch (GetParam()) {
+    case 0:
+      a.view_plan.clear();
+      fragment = "view_plan is empty";
+      break;
+    case 1:
+      a.view_plan[2].position.y() = std::numeric_limits<double>::quiet_NaN();
+      fragment = "view_plan[2]";
+      break;
+    default:
+      a.map_version = 99;
+      expected = ErrorCode::kUnknownMap;
+      fragment = "version 99";
+      break;
+  }
+  h.dispatcher().assign(a);
+  // An unknown map version is refused after the agent waited map_wait_s (link clock).
+  for (int i = 0;
+       i < 200 && !h.dispatcher().wait_for_result(a.assignment_id, std::chrono::milliseconds(1));
+       ++i) {
+    (void)h.robot(0).agent->wait_for_input(std::chrono::milliseconds(20));
+    h.step();
+  }
+  ASSERT_TRUE(h.dispatcher().wait_for_result(a.assignment_id, kWait));
+  const auto r = h.dispatcher().record(a.assignment_id);
+  EXPECT_EQ(r.result->status, ResultStatus::kRefused);
+  EXPECT_NE(r.result->reason.find(fragment), std::string::npos) << r.result->reason;
+  ASSERT_FALSE(r.acks.empty());
+  EXPECT_EQ(r.acks.front().code, expected);
+  EXPECT_FALSE(h.robot(0).agent->executor().busy());
+}
+
+INSTANTIATE_TEST_SUITE_P(Agent, Refusal, ::testing::Values(0, 1, 2));
+
+TEST(Agent, RevokeStopsTheTaskAndAnOlderEpochIsIgnored) {
+  MissionHarness h(scenario_data("nominal"), {});
+  ASSERT_TRUE(h.start());
+  run_for(h, 5.0);
+  const std::string id = h.assignment(0).assignment_id;
+  h.dispatcher().revoke(id);
+  ASSERT_TRUE(h.robot(0).agent->wait_for_input(kWait));
+  h.step();
+  ASSERT_TRUE(h.dispatcher().wait_for_result(id, kWait));
+  const auto r = h.dispatcher().record(id);
+  EXPECT_EQ(r.result->status, ResultStatus::kAborted);
+  EXPECT_NE(r.result->reason.find("revoked"), std::string::npos);
+  EXPECT_FALSE(h.robot(0).agent->executor().busy());
+
+  // The same task re-sent with the old epoch (a stale server) is ignored.
+  adit::core::Assignment stale = h.assignment(0);
+  stale.assignment_id = "stale";
+  stale.epoch = 1;
+  deliver(h, stale);
+  EXPECT_FALSE(h.robot(0).agent->executor().busy());
+  EXPECT_EQ(h.robot(0).agent->executor().assignment()->assignment_id, id);
+}
+
+TEST(Agent, PauseResumeAbortAreAcknowledged) {
+  MissionHarness h(scenario_data("nominal"), {});
+  ASSERT_TRUE(h.start());
+  run_for(h, 3.0);
+  const std::string id = h.assignment(0).assignment_id;
+  auto& robot = *h.robot(0).robot;
+  const auto send = [&](CommandKind kind) {
+    const auto cid = h.dispatcher().command(id, kind);
+    EXPECT_TRUE(h.robot(0).agent->wait_for_input(kWait));
+    h.step();
+    return h.dispatcher().wait_for_ack(id, cid, kWait);
+  };
+  const auto paused = send(CommandKind::kPause);
+  ASSERT_TRUE(paused);
+  EXPECT_EQ(paused->code, ErrorCode::kOk);
+  run_for(h, 1.0);  // brakes to a stop
+  const auto held = robot.odometry().position;
+  run_for(h, 3.0);
+  EXPECT_LT((robot.odometry().position - held).norm(), 0.01);
+  EXPECT_EQ(h.robot(0).agent->executor().phase(), TaskPhase::kPaused);
+  const auto resumed = send(CommandKind::kResume);
+  ASSERT_TRUE(resumed);
+  EXPECT_EQ(resumed->code, ErrorCode::kOk);
+  run_for(h, 2.0);
+  EXPECT_GT((robot.odometry().position - held).norm(), 0.3);
+  const auto again = send(CommandKind::kResume);  // not paused
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->code, ErrorCode::kInvalidArgument);
+  const auto aborted = send(CommandKind::kAbort);
+  ASSERT_TRUE(aborted);
+  EXPECT_EQ(aborted->code, ErrorCode::kOk);
+  ASSERT_TRUE(h.dispatcher().wait_for_result(id, kWait));
+  EXPECT_EQ(h.dispatcher().record(id).result->status, ResultStatus::kAborted);
+}
+
+class LinkLoss : public ::testing::TestWithParam<LinkLossPolicy> {};
+
+TEST_P(LinkLoss, ProgressIsBufferedAndResentOnReconnect) {
+  HarnessOptions options;
+  options.on_link_loss = GetParam();
+  MissionHarness h(scenario_data("nominal"), options);
+  ASSERT_TRUE(h.start());
+  run_for(h, 5.0);
+  auto& agent = *h.robot(0).agent;
+  h.set_refreshing(false);  // the server goes quiet
+  run_for(h, 4.0);
+  ASSERT_FALSE(agent.link_up());
+  const auto lost_at = h.robot(0).robot->odometry().position;
+  run_for(h, 6.0);
+  EXPECT_GT(agent.buffered(), 50U);
+  const double moved = (h.robot(0).robot->odometry().position - lost_at).norm();
+  if (GetParam() == LinkLossPolicy::kHold) {
+    EXPECT_LT(moved, 0.05);
+    EXPECT_EQ(agent.executor().phase(), TaskPhase::kPaused);
+  } else {
+    EXPECT_GT(moved, 2.0);
+  }
+  h.set_refreshing(true);
+  h.run(400.0);
+  EXPECT_TRUE(agent.link_up());
+  ASSERT_TRUE(h.wait_for_reports());
+  const auto check = h.dispatcher().check(h.assignment(0).assignment_id);
+  EXPECT_TRUE(check.complete()) << check.missing.size() << " missing";
+  EXPECT_GT(check.duplicates, 0U);  // re-sent samples that had arrived before the loss
+  EXPECT_EQ(h.dispatcher().record(h.assignment(0).assignment_id).result->status,
+            ResultStatus::kCompleted);
+}
+
+INSTANTIATE_TEST_SUITE_P(Agent, LinkLoss,
+                         ::testing::Values(LinkLossPolicy::kFinish, LinkLossPolicy::kHold));
+
+}  // namespace
