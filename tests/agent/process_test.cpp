@@ -1,0 +1,93 @@
+// adit-agent and adit-dispatch as real processes over Fast DDS on loopback (localhost-only
+// profile, this test's own domain): assignment -> completion -> result, every progress
+// sample accounted for. The agent is stopped by its pid.
+
+#include "adit/sim/scenario.hpp"
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace {
+
+pid_t spawn(const std::vector<std::string>& args, const std::filesystem::path& log) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  return rc == 0 ? pid : -1;
+}
+
+// Waits for `pid` to exit (host time, bounded); its exit status, or -1 on timeout.
+int wait_exit(pid_t pid, std::chrono::seconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return -1;
+}
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(Process, AgentOverDdsCompletesTheTaskForTheDispatcher) {
+  adit::test::TempDir dir;
+  adit::test::DdsDomain domain;
+  auto scenario = adit::sim::generate_scenario("nominal", 1);
+  adit::sim::write_scenario(scenario, dir / "nominal");
+  const std::string dom = std::to_string(domain.id());
+  const pid_t agent = spawn(
+      {ADIT_AGENT_EXE, "--scenario", (dir / "nominal").string(), "--domain", dom, "--speed", "25"},
+      dir / "agent.log");
+  ASSERT_GT(agent, 0);
+  const pid_t dispatch =
+      spawn({ADIT_DISPATCH_EXE, "run", "--scenario", (dir / "nominal").string(), "--domain", dom,
+             "--out", (dir / "out").string(), "--label", "run", "--timeout", "100"},
+            dir / "dispatch.log");
+  ASSERT_GT(dispatch, 0);
+  const int dispatch_status = wait_exit(dispatch, std::chrono::seconds(120));
+  if (dispatch_status < 0)
+    kill(dispatch, SIGKILL), (void)wait_exit(dispatch, std::chrono::seconds(5));
+  ASSERT_EQ(kill(agent, SIGTERM), 0);
+  const int agent_status = wait_exit(agent, std::chrono::seconds(20));
+  if (agent_status < 0) kill(agent, SIGKILL), (void)wait_exit(agent, std::chrono::seconds(5));
+  const std::string log = slurp(dir / "dispatch.log");
+  EXPECT_EQ(dispatch_status, 0) << log << slurp(dir / "agent.log");
+  EXPECT_EQ(agent_status, 0) << slurp(dir / "agent.log");
+  EXPECT_NE(log.find("| completed"), std::string::npos) << log;
+  EXPECT_NE(log.find("0 missing"), std::string::npos) << log;
+  EXPECT_NE(log.find("final sample received"), std::string::npos) << log;
+  // The per-tick CSV: a header plus one line per sample, seq 0.. without gaps.
+  std::ifstream csv(dir / "out" / "run.csv");
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line.rfind("seq,stamp_s,phase", 0), 0U);
+  std::uint64_t expected = 0;
+  while (std::getline(csv, line)) {
+    EXPECT_EQ(std::stoull(line.substr(0, line.find(','))), expected);
+    ++expected;
+  }
+  EXPECT_GT(expected, 100U);
+}
+
+}  // namespace
