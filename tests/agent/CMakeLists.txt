@@ -9,3 +9,7 @@ adit_add_test(test_agent
 target_compile_definitions(test_agent PRIVATE ADIT_AGENT_EXE="$<TARGET_FILE:adit-agent>"
                                               ADIT_DISPATCH_EXE="$<TARGET_FILE:adit-dispatch>")
 add_dependencies(test_agent adit-agent adit-dispatch)
+
+adit_add_bench(bench_agent
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../bench/bench_agent.cpp mission_harness.cpp
+  LIBS adit::agent adit::server adit::sim adit::mapping adit::wire adit::octomap)

@@ -5,6 +5,7 @@
 #include <octomap/OcTree.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <map>
 #include <mutex>
 
@@ -44,6 +45,7 @@ MissionHarness::MissionHarness(const ScenarioData& data, HarnessOptions options)
     config.mode = options.mode;
     config.on_link_loss = options.on_link_loss;
     config.seed = options.seed;
+    if (const char* hz = std::getenv("ADIT_MAP_HZ")) config.map_update_hz = std::stod(hz);
     sim::SimulatedRobot* clock = h.robot.get();
     h.agent =
         std::make_unique<agent::Agent>(*h.bus, *h.robot, config, [clock] { return clock->now(); });
