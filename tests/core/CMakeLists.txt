@@ -11,7 +11,7 @@ adit_add_test(test_core
     utility_test.cpp
     view_plan_test.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/../support/tsplib.cpp
-  LIBS adit::core nlohmann_json::nlohmann_json)
+  LIBS adit::core nlohmann_json::nlohmann_json Threads::Threads)
 
 adit_add_bench(bench_core SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../bench/bench_core.cpp LIBS adit::core)
 adit_add_bench(bench_tour_allocation

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <random>
 #include <string>
+#include <thread>
 
 namespace adit::core {
 namespace {
@@ -102,6 +103,62 @@ TEST_P(NearestPointContract, RejectsInvalidInputNamingTheField) {
   f = PointFilter{};
   f.min_z = NAN;
   expect_invalid([&] { (void)cloud->nearest(Vec3::Zero(), f); }, "min_z");
+}
+
+// The kd-tree prunes whole subtrees below the ground cut: on a floor-and-wall scene, where
+// many splits fall near the cut, it must still agree with the linear scan.
+TEST(KdTreeCloud, GroundPruningAgreesWithTheLinearScanOnAFloorAndWall) {
+  const std::vector<Vec3> scene = test::wall_scene(1.5, -2.0, 8.0, 3.0, 0.1, 4.0);
+  const KdTreeCloud tree(scene);
+  const BruteForceCloud scan(scene);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> x(-3.0, 9.0);
+  std::uniform_real_distribution<double> y(-3.0, 1.4);
+  std::uniform_real_distribution<double> z(0.05, 2.5);
+  std::uniform_real_distribution<double> cut(-0.2, 1.0);
+  for (int i = 0; i < 400; ++i) {
+    const Vec3 q(x(rng), y(rng), z(rng));
+    PointFilter f;
+    f.direction = Vec3(0, 1, -0.2 * (i % 3));
+    f.cone_half_angle = 0.6;
+    f.max_range = 6.0;
+    f.min_z = cut(rng);
+    const auto a = tree.nearest(q, f);
+    const auto b = scan.nearest(q, f);
+    ASSERT_EQ(a.has_value(), b.has_value()) << i;
+    if (a) {
+      EXPECT_NEAR(a->distance, b->distance, 1e-12) << i;
+    }
+  }
+}
+
+// Concurrent queries with different ground cuts do not disturb each other (the cut is per
+// query thread).
+TEST(KdTreeCloud, ConcurrentQueriesWithDifferentGroundCutsStayIndependent) {
+  const std::vector<Vec3> scene = test::wall_scene(1.5, -2.0, 8.0, 3.0, 0.1, 4.0);
+  const KdTreeCloud tree(scene);
+  const BruteForceCloud scan(scene);
+  const auto worker = [&](double min_z, int& mismatches) {
+    PointFilter f;
+    f.direction = Vec3(0, 1, -0.3);
+    f.min_z = min_z;
+    for (int i = 0; i < 300; ++i) {
+      const Vec3 q(0.02 * i, -1.0, 1.0);
+      const auto a = tree.nearest(q, f);
+      const auto b = scan.nearest(q, f);
+      if (a.has_value() != b.has_value() || (a && std::abs(a->distance - b->distance) > 1e-12)) {
+        ++mismatches;
+      }
+    }
+  };
+  int low = 0;
+  int high = 0;
+  std::thread t1(worker, -1.0, std::ref(low));
+  std::thread t2(worker, 0.5, std::ref(high));
+  t1.join();
+  t2.join();
+  EXPECT_EQ(low, 0);
+  EXPECT_EQ(high, 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Implementations, NearestPointContract,
