@@ -18,16 +18,20 @@ class VoxelGrid;
 /// Collision checks of one platform's body against a snapshot of a map.
 ///
 /// Blocked voxels are occupied ones and, unless `unknown_is_free`, unknown ones (and everything
-/// outside the map). Bodies:
+/// outside the map). A voxel touches the body when its centre is closer than radius + res/2
+/// (the body grown by the voxel's inscribed sphere). Bodies:
 /// - aerial: a sphere of `radius` around the position;
-/// - ground: the position is the point on the floor under the body's centre; valid when the
-///   voxel below it is blocked (support), and a vertical cylinder of `radius` from the floor
-///   to `height` above it touches no blocked voxel. Positions snap to the floor within one
-///   voxel up or down, and along a segment the floor may step by at most one voxel per
-///   sample.
-/// Segments are sampled at `step()` = resolution / 2, symmetrically (a->b and b->a test the
-/// same points). The map is copied at construction: rebuild the checker after the map
-/// changes. Immutable; thread-safe.
+/// - ground: the position is the point on the floor under the body's axis; valid when the
+///   voxel under the axis is blocked, or two of its four side neighbours are (the footprint
+///   bridges one-voxel holes of a scanned floor), the feet voxel is free, and the voxel layers
+///   above it up to `height` touch no blocked voxel (the feet layer is a one-voxel step
+///   allowance). Positions snap to the floor within one voxel up or down, and along a segment
+///   the floor may step by at most one voxel per sample.
+/// Segments are sampled at most `step()` = resolution / 2 apart, symmetrically (a->b and b->a
+/// test the same points), each sample with the body grown by half the sample spacing, so that
+/// every point of a free segment is free (a segment from a position closer than that to an
+/// obstacle is not free even though the position is). The map is copied at construction: rebuild
+/// the checker after the map changes. Immutable; thread-safe.
 class CollisionChecker {
  public:
   /// Throws std::invalid_argument when `platform` fails validate() or the map is empty.
@@ -70,7 +74,7 @@ class CollisionChecker {
 
  private:
   [[nodiscard]] int body_layers() const;
-  [[nodiscard]] std::optional<int> stand_level(const Vec3& p) const;
+  [[nodiscard]] std::optional<int> stand_level(const Vec3& p, double radius) const;
 
   core::PlatformLimits platform_;
   std::uint64_t map_checksum_{0};
