@@ -162,10 +162,10 @@ void Agent::flush() {
   }
 }
 
-void Agent::run(const std::atomic<bool>& stop) {
+void Agent::run(const std::function<bool()>& stop) {
   const double period = 1.0 / config_.tick_hz;
   double next = robot_.now();
-  while (!stop.load()) {
+  while (!stop()) {
     step();
     next += period;
     // Idle: wait for the server on the host clock rather than spin the robot clock.

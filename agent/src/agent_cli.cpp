@@ -5,10 +5,9 @@
 #include "adit/sim/simulated_robot.hpp"
 #include "adit/sim/world.hpp"
 #include "adit/wire/dds_bus.hpp"
+#include "adit/wire/shutdown_signal.hpp"
 
 #include <algorithm>
-#include <atomic>
-#include <csignal>
 #include <exception>
 #include <map>
 #include <memory>
@@ -16,10 +15,6 @@
 
 namespace adit::agent {
 namespace {
-
-std::atomic<bool> g_stop{false};
-
-extern "C" void on_signal(int /*signal*/) { g_stop.store(true); }
 
 constexpr const char* kUsage =
     "usage: adit-agent --scenario DIR [--robot NAME] [--robot-id ID] [--domain N]\n"
@@ -89,12 +84,11 @@ int run_agent_cli(std::span<const std::string> args, std::ostream& out, std::ost
     wire::DdsBus bus(participant, bus_options);
     Agent agent(bus, backend, config);
 
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
+    const wire::ShutdownSignal shutdown;  // SIGINT / SIGTERM end the loop; DDS is torn down
     out << "adit-agent " << config.robot_id << ": " << to_string(config.mode) << " on '"
         << scenario.name << "', domain " << participant.domain_id << ", speed " << sim_config.speed
         << "x" << std::endl;
-    agent.run(g_stop);
+    agent.run([&] { return shutdown.requested(); });
     out << "adit-agent " << config.robot_id << ": stopped at t = " << backend.now() << " s"
         << std::endl;
     return 0;

@@ -12,8 +12,6 @@
 #include "adit/mapping/pose_repair.hpp"
 #include "sensing.hpp"
 
-#include <Eigen/Geometry>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -737,10 +735,3 @@ ExecutorOutput MissionExecutor::finish(core::ResultStatus status, std::string re
 }
 
 }  // namespace adit::agent
-
-// Work-around, to be removed once the mapping branch commits its fix: pose_repair.cpp
-// (adit::mapping) calls Vector3d::cross() without including <Eigen/Geometry>, which leaves
-// the member template uninstantiated there (undefined reference at link time).
-template Eigen::MatrixBase<Eigen::Vector3d>::cross_product_return_type<Eigen::Vector3d>::type
-Eigen::MatrixBase<Eigen::Vector3d>::cross<Eigen::Vector3d>(
-    const Eigen::MatrixBase<Eigen::Vector3d>&) const;

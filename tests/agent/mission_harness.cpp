@@ -45,6 +45,7 @@ MissionHarness::MissionHarness(const ScenarioData& data, HarnessOptions options)
     config.mode = options.mode;
     config.on_link_loss = options.on_link_loss;
     config.seed = options.seed;
+    config.stall_timeout_s = options.stall_timeout_s;
     if (const char* hz = std::getenv("ADIT_MAP_HZ")) config.map_update_hz = std::stod(hz);
     sim::SimulatedRobot* clock = h.robot.get();
     h.agent =

@@ -39,6 +39,7 @@ struct HarnessOptions {
   agent::LinkLossPolicy on_link_loss{agent::LinkLossPolicy::kFinish};
   std::vector<std::pair<std::size_t, std::size_t>> robot_tasks{{0, 0}};  ///< (robot, task)
   std::uint64_t seed{1};
+  double stall_timeout_s{90.0};  ///< AgentConfig::stall_timeout_s
 };
 
 class MissionHarness {

@@ -21,9 +21,11 @@ using adit::test::scenario_data;
 
 // Runs robot 0 on task 0 of `scenario` to the end; every report must arrive.
 AssignmentRecord run_mission(const std::string& scenario, AgentMode mode,
-                             const std::function<void(MissionHarness&)>& per_tick = {}) {
+                             const std::function<void(MissionHarness&)>& per_tick = {},
+                             double stall_timeout_s = 90.0) {
   HarnessOptions options;
   options.mode = mode;
+  options.stall_timeout_s = stall_timeout_s;
   MissionHarness h(scenario_data(scenario), options);
   EXPECT_TRUE(h.start());
   h.run(400.0, [&] {
@@ -126,15 +128,18 @@ TEST(Scenario, ObstacleInFrontOfTheRoiPosesRepairedNeverCommandedIntoCollision) 
   std::size_t in_collision = 0;
   std::vector<adit::agent::PoseRepairNote> repairs;
   std::uint64_t contacts = 0;
-  const AssignmentRecord r = run_mission("obstacle", AgentMode::kAdaptive, [&](MissionHarness& h) {
-    const auto& ex = h.robot(0).agent->executor();
-    if (const auto& ref = ex.trace().reference) {
-      ++ticks;
-      if (h.world().in_collision(ref->position, h.robot(0).robot->limits())) ++in_collision;
-    }
-    repairs = ex.repairs();
-    contacts = h.robot(0).robot->contacts();
-  });
+  const AssignmentRecord r = run_mission(
+      "obstacle", AgentMode::kAdaptive,
+      [&](MissionHarness& h) {
+        const auto& ex = h.robot(0).agent->executor();
+        if (const auto& ref = ex.trace().reference) {
+          ++ticks;
+          if (h.world().in_collision(ref->position, h.robot(0).robot->limits())) ++in_collision;
+        }
+        repairs = ex.repairs();
+        contacts = h.robot(0).robot->contacts();
+      },
+      30.0);
   ASSERT_TRUE(r.result);
   EXPECT_GT(ticks, 100U);
   EXPECT_EQ(in_collision, 0U) << "commanded poses in collision in the true world";

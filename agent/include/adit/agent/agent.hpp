@@ -5,7 +5,6 @@
 #include "adit/agent/robot_backend.hpp"
 #include "adit/wire/bus.hpp"
 
-#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -56,8 +55,8 @@ class Agent {
   /// One period at the robot's current time: handles what arrived, supervises the link, runs
   /// one executor tick and sends (or buffers) its output. Does not advance the robot clock.
   void step();
-  /// Repeats `step` and `RobotBackend::wait_until(next period)` until `stop` is set.
-  void run(const std::atomic<bool>& stop);
+  /// Repeats `step` and `RobotBackend::wait_until(next period)` until `stop()` is true.
+  void run(const std::function<bool()>& stop);
   /// Waits (host time, at most `timeout`) until a received record is queued; true if one is.
   [[nodiscard]] bool wait_for_input(std::chrono::milliseconds timeout);
 
