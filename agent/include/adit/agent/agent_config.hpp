@@ -36,7 +36,7 @@ struct AgentConfig {
   double tick_hz{10.0};            ///< planning and control rate, Hz (the tracker's step is 1/rate)
   double map_update_hz{1.0};       ///< LiDAR insertion into the current map M_C, Hz
   double map_max_range{12.0};      ///< rays inserted into M_C are capped at this range, m
-  int map_scan_stride{2};          ///< insert every n-th LiDAR return into M_C (cost, PLATFORM.md)
+  int map_scan_stride{4};          ///< insert every n-th LiDAR return into M_C (cost, PLATFORM.md)
   double segment_length{4.0};      ///< NavigateToTask: route pieces checked against M_C, m
   double waypoint_tolerance{0.4};  ///< a route waypoint counts as reached within this, m
   double navigation_speed{0.8};    ///< cruise speed on the route, m/s (capped by the platform)
