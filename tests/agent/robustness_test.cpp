@@ -73,7 +73,9 @@ TEST_P(Refusal, BadAssignmentIsRefusedWithReason) {
   EXPECT_FALSE(h.robot(0).agent->executor().busy());
 }
 
-INSTANTIATE_TEST_SUITE_P(Agent, Refusal, ::testing::Values(0, 1, 2));
+INSTANTIATE_TEST_SUITE_P(Agent, Refusal, ::testing::Values(0, 1, 2), [](const auto& info) {
+  return std::string(info.param == 0 ? "EmptyPlan" : info.param == 1 ? "NanPose" : "UnknownMap");
+});
 
 TEST(Agent, RevokeStopsTheTaskAndAnOlderEpochIsIgnored) {
   MissionHarness h(scenario_data("nominal"), {});
@@ -167,6 +169,9 @@ TEST_P(LinkLoss, ProgressIsBufferedAndResentOnReconnect) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Agent, LinkLoss,
-                         ::testing::Values(LinkLossPolicy::kFinish, LinkLossPolicy::kHold));
+                         ::testing::Values(LinkLossPolicy::kFinish, LinkLossPolicy::kHold),
+                         [](const auto& info) {
+                           return std::string(adit::agent::to_string(info.param));
+                         });
 
 }  // namespace
