@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <optional>
 #include <random>
 #include <unordered_set>
 
@@ -84,7 +85,7 @@ TEST(Jinchuan, DriftsAreFreeAndPathsStayInThem) {
   for (std::size_t i = 1; i < points.size(); ++i) {
     const auto path = graph.path(points[0], points[i]);
     ASSERT_TRUE(path);
-    EXPECT_NEAR(core::path_length(*path), *matrix[0][i], 1e-6);
+    EXPECT_NEAR(core::path_length(*path), *matrix[0][i], 1e-6 * *matrix[0][i]);  // float edges
     for (std::size_t s = 0; s + 1 < path->size(); ++s) {
       const Vec3 a = (*path)[s];
       const Vec3 b = (*path)[s + 1];
@@ -92,8 +93,10 @@ TEST(Jinchuan, DriftsAreFreeAndPathsStayInThem) {
       const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / (kRes / 4))));
       for (int k = 0; k <= n; ++k) {
         const Vec3 p = a + (b - a) * (static_cast<double>(k) / n);
-        // The body's voxel (one above the feet voxel) holds no scan point and is drift space.
-        const Vec3 body = p + Vec3(0, 0, 1.5 * kRes);
+        // The body's voxel (one above the feet voxel of the floor the sample stands on; between
+        // the checker's half-voxel samples, the sample's own height) holds no scan point and is
+        // drift space.
+        const Vec3 body = checker.valid_position(p, kRes).value_or(p) + Vec3(0, 0, 1.5 * kRes);
         ASSERT_FALSE(map.is_occupied(body)) << body.transpose();
         ASSERT_TRUE(map.is_free(body)) << "leaves the drifts at " << body.transpose();
         ASSERT_TRUE(columns.count(column_key(p.x(), p.y())) > 0) << p.transpose();

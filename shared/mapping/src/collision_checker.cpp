@@ -3,6 +3,7 @@
 #include "voxel_grid.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -29,19 +30,66 @@ bool sphere_free(const VoxelGrid& g, const Vec3& p, double r) {
   return true;
 }
 
-// Ground body with its feet on level `iz` and its axis at p.x, p.y: supported by a blocked
-// voxel under the axis or under two of its four side neighbours (the footprint bridges
-// one-voxel holes of a scanned floor), the voxel at the feet free, and the layers above it up to
-// the body height clear of blocked voxels (the feet layer is the one-voxel step allowance).
-bool stands(const VoxelGrid& g, const Vec3& p, int iz, double r, int layers) {
+// A floor top: a blocked voxel with a non-blocked one above it (the scanned floor surface).
+bool floor_top(const VoxelGrid& g, const Index3& i) {
+  return g.blocked(i) && !g.blocked({i[0], i[1], i[2] + 1});
+}
+
+// Non-blocked voxels that carry a ground body as if they were floor: holes of a scanned floor
+// up to CollisionChecker::kMaxFloorGap voxels wide. A voxel is bridged when, along one of four
+// horizontal lines through it (x, y, both diagonals), the floor tops nearest on both sides lie
+// within the gap width and at heights that agree with it within one voxel (one of them on its
+// level, the other on it or one voxel up or down: a sloped floor). Sorted linear indices.
+std::vector<std::uint64_t> bridged_floor(const VoxelGrid& g) {
+  constexpr int kGap = CollisionChecker::kMaxFloorGap;
+  constexpr std::array<std::array<int, 2>, 4> kLines{{{1, 0}, {0, 1}, {1, 1}, {1, -1}}};
+  // Distance (voxels, 1..kGap; 0: none) to the nearest floor top along (dx, dy) within one level
+  // of i's, and whether that top is on i's level itself.
+  const auto reach = [&](const Index3& i, int dx, int dy) -> std::pair<int, bool> {
+    for (int k = 1; k <= kGap; ++k) {
+      const int x = i[0] + k * dx;
+      const int y = i[1] + k * dy;
+      const bool level = floor_top(g, {x, y, i[2]});
+      if (level || floor_top(g, {x, y, i[2] - 1}) || floor_top(g, {x, y, i[2] + 1})) {
+        return {k, level};
+      }
+      if (g.blocked({x, y, i[2] + 1})) break;  // a wall, not a hole
+    }
+    return {0, false};
+  };
+  std::vector<std::uint64_t> out;
+  const Index3& n = g.size();
+  for (int z = 1; z + 1 < n[2]; ++z) {
+    for (int y = 0; y < n[1]; ++y) {
+      for (int x = 0; x < n[0]; ++x) {
+        const Index3 i{x, y, z};
+        // A hole voxel under a free feet voxel (most of a grid is blocked rock).
+        if (g.blocked(i) || g.blocked({x, y, z + 1})) continue;
+        for (const auto& [dx, dy] : kLines) {
+          const auto [a, level_a] = reach(i, dx, dy);
+          if (a == 0) continue;
+          const auto [b, level_b] = reach(i, -dx, -dy);
+          if (b == 0 || a + b - 1 > kGap || !(level_a || level_b)) continue;
+          out.push_back(g.linear(i));
+          break;
+        }
+      }
+    }
+  }
+  return out;  // ascending: z, y, x loops follow the linear order
+}
+
+// Ground body with its feet on level `iz` and its axis at p.x, p.y: supported by a blocked or
+// bridged voxel under the axis, the voxel at the feet free, and the layers above it up to the
+// body height clear of blocked voxels (the feet layer is the one-voxel step allowance).
+bool stands(const VoxelGrid& g, const std::vector<std::uint64_t>& bridged, const Vec3& p, int iz,
+            double r, int layers) {
   const Index3 c = g.index_of(p);
   if (g.blocked({c[0], c[1], iz})) return false;
-  if (!g.blocked({c[0], c[1], iz - 1})) {
-    const int sides = static_cast<int>(g.blocked({c[0] + 1, c[1], iz - 1})) +
-                      static_cast<int>(g.blocked({c[0] - 1, c[1], iz - 1})) +
-                      static_cast<int>(g.blocked({c[0], c[1] + 1, iz - 1})) +
-                      static_cast<int>(g.blocked({c[0], c[1] - 1, iz - 1}));
-    if (sides < 2) return false;
+  const Index3 under{c[0], c[1], iz - 1};
+  if (!g.blocked(under) &&
+      !(g.inside(under) && std::binary_search(bridged.begin(), bridged.end(), g.linear(under)))) {
+    return false;
   }
   const double reach = r + g.resolution() / 2;
   const Index3 a = g.index_of(p - Vec3(reach, reach, 0.0));
@@ -66,6 +114,7 @@ CollisionChecker::CollisionChecker(const OccupancyMap& map, const core::Platform
   platform_.validate();
   const int pad = static_cast<int>(std::ceil(platform_.radius / map.resolution())) + 2;
   grid_ = std::make_unique<VoxelGrid>(map.tree(), unknown_is_free, pad);
+  if (platform_.kind == core::PlatformKind::kGround) bridged_ = bridged_floor(*grid_);
   map_checksum_ = map.checksum();
 }
 
@@ -87,7 +136,7 @@ std::optional<int> CollisionChecker::stand_level(const Vec3& p, double radius) c
   const double zr = std::round((p.z() - grid_->corner({0, 0, 0}).z()) / grid_->resolution());
   const int level = static_cast<int>(std::clamp(zr, -1.0e9, 1.0e9));
   for (const int iz : {level, level - 1, level + 1}) {
-    if (stands(*grid_, p, iz, radius, body_layers())) return iz;
+    if (stands(*grid_, bridged_, p, iz, radius, body_layers())) return iz;
   }
   return std::nullopt;
 }
@@ -137,7 +186,7 @@ std::optional<Vec3> CollisionChecker::valid_position(const Vec3& p, double max_d
   std::optional<int> level = stand_level(p, platform_.radius);
   const int bottom = grid_->index_of(p - Vec3(0.0, 0.0, std::max(0.0, max_drop_m)))[2];
   for (int iz = grid_->index_of(p)[2] - 1; !level && iz >= bottom; --iz) {
-    if (stands(*grid_, p, iz, platform_.radius, body_layers())) level = iz;
+    if (stands(*grid_, bridged_, p, iz, platform_.radius, body_layers())) level = iz;
   }
   if (!level) return std::nullopt;
   const double floor = grid_->corner({0, 0, *level}).z();
@@ -165,7 +214,7 @@ std::vector<Vec3> CollisionChecker::valid_positions() const {
           if (sphere_free(g, c, platform_.radius)) out.push_back(c);
         } else {
           const Vec3 floor(c.x(), c.y(), g.corner({x, y, z}).z());
-          if (stands(g, floor, z, platform_.radius, body_layers())) out.push_back(floor);
+          if (stands(g, bridged_, floor, z, platform_.radius, body_layers())) out.push_back(floor);
         }
       }
     }

@@ -22,11 +22,14 @@ class VoxelGrid;
 /// (the body grown by the voxel's inscribed sphere). Bodies:
 /// - aerial: a sphere of `radius` around the position;
 /// - ground: the position is the point on the floor under the body's axis; valid when the
-///   voxel under the axis is blocked, or two of its four side neighbours are (the footprint
-///   bridges one-voxel holes of a scanned floor), the feet voxel is free, and the voxel layers
-///   above it up to `height` touch no blocked voxel (the feet layer is a one-voxel step
-///   allowance). Positions snap to the floor within one voxel up or down, and along a segment
-///   the floor may step by at most one voxel per sample.
+///   voxel under the axis is floor, the feet voxel is free, and the voxel layers above it up to
+///   `height` touch no blocked voxel (the feet layer is a one-voxel step allowance). Floor is a
+///   blocked voxel, or a bridged hole of a scanned floor: a non-blocked voxel under a free one
+///   such that along x, y or a diagonal the nearest floor tops (blocked voxels with a
+///   non-blocked one above) on both sides are at most kMaxFloorGap voxels apart (the hole at
+///   most that wide), both within one voxel of its level and one of them on it (a floor may
+///   slope), with no wall between. Positions snap to the floor within one voxel up or down, and
+///   along a segment the floor may step by at most one voxel per sample.
 /// Segments are sampled at most `step()` = resolution / 2 apart, symmetrically (a->b and b->a
 /// test the same points), each sample with the body grown by half the sample spacing, so that
 /// every point of a free segment is free (a segment from a position closer than that to an
@@ -34,6 +37,9 @@ class VoxelGrid;
 /// the checker after the map changes. Immutable; thread-safe.
 class CollisionChecker {
  public:
+  /// Widest hole of a scanned floor, in voxels, that a ground body is carried across.
+  static constexpr int kMaxFloorGap = 3;
+
   /// Throws std::invalid_argument when `platform` fails validate() or the map is empty.
   CollisionChecker(const OccupancyMap& map, const core::PlatformLimits& platform,
                    bool unknown_is_free = false);
@@ -79,6 +85,7 @@ class CollisionChecker {
   core::PlatformLimits platform_;
   std::uint64_t map_checksum_{0};
   std::unique_ptr<internal::VoxelGrid> grid_;
+  std::vector<std::uint64_t> bridged_;  ///< ground: sorted grid indices of bridged floor holes
 };
 
 }  // namespace adit::mapping

@@ -24,8 +24,9 @@
 // rule 2 and at robot-radius clearance from occupied ones. Rock between two openings is not
 // enclosed horizontally, and rock behind a hole in a wall is not enclosed vertically, so a
 // path never leaves a drift through rock. A ground robot additionally needs a floor (the
-// occupied voxel directly below where it stands) and head-room for its body height; see
-// CollisionChecker.
+// blocked voxel directly below where it stands, or a bridged hole of at most
+// CollisionChecker::kMaxFloorGap voxels in a scanned floor) and head-room for its body height;
+// see CollisionChecker.
 
 namespace adit::mapping {
 
