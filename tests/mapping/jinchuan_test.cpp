@@ -37,32 +37,41 @@ TEST(Jinchuan, DriftsAreFreeAndPathsStayInThem) {
   // The serialised graph (to store beside the map) loads back to the same graph.
   EXPECT_EQ(PathwayGraph::from_bytes(graph.to_bytes(), checker).to_bytes(), graph.to_bytes());
 
-  // 20 drift points drawn from the largest connected part of the fine grid (an independent
-  // flood fill), so each pair is reachable by construction of the ground truth.
+  // The floor is one piece where the drifts are (an independent flood fill of the fine grid).
+  // Measured at 0.5 m: 19,983 standing voxels; 4,826 of them fit the body but have no free
+  // segment to any neighbour (a wall or rock within the body grown by half a sample spacing);
+  // of the 15,157 others, 14,143 (93.3 %) are one piece that spans every drift of the outline,
+  // the rest specks along the walls and two scan ends (without bridging the floor's holes:
+  // 4,082 pieces, the largest 8.7 % of the standing voxels).
   const test::FineGrid grid(checker);
-  std::vector<double> from_first;
-  std::size_t best_reach = 0;
+  const test::FineGrid::Pieces pieces = grid.pieces();
+  std::vector<std::size_t> movable;  // fine-grid nodes with at least one edge
+  for (std::size_t k = 0; k < grid.nodes().size(); ++k) {
+    if (grid.degree(k) > 0) movable.push_back(k);
+  }
+  EXPECT_GT(pieces.sizes[0], 0.9 * static_cast<double>(movable.size()));
+  EXPECT_GT(pieces.sizes[0], 0.65 * static_cast<double>(grid.nodes().size()));
+
+  // 20 drift points drawn across the whole map (from every voxel the robot can move from), the
+  // first from the largest piece. Pairs in one piece of the fine grid must be reachable over the
+  // graph, and most pairs are.
   std::mt19937 rng(11);
-  std::uniform_int_distribution<std::size_t> pick(0, grid.nodes().size() - 1);
-  for (int attempt = 0; attempt < 8; ++attempt) {
-    const std::size_t h = pick(rng);
-    const std::vector<double> d = grid.distances_from(h);
-    const auto reach = static_cast<std::size_t>(
-        std::count_if(d.begin(), d.end(), [](double v) { return std::isfinite(v); }));
-    if (reach > best_reach) {
-      best_reach = reach;
-      from_first = d;
-    }
-  }
+  std::uniform_int_distribution<std::size_t> pick(0, movable.size() - 1);
+  std::vector<std::size_t> cells;
+  while (cells.empty() || pieces.of_node[cells[0]] != 0) cells.assign(1, movable[pick(rng)]);
+  while (cells.size() < 20) cells.push_back(movable[pick(rng)]);
   std::vector<Vec3> points;
-  while (points.size() < 20) {
-    const std::size_t k = pick(rng);
-    if (std::isfinite(from_first[k])) points.push_back(grid.nodes()[k]);
-  }
+  for (const std::size_t k : cells) points.push_back(grid.nodes()[k]);
   const auto matrix = graph.distance_matrix(points, points);
+  std::size_t reachable = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
     for (std::size_t j = 0; j < points.size(); ++j) {
-      ASSERT_TRUE(matrix[i][j].has_value()) << "pair " << i << "-" << j << " unreachable";
+      if (pieces.of_node[cells[i]] == pieces.of_node[cells[j]]) {
+        ASSERT_TRUE(matrix[i][j].has_value()) << "pair " << i << "-" << j << " unreachable";
+      }
+      ASSERT_EQ(matrix[i][j].has_value(), matrix[j][i].has_value()) << i << "-" << j;
+      if (!matrix[i][j]) continue;
+      ++reachable;
       const double a = *matrix[i][j];
       const double b = *matrix[j][i];
       EXPECT_LE(std::abs(a - b), 0.01 * std::max(a, b) + 1e-9) << i << "-" << j;
@@ -73,6 +82,12 @@ TEST(Jinchuan, DriftsAreFreeAndPathsStayInThem) {
       }
     }
   }
+  EXPECT_GE(reachable, 320U) << "of 400 ordered pairs";
+  std::vector<std::size_t> from_first;  // targets reachable from points[0]
+  for (std::size_t j = 1; j < points.size(); ++j) {
+    if (matrix[0][j]) from_first.push_back(j);
+  }
+  ASSERT_GE(from_first.size(), 15U);
   // Paths: no sample in an occupied voxel, every sample inside the derived drift space, and
   // each sample has scan points above and below it within the drift height (inside a drift,
   // never through rock beyond the scanned openings).
@@ -82,7 +97,7 @@ TEST(Jinchuan, DriftsAreFreeAndPathsStayInThem) {
            static_cast<std::int64_t>(std::floor(y / 2.0) + (1 << 30));
   };
   for (const Vec3& p : cloud) columns.insert(column_key(p.x(), p.y()));
-  for (std::size_t i = 1; i < points.size(); ++i) {
+  for (const std::size_t i : from_first) {
     const auto path = graph.path(points[0], points[i]);
     ASSERT_TRUE(path);
     EXPECT_NEAR(core::path_length(*path), *matrix[0][i], 1e-6 * *matrix[0][i]);  // float edges
@@ -107,7 +122,8 @@ TEST(Jinchuan, DriftsAreFreeAndPathsStayInThem) {
   // shorter than the straight line).
   test::seed_ompl_once();
   const PathPlanner planner(checker, PlannerOptions{3.0, 0.3});
-  for (std::size_t j = 1; j <= 3; ++j) {
+  for (std::size_t k = 0; k < 3; ++k) {
+    const std::size_t j = from_first[k];
     const PlanResult r = planner.plan(points[0], points[j]);
     ASSERT_TRUE(r.ok()) << to_string(r.status) << ": " << r.reason;
     EXPECT_FALSE(checker.first_blocked_segment(r.path));
@@ -116,12 +132,15 @@ TEST(Jinchuan, DriftsAreFreeAndPathsStayInThem) {
 
   // Against the fine grid (5 x 5 x 5 neighbourhood): the any-angle graph is never more than 5 %
   // longer (it may be shorter: the grid zigzags over the rough floor).
-  const std::vector<double> truth = grid.distances_from(*grid.node_at(points[0]));
-  for (std::size_t j = 1; j < points.size(); ++j) {
-    const double t = truth[*grid.node_at(points[j])];
-    ASSERT_TRUE(std::isfinite(t));
+  const std::vector<double> truth = grid.distances_from(cells[0]);
+  std::size_t compared = 0;
+  for (const std::size_t j : from_first) {
+    const double t = truth[cells[j]];
+    if (!std::isfinite(t)) continue;  // joined by a straight segment longer than the grid's
+    ++compared;
     EXPECT_LE(*matrix[0][j], 1.05 * t) << "graph " << *matrix[0][j] << " grid " << t;
   }
+  EXPECT_GE(compared, 15U);
 }
 
 }  // namespace

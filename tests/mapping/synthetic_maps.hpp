@@ -7,6 +7,7 @@
 
 #include <ompl/util/RandomNumbers.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -124,6 +125,50 @@ class FineGrid {
     const auto it = index_.find(key(p));
     return it == index_.end() ? std::nullopt : std::optional<std::size_t>(it->second);
   }
+  /// Connected pieces: the piece of each node, pieces numbered by decreasing size (0: the
+  /// largest), and the size of each piece.
+  struct Pieces {
+    std::vector<std::size_t> of_node;
+    std::vector<std::size_t> sizes;
+  };
+  [[nodiscard]] Pieces pieces() const {
+    constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+    std::vector<std::size_t> label(nodes_.size(), kNone);
+    std::vector<std::size_t> sizes;
+    std::vector<std::size_t> stack;
+    for (std::size_t s = 0; s < nodes_.size(); ++s) {
+      if (label[s] != kNone) continue;
+      label[s] = sizes.size();
+      sizes.push_back(0);
+      stack.push_back(s);
+      while (!stack.empty()) {
+        const std::size_t u = stack.back();
+        stack.pop_back();
+        ++sizes.back();
+        for (const auto& [v, len] : edges_[u]) {
+          if (label[v] == kNone) {
+            label[v] = label[s];
+            stack.push_back(v);
+          }
+        }
+      }
+    }
+    std::vector<std::size_t> order(sizes.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return sizes[a] > sizes[b]; });
+    std::vector<std::size_t> rank(sizes.size());
+    Pieces out;
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      rank[order[k]] = k;
+      out.sizes.push_back(sizes[order[k]]);
+    }
+    for (const std::size_t l : label) out.of_node.push_back(rank[l]);
+    return out;
+  }
+  /// Number of fine-grid edges at node `i` (0: the body fits there but cannot move).
+  [[nodiscard]] std::size_t degree(std::size_t i) const { return edges_[i].size(); }
+
   /// Dijkstra from node `source`: metres to every node, +inf where unreachable.
   [[nodiscard]] std::vector<double> distances_from(std::size_t source) const {
     std::vector<double> dist(nodes_.size(), std::numeric_limits<double>::infinity());
