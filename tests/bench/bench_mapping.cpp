@@ -2,7 +2,9 @@
 // (ADIT_DATA_DIR=<shared/data> for the Jinchuan cases; they skip without it.)
 //
 // - GraphBuild: pathway-graph build time and size (nodes, edges, serialised bytes) for the real
-//   Jinchuan mine (ground robot, 0.5 m) and a synthetic 1 km drift network (ground and aerial).
+//   Jinchuan mine (ground robot, 0.5 m; with the checker's build time and the floor's
+//   connectivity: standing voxels, pieces, largest piece in % of all standing voxels and of those
+//   the robot can move from) and a synthetic 1 km drift network (ground and aerial).
 // - Ranking: 20 robots x 2,000 tasks after the graph is built (distance_matrix), with, in the
 //   same run, the naive way (one OMPL query per robot-task pair) timed on a sample of pairs
 //   and extrapolated to all 40,000: counter naive_s and ratio = naive / graph.
@@ -56,11 +58,24 @@ void BM_GraphBuildJinchuanGround(benchmark::State& state) {
     state.SkipWithError("real data absent (set ADIT_DATA_DIR)");
     return;
   }
+  const auto t0 = std::chrono::steady_clock::now();
   const CollisionChecker checker(*map, PlatformLimits::quadruped());
+  state.counters["checker_ms"] = 1e3 * seconds_since(t0);
   for (auto _ : state) {
     const PathwayGraph g = PathwayGraph::build(checker);
     report_graph(state, g);
   }
+  // Connectivity of the floor (fine grid): standing voxels, pieces, and the largest piece's
+  // share of all standing voxels and of those with a free segment to a neighbour.
+  const test::FineGrid grid(checker);
+  const test::FineGrid::Pieces pieces = grid.pieces();
+  std::size_t movable = 0;
+  for (std::size_t k = 0; k < grid.nodes().size(); ++k) movable += grid.degree(k) > 0 ? 1 : 0;
+  const auto largest = static_cast<double>(pieces.sizes.front());
+  state.counters["standing"] = static_cast<double>(grid.nodes().size());
+  state.counters["pieces"] = static_cast<double>(pieces.sizes.size());
+  state.counters["largest_pct"] = 100.0 * largest / static_cast<double>(grid.nodes().size());
+  state.counters["largest_of_movable_pct"] = 100.0 * largest / static_cast<double>(movable);
 }
 BENCHMARK(BM_GraphBuildJinchuanGround)->Unit(benchmark::kMillisecond)->Iterations(1);
 

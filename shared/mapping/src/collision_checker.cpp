@@ -58,25 +58,19 @@ std::vector<std::uint64_t> bridged_floor(const VoxelGrid& g) {
     return {0, false};
   };
   std::vector<std::uint64_t> out;
-  const Index3& n = g.size();
-  for (int z = 1; z + 1 < n[2]; ++z) {
-    for (int y = 0; y < n[1]; ++y) {
-      for (int x = 0; x < n[0]; ++x) {
-        const Index3 i{x, y, z};
-        // A hole voxel under a free feet voxel (most of a grid is blocked rock).
-        if (g.blocked(i) || g.blocked({x, y, z + 1})) continue;
-        for (const auto& [dx, dy] : kLines) {
-          const auto [a, level_a] = reach(i, dx, dy);
-          if (a == 0) continue;
-          const auto [b, level_b] = reach(i, -dx, -dy);
-          if (b == 0 || a + b - 1 > kGap || !(level_a || level_b)) continue;
-          out.push_back(g.linear(i));
-          break;
-        }
-      }
+  g.for_each_clear([&](const Index3& i) {
+    // A hole voxel under a free feet voxel.
+    if (g.blocked({i[0], i[1], i[2] + 1})) return;
+    for (const auto& [dx, dy] : kLines) {
+      const auto [a, level_a] = reach(i, dx, dy);
+      if (a == 0) continue;
+      const auto [b, level_b] = reach(i, -dx, -dy);
+      if (b == 0 || a + b - 1 > kGap || !(level_a || level_b)) continue;
+      out.push_back(g.linear(i));
+      return;
     }
-  }
-  return out;  // ascending: z, y, x loops follow the linear order
+  });
+  return out;  // ascending: for_each_clear follows the linear order
 }
 
 // Ground body with its feet on level `iz` and its axis at p.x, p.y: supported by a blocked or

@@ -3,6 +3,7 @@
 #include "adit/mapping/occupancy_map.hpp"
 
 #include <array>
+#include <bit>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -50,6 +51,24 @@ class VoxelGrid {
   [[nodiscard]] Vec3 centre(const Index3& i) const;
   /// Lower corner of voxel `i`, metres.
   [[nodiscard]] Vec3 corner(const Index3& i) const;
+  /// Calls f(i) for every non-blocked voxel i inside the grid, in linear order (skips blocked
+  /// runs a word of 64 voxels at a time).
+  template <class F>
+  void for_each_clear(F&& f) const {
+    const std::uint64_t cells = static_cast<std::uint64_t>(size_[0]) *
+                                static_cast<std::uint64_t>(size_[1]) *
+                                static_cast<std::uint64_t>(size_[2]);
+    for (std::size_t w = 0; w < bits_.size(); ++w) {
+      for (std::uint64_t clear = ~bits_[w]; clear != 0; clear &= clear - 1) {
+        const std::uint64_t n = 64 * w + static_cast<std::uint64_t>(std::countr_zero(clear));
+        if (n >= cells) return;
+        const auto nx = static_cast<std::uint64_t>(size_[0]);
+        const auto ny = static_cast<std::uint64_t>(size_[1]);
+        f(Index3{static_cast<int>(n % nx), static_cast<int>((n / nx) % ny),
+                 static_cast<int>(n / (nx * ny))});
+      }
+    }
+  }
   [[nodiscard]] std::uint64_t linear(const Index3& i) const {
     return (static_cast<std::uint64_t>(i[2]) * static_cast<std::uint64_t>(size_[1]) +
             static_cast<std::uint64_t>(i[1])) *
