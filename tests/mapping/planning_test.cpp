@@ -79,6 +79,35 @@ TEST(CollisionChecker, GroundBodyNeedsFloorHeadroomAndClearance) {
   EXPECT_THROW(CollisionChecker(tunnel_map(), bad), std::invalid_argument);
 }
 
+// A 20 x 4 x 3 m tunnel at 0.5 m whose floor is cut across by a 2 m deep pit `width_m` wide from
+// x = 8: the pit is enclosed free space, so its mouth is a real hole in the scanned floor.
+OccupancyMap tunnel_with_pit(double width_m) {
+  const test::Openings o{Box{Vec3(0, -2, 0), Vec3(20, 2, 3)},
+                         Box{Vec3(8, -2, -2), Vec3(8 + width_m, 2, 0)}};
+  return map_from_points(test::surface_cloud(o, 0.25), 0.5);
+}
+
+TEST(CollisionChecker, GroundBridgesFloorHolesUpToTheGapWidth) {
+  static_assert(CollisionChecker::kMaxFloorGap == 3);
+  // Pit walls occupy the voxels at x = 8 and x = 8 + width: a 2 m pit leaves a hole of three
+  // voxels, bridged; a 2.5 m one leaves four, not bridged (the robot would fall in).
+  const CollisionChecker narrow(tunnel_with_pit(2.0), ground());
+  const double z = 0.5;  // floor top: the floor points at z = 0 fill the voxels below 0.5
+  EXPECT_TRUE(narrow.is_free(Vec3(9.25, 0, z)));  // over the middle of the hole
+  EXPECT_TRUE(narrow.segment_free(Vec3(3, 0, z), Vec3(17, 0, z)));
+  const PathwayGraph across = PathwayGraph::build(narrow);
+  const auto d = across.distances_from(Vec3(3, 0, z), std::vector<Vec3>{Vec3(17, 0, z)});
+  ASSERT_TRUE(d[0]);
+  EXPECT_NEAR(*d[0], 14.0, 0.1);
+
+  const CollisionChecker wide(tunnel_with_pit(2.5), ground());
+  EXPECT_TRUE(wide.is_free(Vec3(3, 0, z)));
+  EXPECT_FALSE(wide.is_free(Vec3(9.75, 0, z)));
+  EXPECT_FALSE(wide.segment_free(Vec3(3, 0, z), Vec3(17, 0, z)));
+  const PathwayGraph cut = PathwayGraph::build(wide);
+  EXPECT_FALSE(cut.distances_from(Vec3(3, 0, z), std::vector<Vec3>{Vec3(17, 0, z)})[0]);
+}
+
 TEST(CollisionChecker, AerialSphereAndUnknownPolicy) {
   const CollisionChecker c(tunnel_map(), aerial());
   EXPECT_TRUE(c.is_free(Vec3(5.0, 0.0, 1.5)));
