@@ -19,7 +19,8 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::uint32_t kNoNode = std::numeric_limits<std::uint32_t>::max();
 constexpr char kMagic[8] = {'A', 'D', 'I', 'T', 'P', 'G', 'R', '1'};
-constexpr std::uint32_t kFormatVersion = 2;
+// 3: ground floors bridge scan holes (a version-2 graph was built under another ground rule).
+constexpr std::uint32_t kFormatVersion = 3;
 // Straight anchor connections kept for a ground robot: its nearest visible nodes (on a floor
 // they surround it; in 3D every visible node within the radius is kept).
 constexpr std::size_t kMaxGroundConnections = 8;
