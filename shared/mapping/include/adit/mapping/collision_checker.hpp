@@ -26,9 +26,9 @@ class VoxelGrid;
 ///   `height` touch no blocked voxel (the feet layer is a one-voxel step allowance). Floor is a
 ///   blocked voxel, or a bridged hole of a scanned floor: a non-blocked voxel under a free one
 ///   such that along x, y or a diagonal the nearest floor tops (blocked voxels with a
-///   non-blocked one above) on both sides are at most kMaxFloorGap voxels apart (the hole at
-///   most that wide), both within one voxel of its level and one of them on it (a floor may
-///   slope), with no wall between. Positions snap to the floor within one voxel up or down, and
+///   non-blocked one above) on both sides leave a hole of at most kMaxFloorGap voxels between
+///   them, both within one voxel of its level and one of them on it (a floor may slope), with
+///   no wall between. Positions snap to the floor within one voxel up or down, and
 ///   along a segment the floor may step by at most one voxel per sample.
 /// Segments are sampled at most `step()` = resolution / 2 apart, symmetrically (a->b and b->a
 /// test the same points), each sample with the body grown by half the sample spacing, so that
