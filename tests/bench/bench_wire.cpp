@@ -3,6 +3,8 @@
 //   assignment round trip server write -> agent callback -> ack back (p50 / p99, an upper
 //   bound of the one-way latency);
 //   server CPU share with 50 simulated robots' RobotState at 10 Hz, idle server as baseline.
+//   the 5-agent map again with the optional SHM transport, for comparison in the same run;
+//   the map figures add the CPU seconds the server and each agent spent during the transfer.
 // Run: ./build/tests/bench/bench_wire
 
 #include "adit/wire/dds_bus.hpp"
@@ -16,6 +18,7 @@
 #include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -31,17 +34,18 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-wire::ParticipantConfig config(int domain, const std::string& name) {
+wire::ParticipantConfig config(int domain, const std::string& name, bool shm = false) {
   wire::ParticipantConfig c;
   c.domain_id = domain;
   c.name = name;
+  c.shared_memory = shm;
   return c;
 }
 
 // Agent child: acks every map (message "map") and every assignment (command_id = epoch).
-int agent(int domain, const std::string& robot) {
+int agent(int domain, const std::string& robot, bool shm) {
   wire::ShutdownSignal stop;
-  wire::DdsBus bus(config(domain, robot));
+  wire::DdsBus bus(config(domain, robot, shm));
   auto s1 = bus.subscribe_map([&](const core::MapBlob& m) {
     core::CommandAck a;
     a.robot_id = robot;
@@ -83,6 +87,25 @@ double cpu_seconds() {
          1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
+// CPU seconds (user + system) a child process has used so far, from /proc/<pid>/stat.
+double child_cpu_seconds(pid_t pid) {
+  std::FILE* f = std::fopen(("/proc/" + std::to_string(pid) + "/stat").c_str(), "r");
+  if (f == nullptr) return 0.0;
+  char buf[1024] = {};
+  const std::size_t n = std::fread(buf, 1, sizeof buf - 1, f);
+  std::fclose(f);
+  const char* p = std::strrchr(buf, ')');  // the command name may hold spaces
+  if (p == nullptr || n == 0) return 0.0;
+  unsigned long utime = 0;
+  unsigned long stime = 0;
+  // After ")": state, then fields 4..13, then utime (14) and stime (15).
+  if (std::sscanf(p + 2, "%*c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %lu %lu", &utime, &stime) !=
+      2) {
+    return 0.0;
+  }
+  return static_cast<double>(utime + stime) / static_cast<double>(::sysconf(_SC_CLK_TCK));
+}
+
 pid_t spawn(const std::vector<std::string>& args) {
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
@@ -92,9 +115,9 @@ pid_t spawn(const std::vector<std::string>& args) {
   return pid;
 }
 
-void run(int agents) {
+void run(int agents, bool shm) {
   adit::test::DdsDomain domain;
-  wire::DdsBus server(config(domain.id(), "server"));
+  wire::DdsBus server(config(domain.id(), "server", shm));
   wire::test::Inbox<core::RobotInfo> infos;
   wire::test::Inbox<core::CommandAck> acks;
   auto s1 = server.subscribe_robot_info(infos.handler());
@@ -104,7 +127,8 @@ void run(int agents) {
   for (int i = 0; i < agents; ++i) {
     std::string robot = "r";
     robot += std::to_string(i);  // (+= : GCC 12 warns a false -Wrestrict on "r" + string)
-    pids.push_back(spawn({exe, "--agent", std::to_string(domain.id()), robot}));
+    pids.push_back(
+        spawn({exe, "--agent", std::to_string(domain.id()), robot, shm ? "shm" : "udp"}));
   }
   const bool up = infos.wait_count(static_cast<std::size_t>(agents), 30s);
   const auto deadline = Clock::now() + 30s;
@@ -118,12 +142,24 @@ void run(int agents) {
                 server.matched_readers("adit/map/chunk"));
   }
   const auto map = wire::test::make_map("mine", 1, 20 * 1024 * 1024);
+  const auto agents_cpu = [&] {
+    double sum = 0.0;
+    for (const auto pid : pids) sum += child_cpu_seconds(pid);
+    return sum;
+  };
+  const double server_cpu0 = cpu_seconds();
+  const double agents_cpu0 = agents_cpu();
   const auto t0 = Clock::now();
   server.publish(map);
   const bool ok = acks.wait_count(static_cast<std::size_t>(agents), 60s);
   const double map_s = std::chrono::duration<double>(Clock::now() - t0).count();
-  std::printf("20 MB map to %d agent process(es): %.3f s until all verified it%s\n", agents, map_s,
-              ok ? "" : " (INCOMPLETE)");
+  const double server_cpu = cpu_seconds() - server_cpu0;
+  const double agent_cpu = (agents_cpu() - agents_cpu0) / agents;
+  std::printf(
+      "20 MB map to %d agent process(es) over %s: %.3f s until all verified it%s (CPU: server "
+      "%.3f s, each agent %.3f s on average)\n",
+      agents, shm ? "UDP loopback + SHM" : "UDP loopback", map_s, ok ? "" : " (INCOMPLETE)",
+      server_cpu, agent_cpu);
   if (agents == 1) {
     std::vector<double> ms;
     for (std::uint64_t epoch = 1; epoch <= 200; ++epoch) {
@@ -215,13 +251,16 @@ void state_load() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc == 4 && std::strcmp(argv[1], "--agent") == 0) return agent(std::stoi(argv[2]), argv[3]);
+  if (argc == 5 && std::strcmp(argv[1], "--agent") == 0) {
+    return agent(std::stoi(argv[2]), argv[3], std::strcmp(argv[4], "shm") == 0);
+  }
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   if (argc == 4 && std::strcmp(argv[1], "--fleet") == 0)
     return fleet(std::stoi(argv[2]), std::stoi(argv[3]));
   in_memory_baseline();
-  run(1);
-  run(5);
+  run(1, false);
+  run(5, false);
+  run(5, true);  // the optional SHM transport (ParticipantConfig::shared_memory), same run
   state_load();
   return 0;
 }

@@ -4,6 +4,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace adit::wire::internal {
 
@@ -322,7 +323,7 @@ msg::MapChunk to_idl(const MapChunk& v) {
   return m;
 }
 
-MapChunk from_idl(const msg::MapChunk& m) {
+MapChunk from_idl(msg::MapChunk&& m) {
   MapChunk v;
   v.sender_id = m.sender_id();
   v.map_id = m.map_id();
@@ -333,7 +334,7 @@ MapChunk from_idl(const msg::MapChunk& m) {
   v.total_size = m.total_size();
   v.checksum = m.checksum();
   v.format = m.format();
-  v.bytes = m.bytes();
+  v.bytes = std::move(m.bytes());
   return v;
 }
 

@@ -29,7 +29,8 @@ namespace adit::wire::internal {
 [[nodiscard]] core::TaskResult from_idl(const msg::TaskResult& v);
 [[nodiscard]] core::Command from_idl(const msg::Command& v);
 [[nodiscard]] core::CommandAck from_idl(const msg::CommandAck& v);
-[[nodiscard]] MapChunk from_idl(const msg::MapChunk& v);
+/// Moves the bytes out of `v` (the one copy of a received chunk is the assembler's).
+[[nodiscard]] MapChunk from_idl(msg::MapChunk&& v);
 [[nodiscard]] MapRequest from_idl(const msg::MapRequest& v);
 
 }  // namespace adit::wire::internal

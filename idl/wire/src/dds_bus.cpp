@@ -126,7 +126,7 @@ class ReaderListener : public fdds::DataReaderListener {
     while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       try {
-        on_sample_(from_idl(sample), info);
+        on_sample_(from_idl(std::move(sample)), info);  // moves only what it can (map bytes)
       } catch (const std::exception& e) {
         reject(e.what());
       } catch (...) {
