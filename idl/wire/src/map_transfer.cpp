@@ -3,12 +3,35 @@
 #include "adit/core/checksum.hpp"
 #include "log.hpp"
 
+#include <sys/mman.h>
+
 #include <algorithm>
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <utility>
 
 namespace adit::wire {
+
+namespace {
+
+// A zeroed buffer of `size` bytes for a whole map. Its 2 MiB-aligned interior is advised to
+// use transparent huge pages: first-touching a 20 MB map in 4 KiB pages cost 60-120 ms of
+// page faults on the 2-core benchmark VM, ~15 ms in 2 MiB pages. Only advice: where THP is
+// off (or the advice fails) the buffer is the same, in small pages.
+std::vector<std::uint8_t> map_buffer(std::size_t size) {
+  constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
+  std::vector<std::uint8_t> v;
+  v.reserve(size);
+  const auto begin = reinterpret_cast<std::uintptr_t>(v.data());
+  const std::uintptr_t first = (begin + kHugePage - 1) & ~(kHugePage - 1);
+  const std::uintptr_t last = (begin + size) & ~(kHugePage - 1);
+  if (last > first) (void)::madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+  v.resize(size);
+  return v;
+}
+
+}  // namespace
 
 void BusOptions::validate() const {
   if (name.empty()) throw std::invalid_argument("BusOptions.name must not be empty");
@@ -56,7 +79,14 @@ void MapSender::publish(const core::MapBlob& map) {
   if (map.checksum != core::checksum64(map.bytes)) {
     throw std::invalid_argument("MapBlob.checksum must be core::checksum64 of its bytes");
   }
-  auto held = std::make_shared<const core::MapBlob>(map);
+  auto copy = std::make_shared<core::MapBlob>();
+  copy->map_id = map.map_id;
+  copy->version = map.version;
+  copy->format = map.format;
+  copy->checksum = map.checksum;
+  copy->bytes = map_buffer(map.bytes.size());
+  std::copy(map.bytes.begin(), map.bytes.end(), copy->bytes.begin());
+  std::shared_ptr<const core::MapBlob> held = std::move(copy);
   std::vector<std::uint32_t> all(chunk_count(map.bytes.size()));
   for (std::uint32_t i = 0; i < all.size(); ++i) all[i] = i;
   {
@@ -204,7 +234,7 @@ void MapAssembler::on_chunk(const MapChunk& c, Clock::time_point now) {
       t.count = c.count;
       t.total_size = c.total_size;
       t.checksum = c.checksum;
-      t.bytes.assign(c.total_size, 0);
+      t.bytes = map_buffer(c.total_size);
       t.have.assign(c.count, false);
       it = transfers_.emplace(key, std::move(t)).first;
     }
