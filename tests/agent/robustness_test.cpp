@@ -26,11 +26,26 @@ void run_for(MissionHarness& h, double sim_s) {
   while (h.now() < end) h.step();
 }
 
-// Publishes `a` on the server bus and steps the agent (clock held) until it has reacted.
-void deliver(MissionHarness& h, const adit::core::Assignment& a) {
-  h.server_bus().publish(a);
-  ASSERT_TRUE(h.robot(0).agent->wait_for_input(kWait));
-  h.robot(0).agent->step();
+// Steps the agent with the clock held until `probe()` holds (bounded: 200 steps) and returns
+// its last value. One step after wait_for_input is not enough: a record arrives on the bus's
+// delivery thread, and one already queued (the assignment refresh of the last harness step)
+// satisfies wait_for_input before it lands, so that step can run without it.
+template <class Probe>
+auto step_until(MissionHarness& h, const Probe& probe) -> decltype(probe()) {
+  for (int i = 0; i < 200; ++i) {
+    if (auto done = probe()) return done;
+    (void)h.robot(0).agent->wait_for_input(std::chrono::milliseconds(20));
+    h.robot(0).agent->step();
+  }
+  return probe();
+}
+
+// Sends a command on the assignment and steps the agent until its ack is back.
+std::optional<adit::core::CommandAck> send(MissionHarness& h, const std::string& id,
+                                           CommandKind kind) {
+  const auto cid = h.dispatcher().command(id, kind);
+  return step_until(
+      h, [&] { return h.dispatcher().wait_for_ack(id, cid, std::chrono::milliseconds(5)); });
 }
 
 class Refusal : public ::testing::TestWithParam<int> {};
@@ -83,9 +98,8 @@ TEST(Agent, RevokeStopsTheTaskAndAnOlderEpochIsIgnored) {
   run_for(h, 5.0);
   const std::string id = h.assignment(0).assignment_id;
   h.dispatcher().revoke(id);
-  ASSERT_TRUE(h.robot(0).agent->wait_for_input(kWait));
-  h.step();
-  ASSERT_TRUE(h.dispatcher().wait_for_result(id, kWait));
+  ASSERT_TRUE(step_until(
+      h, [&] { return h.dispatcher().wait_for_result(id, std::chrono::milliseconds(5)); }));
   const auto r = h.dispatcher().record(id);
   EXPECT_EQ(r.result->status, ResultStatus::kAborted);
   EXPECT_NE(r.result->reason.find("revoked"), std::string::npos);
@@ -95,7 +109,13 @@ TEST(Agent, RevokeStopsTheTaskAndAnOlderEpochIsIgnored) {
   adit::core::Assignment stale = h.assignment(0);
   stale.assignment_id = "stale";
   stale.epoch = 1;
-  deliver(h, stale);
+  h.server_bus().publish(stale);
+  // A command after it is the fence: one delivery thread per bus keeps the order, so once its
+  // ack is back the stale assignment has been handled (and must have been ignored: the ack
+  // still names the revoked assignment, and nothing is running).
+  const auto ack = send(h, id, CommandKind::kPause);
+  ASSERT_TRUE(ack);
+  EXPECT_EQ(ack->code, ErrorCode::kInvalidArgument) << ack->message;
   EXPECT_FALSE(h.robot(0).agent->executor().busy());
   EXPECT_EQ(h.robot(0).agent->executor().assignment()->assignment_id, id);
 }
@@ -106,13 +126,7 @@ TEST(Agent, PauseResumeAbortAreAcknowledged) {
   run_for(h, 3.0);
   const std::string id = h.assignment(0).assignment_id;
   auto& robot = *h.robot(0).robot;
-  const auto send = [&](CommandKind kind) {
-    const auto cid = h.dispatcher().command(id, kind);
-    EXPECT_TRUE(h.robot(0).agent->wait_for_input(kWait));
-    h.step();
-    return h.dispatcher().wait_for_ack(id, cid, kWait);
-  };
-  const auto paused = send(CommandKind::kPause);
+  const auto paused = send(h, id, CommandKind::kPause);
   ASSERT_TRUE(paused);
   EXPECT_EQ(paused->code, ErrorCode::kOk);
   run_for(h, 1.0);  // brakes to a stop
@@ -120,15 +134,15 @@ TEST(Agent, PauseResumeAbortAreAcknowledged) {
   run_for(h, 3.0);
   EXPECT_LT((robot.odometry().position - held).norm(), 0.01);
   EXPECT_EQ(h.robot(0).agent->executor().phase(), TaskPhase::kPaused);
-  const auto resumed = send(CommandKind::kResume);
+  const auto resumed = send(h, id, CommandKind::kResume);
   ASSERT_TRUE(resumed);
   EXPECT_EQ(resumed->code, ErrorCode::kOk);
   run_for(h, 2.0);
   EXPECT_GT((robot.odometry().position - held).norm(), 0.3);
-  const auto again = send(CommandKind::kResume);  // not paused
+  const auto again = send(h, id, CommandKind::kResume);  // not paused
   ASSERT_TRUE(again);
   EXPECT_EQ(again->code, ErrorCode::kInvalidArgument);
-  const auto aborted = send(CommandKind::kAbort);
+  const auto aborted = send(h, id, CommandKind::kAbort);
   ASSERT_TRUE(aborted);
   EXPECT_EQ(aborted->code, ErrorCode::kOk);
   ASSERT_TRUE(h.dispatcher().wait_for_result(id, kWait));
