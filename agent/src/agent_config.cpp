@@ -51,6 +51,7 @@ void AgentConfig::validate() const {
   require_positive(planner_time_s, "planner_time_s");
   require_positive(task_timeout_s, "task_timeout_s");
   require_positive(stall_timeout_s, "stall_timeout_s");
+  require_positive(hold_timeout_s, "hold_timeout_s");
   if (progress_every < 1) throw std::invalid_argument("AgentConfig.progress_every must be >= 1");
   require_positive(state_hz, "state_hz");
   require_positive(link_timeout_s, "link_timeout_s");

@@ -47,6 +47,8 @@ struct Task {
   std::size_t visited_before{0};             // visited under earlier tours of this task
   std::optional<double> camera_z;            // ground: the one inspection camera height
   double repaired_at_s{-1.0};                // map update the last re-repair used
+  double progress_s{0.0};                    // last view pose visited or dropped
+  double held_s{0.0};                        // time held (no clear target) since then
   std::vector<PoseRepairNote> repairs;
   std::unique_ptr<core::KdTreeCloud> cloud;
   std::uint64_t cloud_sequence{0};
@@ -54,7 +56,6 @@ struct Task {
 
   // Measures
   double start_s{0.0};
-  double last_visit_s{0.0};
   double path_length{0.0};
   core::Vec3 last_position{core::Vec3::Zero()};
   std::uint64_t seq{0};
@@ -87,6 +88,14 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 bool is_ground(const core::PlatformLimits& limits) {
   return limits.kind == core::PlatformKind::kGround;
+}
+
+// "3.0" for 3 s: seconds in reasons, one decimal.
+std::string seconds(double s) {
+  std::ostringstream out;
+  out.precision(1);
+  out << std::fixed << s;
+  return out.str();
 }
 
 std::string format_point(const core::Vec3& p) {
@@ -346,7 +355,7 @@ ExecutorOutput MissionExecutor::start(const core::Assignment& a) {
   internal::Task& t = *task_;
   const Odometry odom = robot_.odometry();
   t.start_s = odom.stamp_s;
-  t.last_visit_s = odom.stamp_s;
+  t.progress_s = odom.stamp_s;
   t.last_position = odom.position;
   t.view_direction = core::viewing_direction(core::Polygon(a.roi), a.view_plan);
   t.checker = std::make_unique<mapping::CollisionChecker>(t.current, robot_.limits());
@@ -484,7 +493,7 @@ void MissionExecutor::begin_inspection(ExecutorOutput& out, const Odometry& odom
   std::vector<std::size_t> all(t.assignment.view_plan.size());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
   t.phase = core::TaskPhase::kInspecting;
-  t.last_visit_s = odom.stamp_s;
+  t.progress_s = odom.stamp_s;
   if (!plan_views(out, odom, all)) return;
   inspect(out, odom);
 }
@@ -559,16 +568,46 @@ bool MissionExecutor::plan_views(ExecutorOutput& out, const Odometry& odom,
 
 std::string MissionExecutor::drop_reason() const {
   const internal::Task& t = *task_;
-  std::string reason;
-  const auto dropped = std::count_if(t.repairs.begin(), t.repairs.end(),
-                                     [](const PoseRepairNote& n) { return n.dropped; });
-  if (dropped > 0) {
-    reason = std::to_string(dropped) + " view pose(s) dropped in UpdatePlan:";
-    for (const auto& n : t.repairs) {
-      if (n.dropped) reason += " #" + std::to_string(n.index) + " " + n.reason + ";";
-    }
+  std::vector<std::pair<std::string, std::string>> groups;  // (why, "#i #j") in first order
+  std::size_t dropped = 0;
+  for (const auto& n : t.repairs) {
+    if (!n.dropped) continue;
+    ++dropped;
+    auto it = std::find_if(groups.begin(), groups.end(),
+                           [&](const auto& g) { return g.first == n.reason; });
+    if (it == groups.end()) it = groups.insert(groups.end(), {n.reason, ""});
+    it->second += (it->second.empty() ? "#" : " #") + std::to_string(n.index);
   }
+  if (dropped == 0) return {};
+  std::string reason = std::to_string(t.views_visited) + " of " +
+                       std::to_string(t.assignment.view_plan.size()) + " view poses visited, " +
+                       std::to_string(dropped) + " dropped:";
+  for (const auto& [why, which] : groups) reason += " " + which + ": " + why + ";";
+  // The wire carries at most 1024 bytes of reason (every index is in `repairs()`).
+  constexpr std::size_t kMaxReason = 1000;
+  if (reason.size() > kMaxReason) reason = reason.substr(0, kMaxReason - 3) + "...";
   return reason;
+}
+
+void MissionExecutor::drop_next(ExecutorOutput& out, const Odometry& odom, std::string reason) {
+  internal::Task& t = *task_;
+  const std::size_t next = t.planner->progress();
+  t.repairs.push_back(PoseRepairNote{t.tour_plan_index[next], true, 0.0, std::move(reason)});
+  t.progress_s = odom.stamp_s;
+  t.held_s = 0.0;
+  std::vector<std::size_t> rest;
+  const std::vector<bool>& visited = t.planner->visited();
+  for (std::size_t i = 0; i < t.tour.size(); ++i) {
+    if (!visited[i] && i != next) rest.push_back(t.tour_plan_index[i]);
+  }
+  robot_.stop();
+  if (rest.empty()) {
+    out.append(t.views_visited > 0 ? finish(core::ResultStatus::kCompleted, drop_reason())
+                                   : finish(core::ResultStatus::kFailed,
+                                            "no view pose reachable: " + drop_reason()));
+    return;
+  }
+  (void)plan_views(out, odom, rest);
 }
 
 void MissionExecutor::inspect(ExecutorOutput& out, const Odometry& odom) {
@@ -586,7 +625,10 @@ void MissionExecutor::inspect(ExecutorOutput& out, const Odometry& odom) {
     if (const auto floor = body_point(odom.position)) t.feet_z = floor->z();
   }
   const core::TickResult r = t.planner->tick(odom.pose(), t.feet_z, *t.cloud);
-  if (t.visited_before + r.views_visited > t.views_visited) t.last_visit_s = odom.stamp_s;
+  if (t.visited_before + r.views_visited > t.views_visited) {
+    t.progress_s = odom.stamp_s;
+    t.held_s = 0.0;
+  }
   t.views_visited = t.visited_before + r.views_visited;
   const bool baseline = config_.mode == AgentMode::kBaseline;
   t.mode = baseline ? core::TrackingMode::kGlobal : r.mode;
@@ -618,11 +660,9 @@ void MissionExecutor::inspect(ExecutorOutput& out, const Odometry& odom) {
     out.append(finish(core::ResultStatus::kCompleted, drop_reason()));
     return;
   }
-  if (odom.stamp_s - t.last_visit_s > config_.stall_timeout_s) {
-    out.append(finish(core::ResultStatus::kFailed,
-                      "no view pose visited for " + std::to_string(config_.stall_timeout_s) +
-                          " s (" + std::to_string(t.views_visited) + " of " +
-                          std::to_string(t.tour.size()) + " visited)"));
+  // A pose the robot cannot get to safely is dropped with its reason, and the tour goes on.
+  if (odom.stamp_s - t.progress_s > config_.stall_timeout_s) {
+    drop_next(out, odom, "no progress toward it for " + seconds(config_.stall_timeout_s) + " s");
     return;
   }
 
@@ -632,15 +672,21 @@ void MissionExecutor::inspect(ExecutorOutput& out, const Odometry& odom) {
   const core::PoseSequence& chosen = baseline ? r.global_segment : r.path;
   if (!chosen.empty()) target = chosen.front();
   if (target && ground) target->position.z() = t.tour.front().position.z();  // one height
-  // Clear = valid in M_C and no point of the newest sweep within the body's reach at the
-  // camera or half-way down to the feet (M_C lags the sweep by up to 1 / map_update_hz).
+  // Clear = valid in M_C, no point of the newest sweep within the body's reach at the
+  // camera or half-way down to the feet (M_C lags the sweep by up to 1 / map_update_hz), and
+  // a free straight line to it in M_C: the inside of a new object is free in M_C (its prior
+  // M_H had nothing there and the scans only see its surface), so a pose deep inside it
+  // passes the first two tests.
   core::PointFilter body;
   body.max_range = robot_.limits().radius + 0.1;
   if (ground) body.min_z = t.feet_z + 0.2;
+  const auto here = body_point(odom.position);
   const auto clear = [&](const core::ViewPose& p) {
     if (!mapping::pose_valid(p, *t.checker) || t.cloud->nearest(p.position, body)) return false;
     const core::Vec3 mid(p.position.x(), p.position.y(), 0.5 * (p.position.z() + t.feet_z));
-    return !ground || !t.cloud->nearest(mid, body);
+    if (ground && t.cloud->nearest(mid, body)) return false;
+    const auto there = body_point(p.position);
+    return !here || (there && !t.checker->first_blocked_segment(core::Path{*here, *there}));
   };
   if (target && !clear(*target)) target.reset();
   if (!target && !r.global_segment.empty() && clear(r.global_segment.front())) {
@@ -650,6 +696,14 @@ void MissionExecutor::inspect(ExecutorOutput& out, const Odometry& odom) {
     // What the robot sees has changed since UpdatePlan: with the newest sweep in M_C, repair
     // the poses still to visit and plan a new tour (once per map update; else hold).
     robot_.stop();
+    t.held_s += 1.0 / config_.tick_hz;
+    if (t.held_s > config_.hold_timeout_s) {
+      drop_next(out, odom,
+                "not reachable safely: held " + seconds(config_.hold_timeout_s) +
+                    " s with no clear pose: it and its repairs stay within the body's reach of the "
+                    "LiDAR sweep");
+      return;
+    }
     if (t.repaired_at_s == t.last_map_update_s) return;
     t.last_map_update_s = -std::numeric_limits<double>::infinity();
     update_current_map(odom);

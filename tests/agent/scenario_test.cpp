@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <set>
 
 namespace {
 
@@ -123,7 +125,7 @@ TEST(Scenario, RockfallWithoutBypassIsUnreachableWithReason) {
   EXPECT_EQ(r.result->views_visited, 0U);
 }
 
-TEST(Scenario, ObstacleInFrontOfTheRoiPosesRepairedNeverCommandedIntoCollision) {
+TEST(Scenario, ObstacleInFrontOfTheRoiUnreachablePosesDroppedWithReasons) {
   std::size_t ticks = 0;
   std::size_t in_collision = 0;
   std::vector<adit::agent::PoseRepairNote> repairs;
@@ -146,17 +148,27 @@ TEST(Scenario, ObstacleInFrontOfTheRoiPosesRepairedNeverCommandedIntoCollision) 
   EXPECT_EQ(contacts, 0U);
   ASSERT_FALSE(repairs.empty()) << "the obstacle should force UpdatePlan to act";
   for (const auto& n : repairs) EXPECT_FALSE(n.reason.empty());
-  // Measured: the repaired poses next to the object stay within the body's reach of what
-  // the LiDAR sees, so the agent holds rather than command them; the task then ends as a
-  // value with its reason (completed, or failed by the stall timeout), never in collision.
-  ASSERT_TRUE(r.result->status == ResultStatus::kCompleted ||
-              r.result->status == ResultStatus::kFailed);
-  if (r.result->status == ResultStatus::kFailed) {
-    EXPECT_NE(r.result->reason.find("no view pose visited"), std::string::npos);
+  // The poses beside the object stay within the body's reach of what the LiDAR sees: they
+  // are dropped with their reasons and the tour completes with the reachable ones.
+  EXPECT_EQ(r.result->status, ResultStatus::kCompleted) << r.result->reason;
+  std::set<std::size_t> dropped;
+  for (const auto& n : repairs) {
+    if (n.dropped) dropped.insert(n.index);
   }
-  const auto dropped =
-      std::count_if(repairs.begin(), repairs.end(), [](const auto& n) { return n.dropped; });
-  std::printf("obstacle: %zu poses repaired (%ld dropped); %s\n", repairs.size(), long(dropped),
+  EXPECT_GT(dropped.size(), 0U);
+  EXPECT_EQ(r.result->views_visited + dropped.size(), r.result->views_planned);
+  EXPECT_NE(r.result->reason.find(std::to_string(dropped.size()) + " dropped"), std::string::npos)
+      << r.result->reason;
+  for (const std::size_t i : dropped) {
+    std::string needle = "#";  // built piecewise: GCC 12 warns on "#" + to_string + ":"
+    needle += std::to_string(i);
+    const auto at = r.result->reason.find(needle);
+    const bool listed =
+        at != std::string::npos &&
+        !std::isdigit(static_cast<unsigned char>(r.result->reason[at + needle.size()]));
+    EXPECT_TRUE(listed) << "dropped pose " << i << " missing from: " << r.result->reason;
+  }
+  std::printf("obstacle: %zu repair notes, %zu poses dropped; %s\n", repairs.size(), dropped.size(),
               r.result->reason.c_str());
 }
 

@@ -44,7 +44,8 @@ struct AgentConfig {
   double visit_tolerance{0.3};     ///< a tour pose is visited within this distance, m
   double planner_time_s{1.0};      ///< OMPL time budget per (re)plan, s (wall)
   double task_timeout_s{900.0};    ///< whole task, s
-  double stall_timeout_s{90.0};    ///< no newly visited pose for this long fails the task, s
+  double stall_timeout_s{90.0};  ///< no pose visited or dropped this long: the next one dropped, s
+  double hold_timeout_s{3.0};  ///< held this long in all since the last visit: next pose dropped, s
   std::uint32_t progress_every{1};  ///< one progress sample every n ticks (1: every tick)
   double state_hz{5.0};             ///< RobotState (heartbeat) rate, Hz
   double link_timeout_s{3.0};  ///< no assignment refresh for this long = link lost, s (link clock)

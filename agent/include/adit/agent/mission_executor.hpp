@@ -58,7 +58,11 @@ struct TickTrace {
 /// position), and the adaptive loop: each tick the core decision over the newest LiDAR
 /// sweep, the tracker on the chosen path (never on a pose that is in collision in M_C),
 /// viewpoint utility from the newest depth image, a progress sample, and CheckThreshold
-/// (complete when every tour pose is visited). The result carries its reason and summary
+/// (complete when every tour pose is visited or dropped). The next tour pose is dropped with
+/// its reason (in `repairs()` and the result) when, since the last pose was visited or
+/// dropped, the robot has held `hold_timeout_s` in all (no clear pose: the poses and their
+/// repairs stay within the body's reach of the LiDAR sweep) or none was visited or dropped in
+/// `stall_timeout_s`; the tour goes on over the rest. The result carries its reason and summary
 /// measures; M_C goes back as the observed map. In kBaseline mode the global tour is tracked
 /// directly.
 ///
@@ -133,8 +137,10 @@ class MissionExecutor {
   // and a new adaptive planner; false when the task ended (nothing left to visit).
   [[nodiscard]] bool plan_views(ExecutorOutput& out, const Odometry& odom,
                                 const std::vector<std::size_t>& plan_indices);
-  // "n view pose(s) dropped ..." for the result, empty when none was dropped.
+  // "v of p view poses visited, d dropped: #i why; ..." for the result, empty when none was.
   [[nodiscard]] std::string drop_reason() const;
+  // Drops the next tour pose with `reason` and plans the tour over the rest (or finishes).
+  void drop_next(ExecutorOutput& out, const Odometry& odom, std::string reason);
   void emit_progress(ExecutorOutput& out, const Odometry& odom);
 
   RobotBackend& robot_;
