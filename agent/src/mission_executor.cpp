@@ -27,7 +27,13 @@ struct Task {
   core::Assignment assignment;
   core::Vec3 view_direction{core::Vec3::UnitX()};
   mapping::OccupancyMap current;  // M_C: M_H plus the scans of this run
+  std::uint64_t map_revision{0};  // counts the scans inserted into `current`
+  mapping::Box prior_bounds;      // M_H's box: the height range of the local checker
+  // Over the whole of M_C, rebuilt when a query needs it (plans; points outside `local`).
   std::unique_ptr<mapping::CollisionChecker> checker;
+  std::uint64_t checker_revision{0};
+  // Over a box of M_C around the robot, rebuilt at each map update: the per-tick checks.
+  std::unique_ptr<mapping::CollisionChecker> local;
   double last_map_update_s{-std::numeric_limits<double>::infinity()};
   core::TaskPhase phase{core::TaskPhase::kNavigating};
   bool paused{false};
@@ -305,12 +311,30 @@ ExecutorOutput MissionExecutor::handle(const core::Command& c) {
   return reply(core::ErrorCode::kInvalidArgument, "unknown command kind");
 }
 
-std::optional<core::Vec3> MissionExecutor::body_point(const core::Vec3& camera) const {
-  if (!is_ground(robot_.limits())) {
-    return task_->checker->is_free(camera) ? std::optional<core::Vec3>(camera) : std::nullopt;
+const mapping::CollisionChecker& MissionExecutor::whole_checker() {
+  internal::Task& t = *task_;
+  if (!t.checker || t.checker_revision != t.map_revision) {
+    t.checker = std::make_unique<mapping::CollisionChecker>(t.current, robot_.limits());
+    t.checker_revision = t.map_revision;
   }
-  return task_->checker->valid_position(camera,
-                                        robot_.limits().camera_z_max + task_->current.resolution());
+  return *t.checker;
+}
+
+const mapping::CollisionChecker& MissionExecutor::checker_for(const core::Path& points) {
+  const internal::Task& t = *task_;
+  if (t.local && std::all_of(points.begin(), points.end(),
+                             [&](const core::Vec3& p) { return t.local->exact_at(p); })) {
+    return *t.local;
+  }
+  return whole_checker();
+}
+
+std::optional<core::Vec3> MissionExecutor::body_point(const core::Vec3& camera) {
+  const mapping::CollisionChecker& checker = checker_for({camera});
+  if (!is_ground(robot_.limits())) {
+    return checker.is_free(camera) ? std::optional<core::Vec3>(camera) : std::nullopt;
+  }
+  return checker.valid_position(camera, robot_.limits().camera_z_max + task_->current.resolution());
 }
 
 std::optional<std::string> MissionExecutor::plan_route(const core::Vec3& from,
@@ -321,8 +345,8 @@ std::optional<std::string> MissionExecutor::plan_route(const core::Vec3& from,
   if (!start) return "the robot's position " + format_point(from) + " is not valid in the map";
   if (!end) return "the goal " + format_point(goal.position) + " is not valid in the map";
   const mapping::PathPlanner planner(
-      *t.checker, mapping::PlannerOptions{config_.planner_time_s, 0.2,
-                                          static_cast<std::uint32_t>(config_.seed)});
+      whole_checker(), mapping::PlannerOptions{config_.planner_time_s, 0.2,
+                                               static_cast<std::uint32_t>(config_.seed)});
   const mapping::PlanResult plan = planner.plan(*start, *end);
   if (!plan.ok()) return std::string(mapping::to_string(plan.status)) + ": " + plan.reason;
   t.route = segment_route(plan.path, config_.segment_length);
@@ -349,7 +373,7 @@ ExecutorOutput MissionExecutor::start(const core::Assignment& a) {
   t.last_visit_s = odom.stamp_s;
   t.last_position = odom.position;
   t.view_direction = core::viewing_direction(core::Polygon(a.roi), a.view_plan);
-  t.checker = std::make_unique<mapping::CollisionChecker>(t.current, robot_.limits());
+  t.prior_bounds = t.current.bounds().value_or(mapping::Box{});
 
   ExecutorOutput out;
   out.acks.push_back(
@@ -357,7 +381,7 @@ ExecutorOutput MissionExecutor::start(const core::Assignment& a) {
 
   // NavigateToTask: the entry pose is the valid view pose (over M_H) nearest to the robot.
   const mapping::RepairResult prior =
-      mapping::update_plan(a.view_plan, -t.view_direction, a.camera.d_view(), *t.checker);
+      mapping::update_plan(a.view_plan, -t.view_direction, a.camera.d_view(), whole_checker());
   if (prior.poses.empty()) {
     out.append(finish(core::ResultStatus::kUnreachable,
                       "every view pose is in collision in the historical map"));
@@ -394,7 +418,19 @@ void MissionExecutor::update_current_map(const Odometry& odom) {
     points.push_back(scan->points[i]);
   }
   t.current.insert_scan(scan->origin, points, config_.map_max_range);
-  t.checker = std::make_unique<mapping::CollisionChecker>(t.current, robot_.limits());
+  ++t.map_revision;
+  // The box holds the route pieces checked until the next update (the robot moves on) and
+  // M_H's height; checks outside it fall back to the whole-map checker (exact_at).
+  const mapping::Box& bounds = t.prior_bounds;
+  const double reach =
+      2.0 * config_.segment_length + config_.navigation_speed / config_.map_update_hz + 1.0;
+  const double margin = 2.0 * (robot_.limits().height + robot_.limits().camera_z_max);
+  t.local = std::make_unique<mapping::CollisionChecker>(
+      t.current, robot_.limits(),
+      mapping::Box{
+          core::Vec3(odom.position.x() - reach, odom.position.y() - reach, bounds.min.z() - margin),
+          core::Vec3(odom.position.x() + reach, odom.position.y() + reach,
+                     bounds.max.z() + margin)});
 }
 
 ExecutorOutput MissionExecutor::tick() {
@@ -441,7 +477,7 @@ void MissionExecutor::navigate(ExecutorOutput& out, const Odometry& odom) {
   for (std::size_t i = t.next_waypoint; i < std::min(t.route.size(), t.next_waypoint + 2); ++i) {
     ahead.push_back(t.route[i]);
   }
-  if (const auto blocked = t.checker->first_blocked_segment(ahead)) {
+  if (const auto blocked = checker_for(ahead).first_blocked_segment(ahead)) {
     ++t.replans;
     const core::Vec3 where = ahead[std::min(*blocked + 1, ahead.size() - 1)];
     const core::Vec3 from =
@@ -496,7 +532,7 @@ bool MissionExecutor::plan_views(ExecutorOutput& out, const Odometry& odom,
   core::PoseSequence input;
   for (const std::size_t i : plan_indices) input.push_back(a.view_plan[i]);
   const mapping::RepairResult repaired =
-      mapping::update_plan(input, -t.view_direction, a.camera.d_view(), *t.checker);
+      mapping::update_plan(input, -t.view_direction, a.camera.d_view(), whole_checker());
   std::vector<std::size_t> kept;  // plan index of each repaired pose
   for (const auto& d : repaired.details) {
     const std::size_t index = plan_indices[d.index];
@@ -638,7 +674,8 @@ void MissionExecutor::inspect(ExecutorOutput& out, const Odometry& odom) {
   body.max_range = robot_.limits().radius + 0.1;
   if (ground) body.min_z = t.feet_z + 0.2;
   const auto clear = [&](const core::ViewPose& p) {
-    if (!mapping::pose_valid(p, *t.checker) || t.cloud->nearest(p.position, body)) return false;
+    if (!mapping::pose_valid(p, checker_for({p.position})) || t.cloud->nearest(p.position, body))
+      return false;
     const core::Vec3 mid(p.position.x(), p.position.y(), 0.5 * (p.position.z() + t.feet_z));
     return !ground || !t.cloud->nearest(mid, body);
   };

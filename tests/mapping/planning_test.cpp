@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <random>
 
 namespace adit::mapping {
@@ -106,6 +108,57 @@ TEST(CollisionChecker, GroundBridgesFloorHolesUpToTheGapWidth) {
   EXPECT_FALSE(wide.segment_free(Vec3(3, 0, z), Vec3(17, 0, z)));
   const PathwayGraph cut = PathwayGraph::build(wide);
   EXPECT_FALSE(cut.distances_from(Vec3(3, 0, z), std::vector<Vec3>{Vec3(17, 0, z)})[0]);
+}
+
+// A region checker answers exactly as the whole map's wherever it says so (floor bridging
+// included), is conservative elsewhere, and refuses a bad region.
+void expect_region_matches_whole(const OccupancyMap& map, const core::PlatformLimits& platform,
+                                 const Box& region) {
+  const CollisionChecker whole(map, platform);
+  const CollisionChecker local(map, platform, region);
+  EXPECT_EQ(local.map_checksum(), 0U);
+  const Box b = whole.bounds();
+  int exact = 0;
+  int inexact = 0;
+  const double s = map.resolution() / 2;
+  for (double x = b.min.x(); x <= b.max.x(); x += s) {
+    for (double y = b.min.y(); y <= b.max.y(); y += s) {
+      for (double z = b.min.z(); z <= b.max.z(); z += s) {
+        const Vec3 p(x, y, z);
+        EXPECT_TRUE(whole.exact_at(p));
+        if (!local.exact_at(p)) {
+          ++inexact;
+          continue;
+        }
+        ++exact;
+        ASSERT_EQ(local.is_free(p), whole.is_free(p)) << p.transpose();
+        const auto snapped = local.snap(p);
+        const auto expected = whole.snap(p);
+        ASSERT_EQ(snapped.has_value(), expected.has_value()) << p.transpose();
+        if (snapped) {
+          ASSERT_LT((*snapped - *expected).norm(), 1e-9) << p.transpose();
+        }
+        const Vec3 q = p + Vec3(3 * s, s, 0);
+        if (local.exact_at(q)) {
+          ASSERT_EQ(local.segment_free(p, q), whole.segment_free(p, q));
+        }
+      }
+    }
+  }
+  EXPECT_GT(exact, 100);
+  EXPECT_GT(inexact, 100);
+}
+
+TEST(CollisionChecker, RegionAnswersAsTheWholeMapWhereExact) {
+  const Box region{Vec3(3, -8, -8), Vec3(15, 8, 8)};
+  expect_region_matches_whole(tunnel_with_pit(2.0), ground(), region);
+  expect_region_matches_whole(tunnel_map(), ground(), region);
+  expect_region_matches_whole(tunnel_map(), aerial(), region);
+  EXPECT_THROW(CollisionChecker(tunnel_map(), ground(), Box{Vec3(1, 1, 1), Vec3(1, 2, 2)}),
+               std::invalid_argument);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(CollisionChecker(tunnel_map(), ground(), Box{Vec3(nan, 0, 0), Vec3(1, 1, 1)}),
+               std::invalid_argument);
 }
 
 TEST(CollisionChecker, AerialSphereAndUnknownPolicy) {

@@ -112,6 +112,18 @@ CollisionChecker::CollisionChecker(const OccupancyMap& map, const core::Platform
   map_checksum_ = map.checksum();
 }
 
+CollisionChecker::CollisionChecker(const OccupancyMap& map, const core::PlatformLimits& platform,
+                                   const Box& region, bool unknown_is_free)
+    : platform_(platform), region_(region) {
+  platform_.validate();
+  if (!region.min.allFinite() || !region.max.allFinite() ||
+      !(region.min.array() < region.max.array()).all()) {
+    throw std::invalid_argument("collision checker region: must be finite with min < max");
+  }
+  grid_ = std::make_unique<VoxelGrid>(map.tree(), unknown_is_free, 0, region);
+  if (platform_.kind == core::PlatformKind::kGround) bridged_ = bridged_floor(*grid_);
+}
+
 CollisionChecker::~CollisionChecker() = default;
 CollisionChecker::CollisionChecker(CollisionChecker&&) noexcept = default;
 CollisionChecker& CollisionChecker::operator=(CollisionChecker&&) noexcept = default;
@@ -119,6 +131,24 @@ CollisionChecker& CollisionChecker::operator=(CollisionChecker&&) noexcept = def
 double CollisionChecker::resolution() const { return grid_->resolution(); }
 double CollisionChecker::step() const { return grid_->resolution() / 2.0; }
 Box CollisionChecker::bounds() const { return grid_->box(); }
+
+bool CollisionChecker::exact_at(const Vec3& p) const {
+  if (!region_) return true;
+  // Horizontally: the body grown by a segment's half sample spacing, then the voxels read to
+  // bridge a floor hole. Vertically: aerial the same sphere; ground the body above the floor
+  // and the drop to the floor below, each with the snap's voxel.
+  const double res = grid_->resolution();
+  const double side = platform_.radius + step() + res * (kMaxFloorGap + 3);
+  const bool ground = platform_.kind == core::PlatformKind::kGround;
+  const double up = ground ? platform_.radius + platform_.height + 3 * res : side;
+  const double down =
+      ground ? std::max(platform_.camera_z_max, platform_.height) + platform_.radius + 3 * res
+             : side;
+  const Box& r = *region_;
+  return p.allFinite() && p.x() - side >= r.min.x() && p.x() + side <= r.max.x() &&
+         p.y() - side >= r.min.y() && p.y() + side <= r.max.y() && p.z() - down >= r.min.z() &&
+         p.z() + up <= r.max.z();
+}
 
 int CollisionChecker::body_layers() const {
   // Layers above the feet voxel that the body reaches into.

@@ -38,15 +38,30 @@ VoxelGrid::VoxelGrid(const octomap::OcTree& tree, bool unknown_is_free, int pad,
   }
   bits_.assign(static_cast<std::size_t>((cells + 63) / 64),
                unknown_is_free ? 0U : ~std::uint64_t{0});
-  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+  const auto add = [&](const auto& it) {
     const bool occupied = tree.isNodeOccupied(*it);
-    if (!occupied && unknown_is_free) continue;  // already clear
+    if (!occupied && unknown_is_free) return;  // already clear
     const double half = it.getSize() / 2.0;
     const octomap::point3d c = it.getCoordinate();
     const Index3 first =
         index_of(Vec3(c.x() - half + res_ / 2, c.y() - half + res_ / 2, c.z() - half + res_ / 2));
     const int n = static_cast<int>(std::lround(it.getSize() / res_));
     fill(first, n, occupied);
+  };
+  if (region) {  // only the leaves that overlap the grid (voxel centres of its corners)
+    const Box b = box();
+    const auto point = [&](const Vec3& p) {
+      return octomap::point3d(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                              static_cast<float>(p.z()));
+    };
+    const Vec3 half = Vec3::Constant(res_ / 2);
+    for (auto it = tree.begin_leafs_bbx(point(b.min + half), point(b.max - half)),
+              end = tree.end_leafs_bbx();
+         it != end; ++it) {
+      add(it);
+    }
+  } else {
+    for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) add(it);
   }
 }
 

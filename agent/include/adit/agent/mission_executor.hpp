@@ -13,6 +13,10 @@
 #include <utility>
 #include <vector>
 
+namespace adit::mapping {
+class CollisionChecker;
+}  // namespace adit::mapping
+
 namespace adit::agent {
 
 namespace internal {
@@ -121,7 +125,11 @@ class MissionExecutor {
   [[nodiscard]] std::optional<std::pair<core::ErrorCode, std::string>> validate(
       const core::Assignment& assignment) const;
   // The body point the map checks for a camera position (ground: the floor under it).
-  [[nodiscard]] std::optional<core::Vec3> body_point(const core::Vec3& camera) const;
+  [[nodiscard]] std::optional<core::Vec3> body_point(const core::Vec3& camera);
+  // The checker over the whole of M_C as it is now (rebuilt when a scan changed M_C).
+  [[nodiscard]] const mapping::CollisionChecker& whole_checker();
+  // The local checker when it answers exactly at every point, else whole_checker().
+  [[nodiscard]] const mapping::CollisionChecker& checker_for(const core::Path& points);
   // Plans the route from `from` (camera) to `goal` over M_C; nullopt on success, else why.
   // `goal` by value: callers pass the current route's end, which this replaces.
   [[nodiscard]] std::optional<std::string> plan_route(const core::Vec3& from, core::ViewPose goal);

@@ -43,6 +43,12 @@ class CollisionChecker {
   /// Throws std::invalid_argument when `platform` fails validate() or the map is empty.
   CollisionChecker(const OccupancyMap& map, const core::PlatformLimits& platform,
                    bool unknown_is_free = false);
+  /// A checker over `region` of the map only, metres (outside it counts as unknown): cheaper to
+  /// build than the whole map's, and its answers equal the whole map checker's wherever
+  /// exact_at() holds. map_checksum() is 0. Throws std::invalid_argument when `platform` fails
+  /// validate() or `region` is not finite or empty.
+  CollisionChecker(const OccupancyMap& map, const core::PlatformLimits& platform, const Box& region,
+                   bool unknown_is_free = false);
   ~CollisionChecker();
   CollisionChecker(CollisionChecker&&) noexcept;
   CollisionChecker& operator=(CollisionChecker&&) noexcept;
@@ -57,6 +63,10 @@ class CollisionChecker {
   [[nodiscard]] std::uint64_t map_checksum() const { return map_checksum_; }
   /// Box of the map snapshot, metres.
   [[nodiscard]] Box bounds() const;
+  /// True when every query at `p` (is_free, a segment sample, valid_position or snap of `p`)
+  /// answers as over the whole map: always for a whole-map checker; for a region checker when
+  /// `p` lies inside the region by the body's reach, its height and the floor-bridging span.
+  [[nodiscard]] bool exact_at(const Vec3& p) const;
 
   /// True when the body at `p` touches no blocked voxel (and, ground, stands on a floor).
   [[nodiscard]] bool is_free(const Vec3& p) const;
@@ -83,6 +93,7 @@ class CollisionChecker {
   [[nodiscard]] std::optional<int> stand_level(const Vec3& p, double radius) const;
 
   core::PlatformLimits platform_;
+  std::optional<Box> region_;  ///< the region of a region checker
   std::uint64_t map_checksum_{0};
   std::unique_ptr<internal::VoxelGrid> grid_;
   std::vector<std::uint64_t> bridged_;  ///< ground: sorted grid indices of bridged floor holes
