@@ -419,11 +419,12 @@ void MissionExecutor::update_current_map(const Odometry& odom) {
   }
   t.current.insert_scan(scan->origin, points, config_.map_max_range);
   ++t.map_revision;
-  // The box holds the route pieces checked until the next update (the robot moves on) and
-  // M_H's height; checks outside it fall back to the whole-map checker (exact_at).
+  // The box holds the two route pieces ahead (up to 2 segment lengths), the way driven until
+  // the next update, and exact_at's margin (~2 m), over M_H's height; a check outside it falls
+  // back to the whole-map checker (a rebuild per map update: slow, never wrong).
   const mapping::Box& bounds = t.prior_bounds;
   const double reach =
-      2.0 * config_.segment_length + config_.navigation_speed / config_.map_update_hz + 1.0;
+      2.0 * config_.segment_length + config_.navigation_speed / config_.map_update_hz + 2.0;
   const double margin = 2.0 * (robot_.limits().height + robot_.limits().camera_z_max);
   t.local = std::make_unique<mapping::CollisionChecker>(
       t.current, robot_.limits(),
