@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <map>
 #include <mutex>
+#include <utility>
 
 namespace adit::test {
 
@@ -24,6 +25,40 @@ const ScenarioData& scenario_data(const std::string& name) {
     slot->historical = map.to_blob(name, 1);
   }
   return *slot;
+}
+
+LockstepThreads::LockstepThreads(std::size_t n, std::function<void(std::size_t)> work)
+    : work_(std::move(work)),
+      start_(static_cast<std::ptrdiff_t>(n + 1)),
+      done_(static_cast<std::ptrdiff_t>(n + 1)),
+      errors_(n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    threads_.emplace_back([this, i] {
+      for (;;) {
+        start_.arrive_and_wait();
+        if (stop_) return;
+        try {
+          work_(i);
+        } catch (...) {
+          errors_[i] = std::current_exception();
+        }
+        done_.arrive_and_wait();
+      }
+    });
+  }
+}
+
+LockstepThreads::~LockstepThreads() {
+  stop_ = true;  // published to the workers by the barrier
+  start_.arrive_and_wait();
+}
+
+void LockstepThreads::run() {
+  start_.arrive_and_wait();
+  done_.arrive_and_wait();
+  for (auto& e : errors_) {
+    if (e) std::rethrow_exception(std::exchange(e, nullptr));
+  }
 }
 
 MissionHarness::MissionHarness(const ScenarioData& data, HarnessOptions options)
@@ -60,10 +95,26 @@ MissionHarness::MissionHarness(const ScenarioData& data, HarnessOptions options)
     h.assignment.map_version = data.historical.version;
     robots_.push_back(std::move(h));
   }
+  tick_times_.resize(robots_.size());
+  if (robots_.size() > 1) {
+    threads_ = std::make_unique<LockstepThreads>(robots_.size(), [this](std::size_t i) {
+      HarnessRobot& r = robots_[i];
+      r.agent->step();
+      tick_times_[i].push_back(r.agent->executor().trace().planning_s);
+      r.robot->wait_until(next_step_s_);
+    });
+  }
 }
 
 MissionHarness::~MissionHarness() {
+  threads_.reset();
   for (auto& r : robots_) r.agent.reset();
+}
+
+std::vector<double> MissionHarness::tick_times() const {
+  std::vector<double> all;
+  for (const auto& t : tick_times_) all.insert(all.end(), t.begin(), t.end());
+  return all;
 }
 
 bool MissionHarness::start() {
@@ -82,12 +133,15 @@ bool MissionHarness::start() {
 
 void MissionHarness::step() {
   const double period = 1.0 / robots_.front().agent->executor().config().tick_hz;
-  for (auto& r : robots_) {
+  next_step_s_ = now() + period;
+  if (threads_) {
+    threads_->run();
+  } else {
+    HarnessRobot& r = robots_.front();
     r.agent->step();
-    tick_times_.push_back(r.agent->executor().trace().planning_s);
+    tick_times_.front().push_back(r.agent->executor().trace().planning_s);
+    r.robot->wait_until(next_step_s_);
   }
-  const double next = now() + period;
-  for (auto& r : robots_) r.robot->wait_until(next);
   if (refreshing_ && now() >= next_refresh_s_) {
     next_refresh_s_ = now() + 1.0;
     dispatcher_->refresh();

@@ -2,7 +2,9 @@
 
 // One or more agents and the dispatcher in one process over an InMemoryBus, on simulated
 // robots in a generated scenario, stepped in lockstep on the simulated clock (as fast as the
-// CPU allows; no host-time sleeps). Shared by test_agent and bench_agent.
+// CPU allows; no host-time sleeps). With several robots each robot's agent tick and
+// simulation step run on a thread of its own - as each adit-agent process would - and the
+// threads meet at a barrier every period. Shared by test_agent and bench_agent.
 
 #include "adit/agent/agent.hpp"
 #include "adit/server/dispatcher.hpp"
@@ -11,8 +13,11 @@
 #include "adit/sim/world.hpp"
 #include "adit/wire/in_memory_bus.hpp"
 
+#include <barrier>
+#include <exception>
 #include <functional>
 #include <memory>
+#include <thread>
 #include <string>
 #include <vector>
 
@@ -40,6 +45,26 @@ struct HarnessOptions {
   std::vector<std::pair<std::size_t, std::size_t>> robot_tasks{{0, 0}};  ///< (robot, task)
   std::uint64_t seed{1};
   double stall_timeout_s{90.0};  ///< AgentConfig::stall_timeout_s
+};
+
+/// Runs `work(i)` for i in [0, n) on n threads of their own, all at once, each time `run()` is
+/// called; `run()` returns when every one has finished and rethrows the first exception.
+/// Not thread-safe: one caller.
+class LockstepThreads {
+ public:
+  LockstepThreads(std::size_t n, std::function<void(std::size_t)> work);
+  ~LockstepThreads();
+  LockstepThreads(const LockstepThreads&) = delete;
+  LockstepThreads& operator=(const LockstepThreads&) = delete;
+  void run();
+
+ private:
+  std::function<void(std::size_t)> work_;
+  std::barrier<> start_;
+  std::barrier<> done_;
+  bool stop_{false};
+  std::vector<std::exception_ptr> errors_;
+  std::vector<std::jthread> threads_;
 };
 
 class MissionHarness {
@@ -72,7 +97,7 @@ class MissionHarness {
   [[nodiscard]] const sim::World& world() const { return *world_; }
   [[nodiscard]] const ScenarioData& data() const { return data_; }
   /// Wall time the agents' ticks took, s, one entry per agent tick.
-  [[nodiscard]] const std::vector<double>& tick_times() const { return tick_times_; }
+  [[nodiscard]] std::vector<double> tick_times() const;
 
  private:
   const ScenarioData& data_;
@@ -83,7 +108,9 @@ class MissionHarness {
   std::vector<HarnessRobot> robots_;
   bool refreshing_{true};
   double next_refresh_s_{1.0};
-  std::vector<double> tick_times_;
+  double next_step_s_{0.0};
+  std::vector<std::vector<double>> tick_times_;  // per robot
+  std::unique_ptr<LockstepThreads> threads_;     // with two robots or more
 };
 
 }  // namespace adit::test

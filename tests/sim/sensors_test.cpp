@@ -83,6 +83,26 @@ TEST(Lidar, NoiseHasTheConfiguredSpread) {
   EXPECT_NEAR(std::sqrt(sum2 / n), 0.05, 0.01);
 }
 
+TEST(Lidar, NoiseFollowsTheSeedAndIsFreshEverySweep) {
+  const RayCaster plane(wall_at(5.0));
+  LidarConfig config = exact_lidar();
+  config.range_noise_std = 0.05;
+  const Lidar lidar(config);
+  std::mt19937_64 a(11);
+  std::mt19937_64 b(11);
+  const auto first = lidar.scan(plane, core::Vec3::Zero(), 0.0, 0.0, 1, a);
+  const auto again = lidar.scan(plane, core::Vec3::Zero(), 0.0, 0.0, 1, b);
+  const auto second = lidar.scan(plane, core::Vec3::Zero(), 0.0, 0.1, 2, a);
+  ASSERT_EQ(first.points.size(), again.points.size());
+  ASSERT_EQ(first.points.size(), second.points.size());
+  std::size_t same = 0;
+  for (std::size_t i = 0; i < first.points.size(); ++i) {
+    EXPECT_EQ(first.points[i], again.points[i]);
+    if (first.points[i] == second.points[i]) ++same;
+  }
+  EXPECT_LT(same, first.points.size() / 100) << "consecutive sweeps repeat their noise";
+}
+
 TEST(Lidar, RejectsBadConfiguration) {
   LidarConfig c;
   c.beams = 0;

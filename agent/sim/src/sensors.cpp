@@ -1,5 +1,6 @@
 #include "adit/sim/sensors.hpp"
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -33,6 +34,46 @@ void rotate_by_yaw(const std::vector<Eigen::Vector3f>& body, double yaw,
     world[i] = Eigen::Vector3f(c * d.x() - s * d.y(), s * d.x() + c * d.y(), d.z());
   }
 }
+
+// Standard normal noise at a few ns a sample (std::normal_distribution costs a log and a
+// sqrt per pair and was an eighth of a fleet simulation's time): a table of 4096 standard
+// normal values (drawn once with a fixed seed, then standardised to mean 0, deviation 1)
+// indexed by a xorshift64* stream seeded from the caller's generator, so a sweep is still
+// determined by the robot's seed. Range noise needs its spread, not its far tails: the table
+// reaches about 3.5 deviations.
+class GaussianNoise {
+ public:
+  explicit GaussianNoise(std::mt19937_64& rng) : state_(rng() | 1U) {}
+  /// One N(0, 1) sample.
+  float operator()() {
+    state_ ^= state_ >> 12;
+    state_ ^= state_ << 25;
+    state_ ^= state_ >> 27;
+    return table()[(state_ * 0x2545F4914F6CDD1DULL) >> (64 - kBits)];
+  }
+
+ private:
+  static constexpr int kBits = 12;
+  using Table = std::array<float, std::size_t{1} << kBits>;
+  static const Table& table() {
+    static const Table values = [] {
+      std::mt19937_64 rng(20261214);
+      std::normal_distribution<double> normal;
+      std::array<double, std::size_t{1} << kBits> raw{};
+      double mean = 0.0;
+      for (double& v : raw) mean += (v = normal(rng)) / double(raw.size());
+      double variance = 0.0;
+      for (const double v : raw) variance += (v - mean) * (v - mean) / double(raw.size());
+      Table t{};
+      for (std::size_t i = 0; i < t.size(); ++i) {
+        t[i] = static_cast<float>((raw[i] - mean) / std::sqrt(variance));
+      }
+      return t;
+    }();
+    return values;
+  }
+  std::uint64_t state_;
+};
 
 }  // namespace
 }  // namespace internal
@@ -116,12 +157,14 @@ agent::PointCloud Lidar::scan(const RayCaster& world, const core::Vec3& position
   cloud.sequence = sequence;
   cloud.origin = position + Eigen::AngleAxisd(yaw, core::Vec3::UnitZ()) * config_.offset;
   world.cast_many(cloud.origin, directions, config_.max_range, ranges);
-  std::normal_distribution<double> noise(0.0, config_.range_noise_std);
+  internal::GaussianNoise noise(rng);
   cloud.points.reserve(directions.size());
   for (std::size_t i = 0; i < directions.size(); ++i) {
     if (!(ranges[i] >= config_.min_range && ranges[i] <= config_.max_range)) continue;
     double r = ranges[i];
-    if (config_.range_noise_std > 0.0) r = std::max(config_.min_range, r + noise(rng));
+    if (config_.range_noise_std > 0.0) {
+      r = std::max(config_.min_range, r + config_.range_noise_std * noise());
+    }
     cloud.points.push_back(cloud.origin + r * directions[i].cast<double>());
   }
   return cloud;
@@ -168,11 +211,11 @@ agent::DepthImage DepthCamera::render(const RayCaster& world,
   image.intrinsics = intrinsics_;
   image.world_from_camera = world_from_camera;
   image.depth.assign(optical_rays_.size(), 0.0f);
-  std::normal_distribution<double> noise(0.0, config_.depth_noise_std);
+  internal::GaussianNoise noise(rng);
   for (std::size_t i = 0; i < optical_rays_.size(); ++i) {
     if (!(ranges[i] >= config_.min_range && ranges[i] <= config_.max_range)) continue;
     double z = ranges[i] * optical_rays_[i].z();
-    if (config_.depth_noise_std > 0.0) z = std::max(1e-3, z + noise(rng));
+    if (config_.depth_noise_std > 0.0) z = std::max(1e-3, z + config_.depth_noise_std * noise());
     image.depth[i] = static_cast<float>(z);
   }
   return image;
