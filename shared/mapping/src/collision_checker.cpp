@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <span>
 #include <stdexcept>
 
 namespace adit::mapping {
@@ -35,11 +37,40 @@ bool floor_top(const VoxelGrid& g, const Index3& i) {
   return g.blocked(i) && !g.blocked({i[0], i[1], i[2] + 1});
 }
 
+using Words = std::span<std::uint64_t>;
+
+// out |= `bits` shifted: bit n of out gets bit n + s of `bits` (0 past either end); s may be
+// negative.
+void or_shifted(std::span<const std::uint64_t> bits, std::int64_t s, Words out) {
+  const auto size = static_cast<std::int64_t>(bits.size());
+  const std::int64_t q = s >= 0 ? s / 64 : -((63 - s) / 64);  // floor(s / 64)
+  const auto r = static_cast<int>(s - 64 * q);                // [0, 64)
+  const auto at = [&](std::int64_t k) {
+    return k >= 0 && k < size ? bits[static_cast<std::size_t>(k)] : std::uint64_t{0};
+  };
+  for (std::int64_t k = std::max<std::int64_t>(0, -q - 1); k < std::min(size, size - q); ++k) {
+    const std::uint64_t lo = at(k + q);
+    out[static_cast<std::size_t>(k)] |= r == 0 ? lo : (lo >> r) | (at(k + q + 1) << (64 - r));
+  }
+}
+
+// out = `bits` OR-ed with itself shifted by -reach * step .. reach * step: a dilation along one
+// axis (rows wrap into their neighbours, which only adds bits).
+void dilate(std::span<const std::uint64_t> bits, std::int64_t step, int reach, Words out) {
+  std::copy(bits.begin(), bits.end(), out.begin());
+  for (int k = 1; k <= reach; ++k) {
+    or_shifted(bits, k * step, out);
+    or_shifted(bits, -k * step, out);
+  }
+}
+
 // Non-blocked voxels that carry a ground body as if they were floor: holes of a scanned floor
 // up to CollisionChecker::kMaxFloorGap voxels wide. A voxel is bridged when, along one of four
 // horizontal lines through it (x, y, both diagonals), the floor tops nearest on both sides lie
 // within the gap width and at heights that agree with it within one voxel (one of them on its
 // level, the other on it or one voxel up or down: a sloped floor). Sorted linear indices.
+// Only voxels with a floor top within the gap width and one level are tested (found a word of
+// 64 voxels at a time): most free voxels of a drift are air far from any floor.
 std::vector<std::uint64_t> bridged_floor(const VoxelGrid& g) {
   constexpr int kGap = CollisionChecker::kMaxFloorGap;
   constexpr std::array<std::array<int, 2>, 4> kLines{{{1, 0}, {0, 1}, {1, 1}, {1, -1}}};
@@ -57,10 +88,31 @@ std::vector<std::uint64_t> bridged_floor(const VoxelGrid& g) {
     }
     return {0, false};
   };
+  // Candidates: clear, clear above (a hole under a free feet voxel), a floor top in reach.
+  const std::uint64_t cells = g.cells();
+  const auto layer = static_cast<std::int64_t>(g.size()[0]) * g.size()[1];
+  const std::size_t size = g.words().size();
+  std::vector<std::uint64_t> scratch(4 * size, 0);
+  const Words blocked(scratch.data(), size);
+  const Words above(scratch.data() + size, size);
+  const Words tops(scratch.data() + 2 * size, size);
+  const Words near(scratch.data() + 3 * size, size);
+  std::copy(g.words().begin(), g.words().end(), blocked.begin());
+  for (std::uint64_t n = cells; n < 64 * size; ++n)
+    blocked[n / 64] &= ~(std::uint64_t{1} << (n % 64));
+  or_shifted(blocked, layer, above);
+  if (!g.unknown_is_free()) {  // above the top layer lies unknown space
+    for (std::uint64_t n = cells - static_cast<std::uint64_t>(layer); n < cells; ++n) {
+      above[n / 64] |= std::uint64_t{1} << (n % 64);
+    }
+  }
+  for (std::size_t w = 0; w < size; ++w) tops[w] = blocked[w] & ~above[w];
+  dilate(tops, layer, 1, near);           // a top on the voxel's level or one up or down,
+  dilate(near, 1, kGap, tops);            // within the gap width along x,
+  dilate(tops, g.size()[0], kGap, near);  // and along y
+  for (std::size_t w = 0; w < size; ++w) near[w] &= ~blocked[w] & ~above[w];
   std::vector<std::uint64_t> out;
-  g.for_each_clear([&](const Index3& i) {
-    // A hole voxel under a free feet voxel.
-    if (g.blocked({i[0], i[1], i[2] + 1})) return;
+  g.for_each_set(near, [&](const Index3& i) {
     for (const auto& [dx, dy] : kLines) {
       const auto [a, level_a] = reach(i, dx, dy);
       if (a == 0) continue;
@@ -70,7 +122,7 @@ std::vector<std::uint64_t> bridged_floor(const VoxelGrid& g) {
       return;
     }
   });
-  return out;  // ascending: for_each_clear follows the linear order
+  return out;  // ascending: for_each_set follows the linear order
 }
 
 // Ground body with its feet on level `iz` and its axis at p.x, p.y: supported by a blocked or
@@ -92,8 +144,9 @@ bool stands(const VoxelGrid& g, const std::vector<std::uint64_t>& bridged, const
     for (int y = a[1]; y <= b[1]; ++y) {
       for (int x = a[0]; x <= b[0]; ++x) {
         const Index3 i{x, y, z};
+        if (!g.blocked(i)) continue;
         const Vec3 d = g.centre(i) - p;
-        if (g.blocked(i) && d.x() * d.x() + d.y() * d.y() < reach * reach) return false;
+        if (d.x() * d.x() + d.y() * d.y() < reach * reach) return false;
       }
     }
   }

@@ -6,6 +6,7 @@
 #include <bit>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <vector>
 
 namespace octomap {
@@ -51,21 +52,31 @@ class VoxelGrid {
   [[nodiscard]] Vec3 centre(const Index3& i) const;
   /// Lower corner of voxel `i`, metres.
   [[nodiscard]] Vec3 corner(const Index3& i) const;
-  /// Calls f(i) for every non-blocked voxel i inside the grid, in linear order (skips blocked
-  /// runs a word of 64 voxels at a time).
+  /// Voxels in the grid.
+  [[nodiscard]] std::uint64_t cells() const {
+    return static_cast<std::uint64_t>(size_[0]) * static_cast<std::uint64_t>(size_[1]) *
+           static_cast<std::uint64_t>(size_[2]);
+  }
+  /// The blocked bits: voxel n (linear order) is bit n % 64 of word n / 64; the bits past
+  /// cells() are unspecified.
+  [[nodiscard]] const std::vector<std::uint64_t>& words() const { return bits_; }
+  /// Index of voxel `n` in linear order.
+  [[nodiscard]] Index3 unlinear(std::uint64_t n) const {
+    const auto nx = static_cast<std::uint64_t>(size_[0]);
+    const auto ny = static_cast<std::uint64_t>(size_[1]);
+    return Index3{static_cast<int>(n % nx), static_cast<int>((n / nx) % ny),
+                  static_cast<int>(n / (nx * ny))};
+  }
+  /// Calls f(i) for every voxel i inside the grid whose bit is set in `mask` (laid out as
+  /// words()), in linear order, skipping clear words.
   template <class F>
-  void for_each_clear(F&& f) const {
-    const std::uint64_t cells = static_cast<std::uint64_t>(size_[0]) *
-                                static_cast<std::uint64_t>(size_[1]) *
-                                static_cast<std::uint64_t>(size_[2]);
-    for (std::size_t w = 0; w < bits_.size(); ++w) {
-      for (std::uint64_t clear = ~bits_[w]; clear != 0; clear &= clear - 1) {
-        const std::uint64_t n = 64 * w + static_cast<std::uint64_t>(std::countr_zero(clear));
-        if (n >= cells) return;
-        const auto nx = static_cast<std::uint64_t>(size_[0]);
-        const auto ny = static_cast<std::uint64_t>(size_[1]);
-        f(Index3{static_cast<int>(n % nx), static_cast<int>((n / nx) % ny),
-                 static_cast<int>(n / (nx * ny))});
+  void for_each_set(std::span<const std::uint64_t> mask, F&& f) const {
+    const std::uint64_t n_cells = cells();
+    for (std::size_t w = 0; w < mask.size(); ++w) {
+      for (std::uint64_t set = mask[w]; set != 0; set &= set - 1) {
+        const std::uint64_t n = 64 * w + static_cast<std::uint64_t>(std::countr_zero(set));
+        if (n >= n_cells) return;
+        f(unlinear(n));
       }
     }
   }
