@@ -96,6 +96,34 @@ TEST(OccupancyMap, ScansAndPriorFill) {
   EXPECT_THROW(current.insert_scan(Vec3(0, 0, 0), hit, 0.0), std::invalid_argument);
 }
 
+// Edits refresh inner nodes only where they changed: the tree must equal one whose inner nodes
+// were all recomputed, node for node and at every depth.
+TEST(OccupancyMap, EditsLeaveEveryInnerNodeAsAFullRefreshWould) {
+  OccupancyMap map(0.1);
+  map.set_box(Box{Vec3(-8, -8, -1), Vec3(8, 8, 0)}, Occupancy::kOccupied);  // spans octants
+  map.set_box(Box{Vec3(-8, -8, 0), Vec3(8, 8, 3)}, Occupancy::kFree);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-6.0, 6.0);
+  for (int scan = 0; scan < 6; ++scan) {
+    const Vec3 origin(u(rng), u(rng), 1.5);
+    std::vector<Vec3> points;
+    for (int i = 0; i < 300; ++i) points.push_back(origin + Vec3(u(rng), u(rng), 0.1 * u(rng)));
+    map.insert_scan(origin, points, 4.0);
+    map.set(Vec3(u(rng), u(rng), 2.0), scan % 2 ? Occupancy::kOccupied : Occupancy::kUnknown);
+  }
+  octomap::OcTree full(map.tree());
+  full.updateInnerOccupancy();
+  std::size_t nodes = 0;
+  for (auto a = map.tree().begin_tree(), b = full.begin_tree(); a != map.tree().end_tree();
+       ++a, ++b) {
+    ASSERT_EQ(a.getKey(), b.getKey());
+    ASSERT_EQ(a.getDepth(), b.getDepth());
+    ASSERT_EQ(a->getLogOdds(), b->getLogOdds()) << "depth " << a.getDepth();
+    ++nodes;
+  }
+  EXPECT_EQ(nodes, full.calcNumNodes());
+}
+
 TEST(OccupancyMap, BtAndOtRoundTripByteExact) {
   const OccupancyMap map = small_map();
   for (const MapFormat format : {MapFormat::kBt, MapFormat::kOt}) {

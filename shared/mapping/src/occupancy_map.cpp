@@ -4,6 +4,8 @@
 
 #include <octomap/OcTree.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -210,6 +212,42 @@ octomap::OcTreeKey key_of(const octomap::OcTree& tree, const Vec3& p, std::strin
   return key;
 }
 
+// The key of `p` on each axis, clamped into the key range.
+octomap::OcTreeKey clamped_key(const octomap::OcTree& tree, const Vec3& p) {
+  octomap::OcTreeKey key;
+  for (int a = 0; a < 3; ++a) {
+    const double k = std::floor(p[a] / tree.getResolution()) + 32768.0;
+    key[a] = static_cast<octomap::key_type>(std::clamp(k, 0.0, 65535.0));
+  }
+  return key;
+}
+
+// Inner-node occupancy (max of the children) refreshed under `node` (depth `depth`, lowest key
+// `base`) for the subtrees that overlap the key box [lo, hi]: what a lazy update there left
+// stale, at the cost of that region rather than of the whole tree.
+void update_inner(octomap::OcTree& tree, octomap::OcTreeNode* node, unsigned depth,
+                  const std::array<unsigned, 3>& base, const octomap::OcTreeKey& lo,
+                  const octomap::OcTreeKey& hi) {
+  if (!tree.nodeHasChildren(node)) return;
+  const unsigned half = 1U << (tree.getTreeDepth() - depth - 1);  // a child's size, keys
+  for (unsigned i = 0; i < 8; ++i) {
+    if (!tree.nodeChildExists(node, i)) continue;
+    std::array<unsigned, 3> child = base;
+    bool overlaps = true;
+    for (unsigned a = 0; a < 3; ++a) {
+      if ((i >> a) & 1U) child[a] += half;
+      overlaps = overlaps && child[a] <= hi[a] && lo[a] < child[a] + half;
+    }
+    if (overlaps) update_inner(tree, tree.getNodeChild(node, i), depth + 1, child, lo, hi);
+  }
+  node->updateOccupancyChildren();
+}
+
+void update_inner(octomap::OcTree& tree, const octomap::OcTreeKey& lo,
+                  const octomap::OcTreeKey& hi) {
+  if (tree.getRoot() != nullptr) update_inner(tree, tree.getRoot(), 0, {0, 0, 0}, lo, hi);
+}
+
 void set_key(octomap::OcTree& tree, const octomap::OcTreeKey& key, Occupancy state) {
   switch (state) {
     case Occupancy::kOccupied: tree.setNodeValue(key, tree.getClampingThresMaxLog(), true); break;
@@ -221,8 +259,9 @@ void set_key(octomap::OcTree& tree, const octomap::OcTreeKey& key, Occupancy sta
 }  // namespace
 
 void OccupancyMap::set(const Vec3& p, Occupancy state) {
-  set_key(*tree_, key_of(*tree_, p, "map.set point"), state);
-  tree_->updateInnerOccupancy();
+  const octomap::OcTreeKey key = key_of(*tree_, p, "map.set point");
+  set_key(*tree_, key, state);
+  update_inner(*tree_, key, key);
 }
 
 void OccupancyMap::set_box(const Box& box, Occupancy state) {
@@ -239,7 +278,7 @@ void OccupancyMap::set_box(const Box& box, Occupancy state) {
       }
     }
   }
-  tree_->updateInnerOccupancy();
+  update_inner(*tree_, lo, hi);
 }
 
 void OccupancyMap::insert_scan(const Vec3& origin, std::span<const Vec3> points,
@@ -260,7 +299,9 @@ void OccupancyMap::insert_scan(const Vec3& origin, std::span<const Vec3> points,
       octomap::point3d(static_cast<float>(origin.x()), static_cast<float>(origin.y()),
                        static_cast<float>(origin.z())),
       max_range_m, true, true);
-  tree_->updateInnerOccupancy();
+  // Every ray, capped at max_range_m, stays in the cube of that half-width around the origin.
+  const Vec3 reach = Vec3::Constant(max_range_m + tree_->getResolution());
+  update_inner(*tree_, clamped_key(*tree_, origin - reach), clamped_key(*tree_, origin + reach));
 }
 
 void OccupancyMap::fill_unknown_from(const OccupancyMap& prior) {
