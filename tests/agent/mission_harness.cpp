@@ -96,19 +96,22 @@ MissionHarness::MissionHarness(const ScenarioData& data, HarnessOptions options)
     robots_.push_back(std::move(h));
   }
   tick_times_.resize(robots_.size());
-  if (robots_.size() > 1) {
-    threads_ = std::make_unique<LockstepThreads>(robots_.size(), [this](std::size_t i) {
-      HarnessRobot& r = robots_[i];
-      r.agent->step();
-      tick_times_[i].push_back(r.agent->executor().trace().planning_s);
-      r.robot->wait_until(next_step_s_);
-    });
+  if (robots_.size() > 1 && options.threads) {
+    threads_ =
+        std::make_unique<LockstepThreads>(robots_.size(), [this](std::size_t i) { step_robot(i); });
   }
 }
 
 MissionHarness::~MissionHarness() {
   threads_.reset();
   for (auto& r : robots_) r.agent.reset();
+}
+
+void MissionHarness::step_robot(std::size_t i) {
+  HarnessRobot& r = robots_[i];
+  r.agent->step();
+  tick_times_[i].push_back(r.agent->executor().trace().planning_s);
+  r.robot->wait_until(next_step_s_);
 }
 
 std::vector<double> MissionHarness::tick_times() const {
@@ -137,10 +140,7 @@ void MissionHarness::step() {
   if (threads_) {
     threads_->run();
   } else {
-    HarnessRobot& r = robots_.front();
-    r.agent->step();
-    tick_times_.front().push_back(r.agent->executor().trace().planning_s);
-    r.robot->wait_until(next_step_s_);
+    for (std::size_t i = 0; i < robots_.size(); ++i) step_robot(i);
   }
   if (refreshing_ && now() >= next_refresh_s_) {
     next_refresh_s_ = now() + 1.0;

@@ -3,8 +3,9 @@
 // One or more agents and the dispatcher in one process over an InMemoryBus, on simulated
 // robots in a generated scenario, stepped in lockstep on the simulated clock (as fast as the
 // CPU allows; no host-time sleeps). With several robots each robot's agent tick and
-// simulation step run on a thread of its own - as each adit-agent process would - and the
-// threads meet at a barrier every period. Shared by test_agent and bench_agent.
+// simulation step run on a thread of its own (unless HarnessOptions::threads is off) - as
+// each adit-agent process would - and the threads meet at a barrier every period. Shared by
+// test_agent and bench_agent.
 
 #include "adit/agent/agent.hpp"
 #include "adit/server/dispatcher.hpp"
@@ -45,6 +46,7 @@ struct HarnessOptions {
   std::vector<std::pair<std::size_t, std::size_t>> robot_tasks{{0, 0}};  ///< (robot, task)
   std::uint64_t seed{1};
   double stall_timeout_s{90.0};  ///< AgentConfig::stall_timeout_s
+  bool threads{true};            ///< each robot on a thread of its own (else all on the caller's)
 };
 
 /// Runs `work(i)` for i in [0, n) on n threads of their own, all at once, each time `run()` is
@@ -100,6 +102,8 @@ class MissionHarness {
   [[nodiscard]] std::vector<double> tick_times() const;
 
  private:
+  void step_robot(std::size_t i);  // agent tick, then the robot's clock to next_step_s_
+
   const ScenarioData& data_;
   wire::InMemoryNetwork network_;
   std::unique_ptr<wire::InMemoryBus> server_bus_;

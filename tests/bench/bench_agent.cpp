@@ -54,9 +54,12 @@ void BM_NominalOneAgent(benchmark::State& state) {
   run_mission(state, "nominal", HarnessOptions{}, 300.0);
 }
 
+// Arg 1: each agent and its robot on a thread of its own (as separate adit-agent processes
+// would run); arg 0: all three on one thread (the baseline).
 void BM_MineThreeAgents(benchmark::State& state) {
   const auto& data = scenario_data("mine");
   HarnessOptions options;
+  options.threads = state.range(0) != 0;
   options.robot_tasks.clear();
   std::size_t task = 0;
   for (std::size_t r = 0; r < data.scenario.robots.size() && options.robot_tasks.size() < 3; ++r) {
@@ -87,7 +90,7 @@ void BM_SimulatorOnly(benchmark::State& state) {
 
 BENCHMARK(BM_SimulatorOnly)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK(BM_NominalOneAgent)->Iterations(1)->Unit(benchmark::kSecond);
-BENCHMARK(BM_MineThreeAgents)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_MineThreeAgents)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kSecond);
 
 }  // namespace
 
