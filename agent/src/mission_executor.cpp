@@ -145,7 +145,8 @@ MissionExecutor::MissionExecutor(RobotBackend& robot, AgentConfig config)
 MissionExecutor::~MissionExecutor() = default;
 
 void MissionExecutor::add_map(const core::MapBlob& map) {
-  (void)mapping::OccupancyMap::from_blob(map);  // validates checksum, format and bytes
+  if (core::parse_observed_map_id(map.map_id)) return;  // another robot's, for the server
+  (void)mapping::OccupancyMap::from_blob(map);          // validates checksum, format and bytes
   maps_[{map.map_id, map.version}] = map;
 }
 
@@ -821,7 +822,7 @@ ExecutorOutput MissionExecutor::finish(core::ResultStatus status, std::string re
   r.adaptive_share = t.inspect_ticks > 0 ? double(t.adaptive_ticks) / double(t.inspect_ticks) : 0.0;
   out.result = std::move(r);
   out.observed_map = t.current.to_blob(
-      t.assignment.map_id + "/observed/" + config_.robot_id + "/" + t.assignment.assignment_id,
+      core::observed_map_id({t.assignment.map_id, config_.robot_id, t.assignment.assignment_id}),
       t.assignment.map_version);
   return out;
 }

@@ -71,10 +71,9 @@ Dispatcher::Dispatcher(wire::Bus& bus) : bus_(bus) {
     with_record(a.assignment_id, [&](AssignmentRecord& r) { r.acks.push_back(a); });
   }));
   subscriptions_.push_back(bus_.subscribe_map([=](const core::MapBlob& m) {
-    // Observed maps are named "<map>/observed/<robot>/<assignment>".
-    const auto slash = m.map_id.rfind('/');
-    if (m.map_id.find("/observed/") == std::string::npos || slash == std::string::npos) return;
-    with_record(m.map_id.substr(slash + 1), [&](AssignmentRecord& r) { r.observed_map = m; });
+    const auto observed = core::parse_observed_map_id(m.map_id);
+    if (!observed) return;
+    with_record(observed->assignment_id, [&](AssignmentRecord& r) { r.observed_map = m; });
   }));
 }
 

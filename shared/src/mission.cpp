@@ -51,4 +51,24 @@ std::string_view to_string(ErrorCode v) {
   return "unknown";
 }
 
+namespace {
+constexpr std::string_view kObserved = "/observed/";
+}  // namespace
+
+std::string observed_map_id(const ObservedMapId& parts) {
+  return parts.map_id + std::string(kObserved) + parts.robot_id + "/" + parts.assignment_id;
+}
+
+std::optional<ObservedMapId> parse_observed_map_id(std::string_view id) {
+  const std::size_t at = id.rfind(kObserved);
+  if (at == std::string_view::npos || at == 0) return std::nullopt;
+  const std::string_view rest = id.substr(at + kObserved.size());
+  const std::size_t slash = rest.find('/');
+  if (slash == 0 || slash == std::string_view::npos || slash + 1 == rest.size()) {
+    return std::nullopt;
+  }
+  return ObservedMapId{std::string(id.substr(0, at)), std::string(rest.substr(0, slash)),
+                       std::string(rest.substr(slash + 1))};
+}
+
 }  // namespace adit::core

@@ -65,11 +65,20 @@ TEST_P(Refusal, BadAssignmentIsRefusedWithReason) {
       a.view_plan[2].position.y() = std::numeric_limits<double>::quiet_NaN();
       fragment = "view_plan[2]";
       break;
-    default:
+    case 2:
       a.map_version = 99;
       expected = ErrorCode::kUnknownMap;
       fragment = "version 99";
       break;
+    default: {  // the agents ignore maps robots observed: those are for the server
+      adit::core::MapBlob observed = h.data().historical;
+      observed.map_id = adit::core::observed_map_id({observed.map_id, "other-robot", "a-1"});
+      h.dispatcher().publish_map(observed);
+      a.map_id = observed.map_id;
+      expected = ErrorCode::kUnknownMap;
+      fragment = "observed/other-robot";
+      break;
+    }
   }
   h.dispatcher().assign(a);
   // An unknown map version is refused after the agent waited map_wait_s (link clock).
@@ -88,9 +97,10 @@ TEST_P(Refusal, BadAssignmentIsRefusedWithReason) {
   EXPECT_FALSE(h.robot(0).agent->executor().busy());
 }
 
-INSTANTIATE_TEST_SUITE_P(Agent, Refusal, ::testing::Values(0, 1, 2), [](const auto& info) {
-  return std::string(info.param == 0 ? "EmptyPlan" : info.param == 1 ? "NanPose" : "UnknownMap");
-});
+constexpr const char* kRefusalNames[] = {"EmptyPlan", "NanPose", "UnknownMap", "AnObservedMap"};
+
+INSTANTIATE_TEST_SUITE_P(Agent, Refusal, ::testing::Values(0, 1, 2, 3),
+                         [](const auto& info) { return std::string(kRefusalNames[info.param]); });
 
 TEST(Agent, RevokeStopsTheTaskAndAnOlderEpochIsIgnored) {
   MissionHarness h(scenario_data("nominal"), {});

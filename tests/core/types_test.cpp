@@ -1,6 +1,7 @@
 #include "adit/core/camera.hpp"
 #include "adit/core/checksum.hpp"
 #include "adit/core/geometry.hpp"
+#include "adit/core/mission.hpp"
 #include "adit/core/platform.hpp"
 #include "adit/core/polygon.hpp"
 
@@ -88,6 +89,21 @@ TEST(Geometry, PathLengthWrapAngleAndValidation) {
               1e-12);
   expect_invalid([] { require_valid_path({}, "global path"); }, "global path");
   expect_invalid([] { require_valid_path({{0, 0, INFINITY}}, "local path"); }, "local path[0]");
+}
+
+TEST(ObservedMapId, RoundTripsAndRejectsOtherIds) {
+  const core::ObservedMapId parts{"mine/level-2", "spot-1", "mission-7/task-3"};
+  const std::string id = core::observed_map_id(parts);
+  EXPECT_EQ(id, "mine/level-2/observed/spot-1/mission-7/task-3");
+  const auto back = core::parse_observed_map_id(id);
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->map_id, parts.map_id);
+  EXPECT_EQ(back->robot_id, parts.robot_id);
+  EXPECT_EQ(back->assignment_id, parts.assignment_id);
+  for (const char* other : {"mine", "mine/observed", "/observed/r/a", "mine/observed/r",
+                            "mine/observed/r/", "mine/observed//a"}) {
+    EXPECT_FALSE(core::parse_observed_map_id(other)) << other;
+  }
 }
 
 TEST(Checksum, KnownFnv1aValuesAndSensitivityToOneBit) {

@@ -5,6 +5,7 @@
 #include "adit/core/platform.hpp"
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -139,5 +140,17 @@ struct MapBlob {
   std::vector<std::uint8_t> bytes;
   std::uint64_t checksum{0};  ///< core::checksum64 of `bytes`
 };
+
+/// The parts of the id of a map a robot sends back at the end of an assignment.
+struct ObservedMapId {
+  std::string map_id;  ///< the map the assignment ran on
+  std::string robot_id;
+  std::string assignment_id;
+};
+/// "<map_id>/observed/<robot_id>/<assignment_id>": the id of the map `robot_id` observed
+/// during `assignment_id` (a robot id must not contain '/').
+[[nodiscard]] std::string observed_map_id(const ObservedMapId& parts);
+/// The parts of an id made by observed_map_id; nullopt for any other map id.
+[[nodiscard]] std::optional<ObservedMapId> parse_observed_map_id(std::string_view id);
 
 }  // namespace adit::core
