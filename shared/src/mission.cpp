@@ -51,4 +51,14 @@ std::string_view to_string(ErrorCode v) {
   return "unknown";
 }
 
+std::string_view to_string(DropReason v) {
+  switch (v) {
+    case DropReason::kInCollision: return "in_collision";
+    case DropReason::kUnreachable: return "unreachable";
+    case DropReason::kNoProgress: return "no_progress";
+    case DropReason::kOther: return "other";
+  }
+  return "unknown";
+}
+
 }  // namespace adit::core

@@ -8,8 +8,10 @@ adit_add_test(test_wire_dds OWN_MAIN
   LIBS adit::wire adit::idl fastrtps)
 
 adit_add_test(test_wire_bus
-  SOURCES bus_contract_test.cpp presence_map_unit_test.cpp
+  SOURCES bus_contract_test.cpp convert_test.cpp presence_map_unit_test.cpp
   LIBS adit::wire adit::idl fastrtps)
+# The conversion test calls internal::to_idl / from_idl directly (idl/wire/src/convert.hpp).
+target_include_directories(test_wire_bus PRIVATE ${PROJECT_SOURCE_DIR}/idl/wire/src)
 
 adit_add_test(test_wire_multiprocess OWN_MAIN
   SOURCES multi_process_test.cpp

@@ -168,6 +168,7 @@ TEST_P(BusContract, EveryRecordTypeArrivesIntact) {
   EXPECT_EQ(ps[0].views_visited, 7u);
   EXPECT_EQ(ps[0].views_planned, 50u);
   EXPECT_DOUBLE_EQ(ps[0].path_length, 12.5);
+  EXPECT_EQ(ps[0].views_dropped, 2u);
 
   ASSERT_TRUE(results.wait_count(1));
   const auto r = results.items().front();
@@ -175,6 +176,14 @@ TEST_P(BusContract, EveryRecordTypeArrivesIntact) {
   EXPECT_EQ(r.reason, "rockfall blocks the drift");
   EXPECT_DOUBLE_EQ(r.adaptive_share, 0.4);
   EXPECT_DOUBLE_EQ(r.min_utility, 0.2);
+  const auto sent = test::sample_result("r1");
+  EXPECT_EQ(r.views_dropped, 4u);
+  ASSERT_EQ(r.dropped.size(), sent.dropped.size());
+  for (std::size_t i = 0; i < r.dropped.size(); ++i) {
+    EXPECT_EQ(r.dropped[i].plan_index, sent.dropped[i].plan_index) << i;
+    EXPECT_EQ(r.dropped[i].reason, sent.dropped[i].reason) << i;
+    EXPECT_EQ(r.dropped[i].detail, sent.dropped[i].detail) << i;
+  }
 
   ASSERT_TRUE(commands.wait_count(1));
   EXPECT_EQ(commands.items().front().kind, core::CommandKind::kReturnHome);
@@ -300,6 +309,36 @@ TEST_P(BusContract, RecordsThatDoNotFitTheWireAreRefusedNamingTheField) {
   auto map = test::make_map("m", 1, 100);
   map.checksum ^= 1;
   EXPECT_THROW(bus->publish(map), std::invalid_argument);
+
+  // Dropped views: at most 4096 (as many as view poses), details of at most 256 bytes, a
+  // count that matches the list and plan indices inside the plan.
+  const auto refused = [&](const core::TaskResult& r, const std::string& field) {
+    try {
+      bus->publish(r);
+      ADD_FAILURE() << "accepted a result with a bad " << field;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  auto many = test::sample_result("r1");
+  many.views_planned = 5000;
+  many.dropped.assign(4097, {1, core::DropReason::kUnreachable, "held"});
+  many.views_dropped = 4097;
+  refused(many, "TaskResult.dropped has 4097 entries; at most 4096");
+  auto long_detail = test::sample_result("r1");
+  long_detail.dropped[1].detail.assign(257, 'x');
+  refused(long_detail, "TaskResult.dropped.detail");
+  auto miscounted = test::sample_result("r1");
+  miscounted.views_dropped = 3;
+  refused(miscounted, "TaskResult.views_dropped");
+  auto outside = test::sample_result("r1");
+  outside.dropped[2].plan_index = 50;
+  refused(outside, "TaskResult.dropped.plan_index 50");
+  auto most = test::sample_result("r1");
+  most.views_planned = 4096;
+  most.dropped.assign(4096, {4095, core::DropReason::kNoProgress, std::string(256, 'y')});
+  most.views_dropped = 4096;
+  EXPECT_NO_THROW(bus->publish(most));
 }
 
 TEST_P(BusContract, NoHandlerCallAfterTheSubscriptionEnds) {

@@ -152,6 +152,7 @@ inline core::ProgressSample sample_progress(const std::string& robot, std::uint6
   v.views_visited = 7;
   v.views_planned = 50;
   v.path_length = 12.5;
+  v.views_dropped = 2;
   return v;
 }
 
@@ -171,6 +172,11 @@ inline core::TaskResult sample_result(const std::string& robot) {
   v.min_utility = 0.2;
   v.rms_distance_error = 0.15;
   v.adaptive_share = 0.4;
+  v.dropped = {{17, core::DropReason::kInCollision, "in collision and no free position within 1 m"},
+               {3, core::DropReason::kUnreachable, "not reachable safely: held 3.0 s"},
+               {49, core::DropReason::kNoProgress, "no progress toward it for 90.0 s"},
+               {0, core::DropReason::kOther, std::string(256, 'd')}};
+  v.views_dropped = 4;
   return v;
 }
 

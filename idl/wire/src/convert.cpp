@@ -198,6 +198,7 @@ msg::Progress to_idl(const core::ProgressSample& v) {
   m.views_visited(v.views_visited);
   m.views_planned(v.views_planned);
   m.path_length(v.path_length);
+  m.views_dropped(v.views_dropped);
   return m;
 }
 
@@ -220,6 +221,7 @@ core::ProgressSample from_idl(const msg::Progress& m) {
   v.views_visited = m.views_visited();
   v.views_planned = m.views_planned();
   v.path_length = m.path_length();
+  v.views_dropped = m.views_dropped();
   return v;
 }
 
@@ -240,6 +242,15 @@ msg::TaskResult to_idl(const core::TaskResult& v) {
   m.min_utility(v.min_utility);
   m.rms_distance_error(v.rms_distance_error);
   m.adaptive_share(v.adaptive_share);
+  m.views_dropped(v.views_dropped);
+  m.dropped().reserve(v.dropped.size());
+  for (const auto& d : v.dropped) {
+    msg::DroppedView w;
+    w.plan_index(d.plan_index);
+    w.reason(enum_to<msg::DropReason>(d.reason));
+    w.detail(d.detail);
+    m.dropped().push_back(std::move(w));
+  }
   return m;
 }
 
@@ -259,6 +270,19 @@ core::TaskResult from_idl(const msg::TaskResult& m) {
   v.min_utility = m.min_utility();
   v.rms_distance_error = m.rms_distance_error();
   v.adaptive_share = m.adaptive_share();
+  v.views_dropped = m.views_dropped();
+  if (m.dropped().size() > kMaxDroppedViews) {
+    throw std::invalid_argument("TaskResult.dropped has " + std::to_string(m.dropped().size()) +
+                                " entries; at most " + std::to_string(kMaxDroppedViews));
+  }
+  v.dropped.reserve(m.dropped().size());
+  for (std::size_t i = 0; i < m.dropped().size(); ++i) {
+    const msg::DroppedView& w = m.dropped()[i];
+    const std::string field = "TaskResult.dropped[" + std::to_string(i) + "].reason";
+    v.dropped.push_back(core::DroppedView{
+        w.plan_index(), enum_from(w.reason(), core::DropReason::kOther, field.c_str()),
+        w.detail().to_string()});
+  }
   return v;
 }
 

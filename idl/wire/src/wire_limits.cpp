@@ -68,6 +68,23 @@ void check_fits(const core::TaskResult& v) {
   id(v.robot_id, "TaskResult.robot_id");
   id(v.assignment_id, "TaskResult.assignment_id");
   bounded(v.reason, kTextBound, "TaskResult.reason");
+  if (v.dropped.size() > kMaxDroppedViews) {
+    throw std::invalid_argument("TaskResult.dropped has " + std::to_string(v.dropped.size()) +
+                                " entries; at most " + std::to_string(kMaxDroppedViews));
+  }
+  if (v.views_dropped != v.dropped.size()) {
+    throw std::invalid_argument("TaskResult.views_dropped is " + std::to_string(v.views_dropped) +
+                                "; it must equal the " + std::to_string(v.dropped.size()) +
+                                " entries of TaskResult.dropped");
+  }
+  for (const auto& d : v.dropped) {
+    bounded(d.detail, kDetailBound, "TaskResult.dropped.detail");
+    if (d.plan_index >= v.views_planned) {
+      throw std::invalid_argument("TaskResult.dropped.plan_index " + std::to_string(d.plan_index) +
+                                  " must be below views_planned " +
+                                  std::to_string(v.views_planned));
+    }
+  }
 }
 
 void check_fits(const core::Command& v) { id(v.robot_id, "Command.robot_id"); }

@@ -14,6 +14,8 @@ inline constexpr std::size_t kTextBound = 1024;  ///< string<1024>
 inline constexpr std::size_t kFormatBound = 16;  ///< string<16>
 inline constexpr std::size_t kMaxRoiVertices = 256;
 inline constexpr std::size_t kMaxViewPoses = 4096;
+inline constexpr std::size_t kMaxDroppedViews = 4096;  ///< sequence<DroppedView, 4096>
+inline constexpr std::size_t kDetailBound = 256;       ///< DroppedView.detail string<256>
 
 /// Each throws std::invalid_argument naming the field that does not fit and its bound.
 void check_fits(const core::RobotInfo& v);

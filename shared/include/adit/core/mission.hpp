@@ -29,11 +29,20 @@ enum class CommandKind { kPause, kResume, kAbort, kReturnHome };
 /// Reply codes on the wire (command acknowledgements, refusals).
 enum class ErrorCode { kOk, kInvalidArgument, kStaleEpoch, kUnknownMap, kBusy, kInternal };
 
+/// Why the agent dropped a view pose of the plan.
+enum class DropReason {
+  kInCollision,  ///< UpdatePlan: in collision in the current map, no free pose nearby
+  kUnreachable,  ///< held with no clear pose toward it (not reachable safely)
+  kNoProgress,   ///< no pose visited or dropped for the stall timeout
+  kOther,        ///< any other cause (the detail says which)
+};
+
 [[nodiscard]] std::string_view to_string(TrackingMode v);
 [[nodiscard]] std::string_view to_string(TaskPhase v);
 [[nodiscard]] std::string_view to_string(ResultStatus v);
 [[nodiscard]] std::string_view to_string(CommandKind v);
 [[nodiscard]] std::string_view to_string(ErrorCode v);
+[[nodiscard]] std::string_view to_string(DropReason v);
 
 /// What a robot announces about itself (agent -> server, latched).
 struct RobotInfo {
@@ -93,7 +102,15 @@ struct ProgressSample {
   double rmse_after{0.0};              ///< after alignment, m
   std::uint32_t views_visited{0};
   std::uint32_t views_planned{0};
-  double path_length{0.0};  ///< travelled so far in this assignment, m
+  double path_length{0.0};         ///< travelled so far in this assignment, m
+  std::uint32_t views_dropped{0};  ///< view poses dropped so far (not visited, given up)
+};
+
+/// One view pose the agent gave up on (in TaskResult::dropped).
+struct DroppedView {
+  std::uint32_t plan_index{0};  ///< index in the assignment's view plan
+  DropReason reason{DropReason::kOther};
+  std::string detail;  ///< human-readable, e.g. "in collision and no free position within 1 m"
 };
 
 /// How an assignment ended (agent -> server, latched).
@@ -111,7 +128,9 @@ struct TaskResult {
   double mean_utility{0.0};
   double min_utility{0.0};
   double rms_distance_error{0.0};
-  double adaptive_share{0.0};  ///< share of ticks in adaptive mode, [0, 1]
+  double adaptive_share{0.0};        ///< share of ticks in adaptive mode, [0, 1]
+  std::uint32_t views_dropped{0};    ///< view poses dropped (== dropped.size())
+  std::vector<DroppedView> dropped;  ///< each dropped view pose, in the order dropped
 };
 
 /// A control command (server -> agent).
