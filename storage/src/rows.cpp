@@ -141,6 +141,7 @@ core::ProgressSample progress_row(const Query& q, int c) {
   s.views_visited = static_cast<std::uint32_t>(q.int64(c + 17));
   s.views_planned = static_cast<std::uint32_t>(q.int64(c + 18));
   s.path_length = nan_column(q, c + 19);
+  s.views_dropped = static_cast<std::uint32_t>(q.int64(c + 20));
   return s;
 }
 
@@ -161,7 +162,22 @@ std::optional<core::TaskResult> result_row(const Query& q, int c, const Assignme
   r.min_utility = nan_column(q, c + 8);
   r.rms_distance_error = nan_column(q, c + 9);
   r.adaptive_share = nan_column(q, c + 10);
+  r.views_dropped = static_cast<std::uint32_t>(q.int64(c + 11));
   return r;
+}
+
+std::vector<core::DroppedView> dropped_views(Connection& c, std::string_view assignment_id) {
+  Query q(
+      c.prepare("SELECT d.plan_index, d.reason, d.detail FROM assignments a"
+                " JOIN dropped_views d ON d.assignment = a.id WHERE a.assignment_id = ? ORDER BY "
+                "d.position"));
+  q.bind(1, assignment_id);
+  std::vector<core::DroppedView> out;
+  while (q.step()) {
+    out.push_back(core::DroppedView{static_cast<std::uint32_t>(q.int64(0)),
+                                    enum_column<core::DropReason>(q, 1, 4), q.text(2)});
+  }
+  return out;
 }
 
 }  // namespace adit::storage::internal

@@ -205,8 +205,25 @@ CREATE TABLE map_changes (
 );
 )sql";
 
-constexpr std::array<const char*, SqliteStore::kSchemaVersion> kMigrations{kMigration1,
-                                                                           kMigration2};
+// v3: dropped view poses. Progress and results carry a views_dropped count (rows stored
+// before v3 read 0: their results' reason text says what was dropped), and each result's
+// dropped views - plan index, reason (core::DropReason) and detail, in the order dropped -
+// go into dropped_views, written in the result's transaction.
+constexpr const char* kMigration3 = R"sql(
+ALTER TABLE progress ADD COLUMN views_dropped INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE results ADD COLUMN views_dropped INTEGER NOT NULL DEFAULT 0;
+CREATE TABLE dropped_views (
+  assignment INTEGER NOT NULL REFERENCES results(assignment),
+  position INTEGER NOT NULL,
+  plan_index INTEGER NOT NULL,
+  reason INTEGER NOT NULL,
+  detail TEXT NOT NULL,
+  PRIMARY KEY (assignment, position)
+) WITHOUT ROWID;
+)sql";
+
+constexpr std::array<const char*, SqliteStore::kSchemaVersion> kMigrations{kMigration1, kMigration2,
+                                                                           kMigration3};
 
 [[noreturn]] void refuse(StorageErrorKind kind, const std::string& why) {
   throw StorageError(kind, why);

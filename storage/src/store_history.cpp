@@ -44,6 +44,14 @@ constexpr const char* kSpatialFrom =
     " AND (?9 IS NULL OR (p.x - ?10) * (p.x - ?10) + (p.y - ?11) * (p.y - ?11)"
     " + (p.z - ?12) * (p.z - ?12) <= ?9 * ?9)";
 
+// Reads the dropped views of each run with a result (a second query per run of the page).
+PageOf<TaskRun> with_dropped_views(Connection& c, PageOf<TaskRun> runs) {
+  for (auto& run : runs.items) {
+    if (run.result) run.result->dropped = internal::dropped_views(c, run.result->assignment_id);
+  }
+  return runs;
+}
+
 void bind_spatial(Query& q, const SpatialQuery& s) {
   const Box& b = s.bounds();
   const core::Vec3 c = 0.5 * (b.min + b.max);
@@ -62,7 +70,27 @@ PageOf<TaskRun> SqliteStore::task_runs(std::int64_t task_id, Page page) const {
     Query q(c.prepare(sql.c_str()));
     q.bind(1, task_id);
     internal::bind_page(q, 2, page);
-    return internal::collect<TaskRun>(q, page, run_row);
+    return with_dropped_views(c, internal::collect<TaskRun>(q, page, run_row));
+  });
+}
+
+PageOf<DroppedViewHit> SqliteStore::task_dropped_views(std::int64_t task_id, Page page) const {
+  static const std::string sql =
+      "SELECT a.assignment_id, a.robot_id, r.recorded_s, d.plan_index, d.reason, d.detail"
+      " FROM assignments a JOIN results r ON r.assignment = a.id"
+      " JOIN dropped_views d ON d.assignment = a.id WHERE a.task_id = ?"
+      " ORDER BY d.plan_index, r.recorded_s, a.id LIMIT ? OFFSET ?";
+  internal::check_page(page);
+  return impl_->read([&](Connection& c) {
+    Query q(c.prepare(sql.c_str()));
+    q.bind(1, task_id);
+    internal::bind_page(q, 2, page);
+    return internal::collect<DroppedViewHit>(q, page, [](const Query& r) {
+      return DroppedViewHit{
+          r.text(0), r.text(1), r.real(2),
+          core::DroppedView{static_cast<std::uint32_t>(r.int64(3)),
+                            internal::enum_column<core::DropReason>(r, 4, 4), r.text(5)}};
+    });
   });
 }
 
@@ -76,7 +104,7 @@ PageOf<TaskRun> SqliteStore::robot_runs(std::string_view robot_id, bool failures
     Query q(c.prepare(sql.c_str()));
     q.bind(1, robot_id).bind(4, failures_only ? 1 : 0);
     internal::bind_page(q, 2, page);
-    return internal::collect<TaskRun>(q, page, run_row);
+    return with_dropped_views(c, internal::collect<TaskRun>(q, page, run_row));
   });
 }
 

@@ -143,15 +143,22 @@ inline constexpr const char* kAssignmentColumns =
 inline constexpr const char* kProgressColumns =
     "a.robot_id, a.assignment_id, p.epoch, p.seq, p.stamp_s, p.phase, p.x, p.y, p.z, p.yaw, "
     "p.mode, p.gamma_s, p.viewing_distance, p.viewing_distance_error, p.utility, "
-    "p.rmse_before, p.rmse_after, p.views_visited, p.views_planned, p.path_length";
+    "p.rmse_before, p.rmse_after, p.views_visited, p.views_planned, p.path_length, "
+    "p.views_dropped";
 [[nodiscard]] core::ProgressSample progress_row(const Query& q, int first);
 
 /// Column list and reader of a result row (alias `r`; NULL status column: no result).
 inline constexpr const char* kResultColumns =
     "r.status, r.epoch, r.reason, r.duration_s, r.path_length, r.views_visited, "
-    "r.views_planned, r.mean_utility, r.min_utility, r.rms_distance_error, r.adaptive_share";
+    "r.views_planned, r.mean_utility, r.min_utility, r.rms_distance_error, r.adaptive_share, "
+    "r.views_dropped";
+/// The result's dropped views are not read here: see dropped_views().
 [[nodiscard]] std::optional<core::TaskResult> result_row(const Query& q, int first,
                                                          const AssignmentRecord& a);
+
+/// The dropped views of the result of `assignment_id`, in the order dropped.
+[[nodiscard]] std::vector<core::DroppedView> dropped_views(Connection& c,
+                                                           std::string_view assignment_id);
 
 }  // namespace internal
 }  // namespace adit::storage

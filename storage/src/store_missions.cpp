@@ -378,15 +378,16 @@ ProgressBatchResult SqliteStore::append_progress(std::span<const core::ProgressS
       Query q(c.prepare(
           "INSERT OR IGNORE INTO progress (assignment, task_id, epoch, seq, stamp_s, phase, x, y, "
           "z, yaw, mode, gamma_s, viewing_distance, viewing_distance_error, utility, rmse_before, "
-          "rmse_after, views_visited, views_planned, path_length) "
-          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+          "rmse_after, views_visited, views_planned, path_length, views_dropped) "
+          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
       q.bind(1, key->row).bind(2, key->task_id).bind(3, s.epoch).bind(4, s.seq);
       q.bind(5, s.stamp_s).bind(6, static_cast<int>(s.phase)).bind(7, s.pose.position.x());
       q.bind(8, s.pose.position.y()).bind(9, s.pose.position.z()).bind(10, s.pose.yaw);
       q.bind(11, static_cast<int>(s.mode)).bind(12, s.gamma_s).bind(13, s.viewing_distance);
       q.bind(14, s.viewing_distance_error).bind(15, s.utility).bind(16, s.rmse_before);
       q.bind(17, s.rmse_after).bind(18, static_cast<std::int64_t>(s.views_visited));
-      q.bind(19, static_cast<std::int64_t>(s.views_planned)).bind(20, s.path_length).run();
+      q.bind(19, static_cast<std::int64_t>(s.views_planned)).bind(20, s.path_length);
+      q.bind(21, static_cast<std::int64_t>(s.views_dropped)).run();
       if (c.changes() == 0) {
         ++out.duplicates;
         continue;
@@ -418,6 +419,17 @@ ProgressBatchResult SqliteStore::append_progress(std::span<const core::ProgressS
 Result<> SqliteStore::record_result(const core::TaskResult& result) {
   internal::require_text(result.assignment_id, "TaskResult.assignment_id");
   internal::require_text(result.robot_id, "TaskResult.robot_id");
+  if (result.views_dropped != result.dropped.size()) {
+    throw std::invalid_argument("TaskResult.views_dropped (" +
+                                std::to_string(result.views_dropped) + ") must equal the " +
+                                std::to_string(result.dropped.size()) + " entries of dropped");
+  }
+  for (const auto& v : result.dropped) {
+    if (static_cast<int>(v.reason) < 0 || v.reason > core::DropReason::kOther) {
+      throw std::invalid_argument("TaskResult.dropped.reason must be a core::DropReason (got " +
+                                  std::to_string(static_cast<int>(v.reason)) + ")");
+    }
+  }
   return impl_->write([&](Connection& c) -> Result<> {
     const auto key = find_assignment(c, result.assignment_id);
     if (!key) return refuse(Outcome::kNotFound, not_found("assignment", result.assignment_id));
@@ -435,18 +447,30 @@ Result<> SqliteStore::record_result(const core::TaskResult& result) {
     Query q(
         c.prepare("INSERT OR IGNORE INTO results (assignment, epoch, status, reason, duration_s, "
                   "path_length, views_visited, views_planned, mean_utility, min_utility, "
-                  "rms_distance_error, adaptive_share, recorded_s) "
-                  "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+                  "rms_distance_error, adaptive_share, recorded_s, views_dropped) "
+                  "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
     const double now = impl_->now();
     q.bind(1, key->row).bind(2, result.epoch).bind(3, static_cast<int>(result.status));
     q.bind(4, result.reason).bind(5, result.duration_s).bind(6, result.path_length);
     q.bind(7, static_cast<std::int64_t>(result.views_visited));
     q.bind(8, static_cast<std::int64_t>(result.views_planned)).bind(9, result.mean_utility);
     q.bind(10, result.min_utility).bind(11, result.rms_distance_error);
-    q.bind(12, result.adaptive_share).bind(13, now).run();
+    q.bind(12, result.adaptive_share).bind(13, now);
+    q.bind(14, static_cast<std::int64_t>(result.views_dropped)).run();
     if (c.changes() == 0) {
       return refuse(Outcome::kConflict,
                     "a result for assignment " + result.assignment_id + " is stored already");
+    }
+    for (std::size_t i = 0; i < result.dropped.size(); ++i) {
+      const core::DroppedView& v = result.dropped[i];
+      Query(c.prepare("INSERT INTO dropped_views (assignment, position, plan_index, reason, "
+                      "detail) VALUES (?, ?, ?, ?, ?)"))
+          .bind(1, key->row)
+          .bind(2, static_cast<std::int64_t>(i))
+          .bind(3, static_cast<std::int64_t>(v.plan_index))
+          .bind(4, static_cast<int>(v.reason))
+          .bind(5, v.detail)
+          .run();
     }
     Query(c.prepare("UPDATE assignments SET status = ?, ended_s = ?, reason = ? WHERE id = ?"))
         .bind(1, static_cast<int>(assignment_status_of(result.status)))

@@ -27,6 +27,29 @@ void expect_refused(const std::filesystem::path& path, StorageErrorKind kind,
   }
 }
 
+// Records a completed result of `assignment_id` (task 1, robot spot-1) with two dropped
+// views and expects both back from the history queries.
+void record_dropping_result(SqliteStore& s, const std::string& assignment_id, std::uint64_t epoch) {
+  core::TaskResult r;
+  r.robot_id = "spot-1";
+  r.assignment_id = assignment_id;
+  r.epoch = epoch;
+  r.task_id = 1;
+  r.status = core::ResultStatus::kCompleted;
+  r.views_visited = 10;
+  r.views_planned = 12;
+  r.dropped = {{4, core::DropReason::kInCollision, "in collision"},
+               {9, core::DropReason::kUnreachable, "held"}};
+  r.views_dropped = 2;
+  test::expect_ok(s.record_result(r), "result with dropped views");
+  const auto drops = s.task_dropped_views(1, {});
+  ASSERT_EQ(drops.items.size(), 2U);
+  EXPECT_EQ(drops.items[0].assignment_id, assignment_id);
+  EXPECT_EQ(drops.items[0].view.plan_index, 4U);
+  EXPECT_EQ(drops.items[1].view.reason, core::DropReason::kUnreachable);
+  EXPECT_EQ(drops.items[1].view.detail, "held");
+}
+
 TEST(Migration, EveryEarlierVersionHasAFixture) {
   for (int v = 1; v < SqliteStore::kSchemaVersion; ++v) {
     EXPECT_TRUE(std::filesystem::exists(kFixtures / ("v" + std::to_string(v) + ".sql"))) << v;
@@ -56,7 +79,10 @@ TEST(Migration, FromV1KeepsEveryRecordAndIndexesOldProgressSpatially) {
     ASSERT_EQ(runs.items.size(), 1U);
     ASSERT_TRUE(runs.items[0].result);
     EXPECT_DOUBLE_EQ(runs.items[0].result->mean_utility, 0.71);
+    EXPECT_EQ(runs.items[0].result->views_dropped, 0U) << "not recorded before v3";
+    EXPECT_TRUE(runs.items[0].result->dropped.empty());
     EXPECT_EQ(s.assignment_progress("a-1", {}).items.size(), 3U);
+    EXPECT_EQ(s.assignment_progress("a-1", {}).items[2].views_dropped, 0U);
     EXPECT_EQ(s.events(0, 1e9, {}).items.size(), 1U);
 
     // v2 indexed the v1 progress rows: x = 1, 2, 3 at y = 3, z = 1.
@@ -74,11 +100,64 @@ TEST(Migration, FromV1KeepsEveryRecordAndIndexesOldProgressSpatially) {
               3U);
     test::expect_ok(s.put_map_version({test::make_map("mine", 2, 64), 0.1, {}}, "ops"), "v2");
     test::expect_ok(s.put_map_change({"mine", 1, 2, 1, 2, 3, {}}), "change");
+    record_dropping_result(s, "a-2", 1);
   }
   // The migrated file has exactly the schema of a fresh one.
   const auto fresh = dir / "fresh.db";
   { SqliteStore s(fresh); }
   EXPECT_EQ(test::schema_of(path), test::schema_of(fresh));
+}
+
+TEST(Migration, FromV2KeepsEveryRecordAndAddsDroppedViews) {
+  adit::test::TempDir dir;
+  const auto path = dir / "v2.db";
+  test::exec_sql(path, test::read_text(kFixtures / "v2.sql"));
+  ASSERT_EQ(test::query_int(path, "PRAGMA user_version"), 2);
+  {
+    SqliteStore s(path);
+    EXPECT_EQ(s.schema_version(), SqliteStore::kSchemaVersion);
+    EXPECT_EQ(s.integrity_check(), "ok");
+    const auto runs = s.task_runs(1, {});
+    ASSERT_EQ(runs.items.size(), 2U);
+    ASSERT_TRUE(runs.items[0].result);
+    EXPECT_EQ(runs.items[0].result->status, core::ResultStatus::kUnreachable);
+    EXPECT_EQ(runs.items[0].result->reason, "drift blocked");
+    EXPECT_EQ(runs.items[0].result->views_dropped, 0U);
+    EXPECT_TRUE(runs.items[0].result->dropped.empty());
+    EXPECT_DOUBLE_EQ(runs.items[1].result->mean_utility, 0.71);
+    EXPECT_EQ(s.assignment_progress("a-2", {}).items.size(), 1U);
+    EXPECT_EQ(s.robot_runs("spot-1", true, {}).items.size(), 1U);
+    EXPECT_TRUE(s.task_dropped_views(1, {}).items.empty());
+    // The v2 spatial index still answers: x = 1, 2, 3 (a-1) and 4 (a-2) at y = 3, z = 1.
+    EXPECT_EQ(s.views_in(SpatialQuery::in_box({{2.5, 0, 0}, {4.5, 5, 5}}, 0, 1e9), {}).items.size(),
+              2U);
+    // New progress carries its count; a new run's result its dropped views.
+    const auto m = test::expect_ok(s.create_mission({"again", "mine", 1, {1}, "ops"}, "ops"), "m");
+    test::expect_ok(s.create_assignment({"a-3", m, 1, "spot-1", 1, 0, 3.0}, "ops"), "a-3");
+    auto sample = test::make_sample("spot-1", "a-3", 1, 0, 500, 2.0);
+    sample.views_dropped = 2;
+    EXPECT_EQ(s.append_progress(std::vector{sample}).stored, 1U);
+    EXPECT_EQ(s.assignment_progress("a-3", {}).items[0].views_dropped, 2U);
+    record_dropping_result(s, "a-3", 1);
+  }
+  const auto fresh = dir / "fresh.db";
+  { SqliteStore s(fresh); }
+  EXPECT_EQ(test::schema_of(path), test::schema_of(fresh));
+}
+
+TEST(Migration, AFailingMigrationFromV2LeavesItAtV2) {
+  adit::test::TempDir dir;
+  const auto path = dir / "v2.db";
+  // An object that migration 3 would create already exists: the migration fails midway,
+  // after its ALTER TABLEs.
+  test::exec_sql(path, test::read_text(kFixtures / "v2.sql") + "CREATE TABLE dropped_views (x);");
+  EXPECT_THROW(SqliteStore s(path), StorageError);
+  EXPECT_EQ(test::query_int(path, "PRAGMA user_version"), 2);
+  EXPECT_EQ(test::query_int(path,
+                            "SELECT count(*) FROM pragma_table_info('results') WHERE name = "
+                            "'views_dropped'"),
+            0);
+  EXPECT_EQ(test::query_int(path, "SELECT count(*) FROM results"), 2);
 }
 
 TEST(Migration, AFailingMigrationLeavesTheOldVersionIntact) {

@@ -453,6 +453,107 @@ TEST_P(StoreContract, TaskAndRobotHistoryListRunsNewestFirstWithResults) {
   EXPECT_EQ(page.items[0].assignment.assignment.assignment_id, "r1-" + std::to_string(tasks[0]));
 }
 
+TEST_P(StoreContract, DroppedViewsAreStoredWithTheResultAndQueriedByRunAndTask) {
+  auto& s = store();
+  const auto tasks = test::seed(s, 1);
+  mission_with_runs(tasks, "d0-");
+  mission_with_runs(tasks, "d1-");
+  const std::string first = "d0-" + std::to_string(tasks[0]);
+  const std::string second = "d1-" + std::to_string(tasks[0]);
+  std::vector<core::ProgressSample> live;
+  for (std::uint32_t i = 0; i < 3; ++i) {
+    live.push_back(make_sample("spot-1", first, 1, i, 100, 0));
+    live.back().views_dropped = i;
+  }
+  EXPECT_EQ(s.append_progress(live).stored, 3U);
+  const auto progress = s.assignment_progress(first, {});
+  ASSERT_EQ(progress.items.size(), 3U);
+  for (std::uint32_t i = 0; i < 3; ++i) EXPECT_EQ(progress.items[i].views_dropped, i);
+
+  const auto result = [&](const std::string& id, std::vector<core::DroppedView> dropped) {
+    core::TaskResult r;
+    r.robot_id = "spot-1";
+    r.assignment_id = id;
+    r.epoch = 1;
+    r.task_id = tasks[0];
+    r.status = core::ResultStatus::kCompleted;
+    r.views_planned = 12;
+    r.views_visited = 12 - static_cast<std::uint32_t>(dropped.size());
+    r.views_dropped = static_cast<std::uint32_t>(dropped.size());
+    r.dropped = std::move(dropped);
+    return r;
+  };
+  expect_ok(s.record_result(result(first, {{7, core::DropReason::kInCollision, "in 'collision'"},
+                                           {2, core::DropReason::kUnreachable, "held 3.0 s"}})),
+            "first");
+  expect_ok(s.record_result(result(second, {{7, core::DropReason::kNoProgress, "no progress"}})),
+            "second");
+  // A second result for a run is refused whole: its dropped views are not added.
+  EXPECT_EQ(s.record_result(result(first, {{1, core::DropReason::kOther, "again"}})).outcome,
+            Outcome::kConflict);
+
+  const auto runs = s.task_runs(tasks[0], {});
+  ASSERT_EQ(runs.items.size(), 2U);
+  ASSERT_TRUE(runs.items[1].result);
+  const core::TaskResult& got = *runs.items[1].result;  // oldest run last
+  EXPECT_EQ(got.assignment_id, first);
+  EXPECT_EQ(got.views_dropped, 2U);
+  ASSERT_EQ(got.dropped.size(), 2U);
+  EXPECT_EQ(got.dropped[0].plan_index, 7U);  // in the order dropped
+  EXPECT_EQ(got.dropped[0].reason, core::DropReason::kInCollision);
+  EXPECT_EQ(got.dropped[0].detail, "in 'collision'");
+  EXPECT_EQ(got.dropped[1].plan_index, 2U);
+  EXPECT_EQ(got.dropped[1].reason, core::DropReason::kUnreachable);
+  ASSERT_EQ(runs.items[0].result->dropped.size(), 1U);
+  EXPECT_EQ(runs.items[0].result->dropped[0].reason, core::DropReason::kNoProgress);
+  const auto robot = s.robot_runs("spot-1", false, {});
+  ASSERT_EQ(robot.items.size(), 2U);
+  EXPECT_EQ(robot.items[1].result->dropped.size(), 2U);
+
+  // By plan index, then by when the result was stored: pose 7 was given up on twice.
+  const auto drops = s.task_dropped_views(tasks[0], {});
+  ASSERT_EQ(drops.items.size(), 3U);
+  EXPECT_FALSE(drops.more);
+  EXPECT_EQ(drops.items[0].view.plan_index, 2U);
+  EXPECT_EQ(drops.items[1].view.plan_index, 7U);
+  EXPECT_EQ(drops.items[1].assignment_id, first);
+  EXPECT_EQ(drops.items[2].view.plan_index, 7U);
+  EXPECT_EQ(drops.items[2].assignment_id, second);
+  EXPECT_EQ(drops.items[2].robot_id, "spot-1");
+  EXPECT_LT(drops.items[1].recorded_s, drops.items[2].recorded_s);
+  const auto page = s.task_dropped_views(tasks[0], {1, 1});
+  ASSERT_EQ(page.items.size(), 1U);
+  EXPECT_TRUE(page.more);
+  EXPECT_EQ(page.items[0].assignment_id, first);
+  EXPECT_TRUE(s.task_dropped_views(tasks[0] + 1, {}).items.empty());
+}
+
+TEST_P(StoreContract, ResultsWithAMiscountOrUnknownDropReasonAreRefusedAsArguments) {
+  auto& s = store();
+  const auto tasks = test::seed(s, 1);
+  mission_with_runs(tasks, "x-");
+  core::TaskResult r;
+  r.robot_id = "spot-1";
+  r.assignment_id = "x-" + std::to_string(tasks[0]);
+  r.epoch = 1;
+  r.task_id = tasks[0];
+  r.views_planned = 12;
+  r.dropped = {{3, core::DropReason::kUnreachable, "held"}};
+  r.views_dropped = 2;
+  try {
+    static_cast<void>(s.record_result(r));
+    ADD_FAILURE() << "miscounted result stored";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("TaskResult.views_dropped"), std::string::npos)
+        << e.what();
+  }
+  r.views_dropped = 1;
+  r.dropped[0].reason = static_cast<core::DropReason>(9);
+  EXPECT_THROW(static_cast<void>(s.record_result(r)), std::invalid_argument);
+  EXPECT_FALSE(s.task_runs(tasks[0], {}).items[0].result) << "nothing stored";
+  EXPECT_EQ(s.assignment(r.assignment_id)->status, AssignmentStatus::kPending);
+}
+
 TEST_P(StoreContract, TaskSeriesSpansRunsInTimeOrderWithinTheWindow) {
   auto& s = store();
   const auto tasks = test::seed(s, 1);
@@ -578,6 +679,42 @@ TEST(StoreFile, DataSurvivesReopenAndWalIsOn) {
   SqliteStore s(path);
   EXPECT_EQ(s.tasks({}).items.size(), 2U);
   EXPECT_TRUE(std::filesystem::exists(dir / "adit.db-wal"));
+}
+
+TEST(StoreFile, AResultIsStoredWholeWithItsDroppedViewsOrNotAtAll) {
+  adit::test::TempDir dir;
+  const auto path = dir / "adit.db";
+  std::int64_t task = 0;
+  {
+    SqliteStore s(path);
+    task = test::seed(s, 1)[0];
+    const auto m = expect_ok(s.create_mission({"routine", "mine", 1, {task}, "ops"}, "ops"), "m");
+    expect_ok(s.create_assignment({"a", m, task, "spot-1", 1, 0, 1.0}, "ops"), "a");
+  }
+  // The third dropped view's row fails to insert, after the result's row and two others.
+  test::exec_sql(path,
+                 "CREATE TRIGGER refuse_99 BEFORE INSERT ON dropped_views WHEN NEW.plan_index = 99 "
+                 "BEGIN SELECT RAISE(ABORT, 'refused by the test'); END;");
+  SqliteStore s(path);
+  core::TaskResult r;
+  r.robot_id = "spot-1";
+  r.assignment_id = "a";
+  r.epoch = 1;
+  r.task_id = task;
+  r.status = core::ResultStatus::kCompleted;
+  r.views_planned = 200;
+  r.dropped = {{1, core::DropReason::kInCollision, "c"},
+               {2, core::DropReason::kUnreachable, "u"},
+               {99, core::DropReason::kNoProgress, "n"}};
+  r.views_dropped = 3;
+  EXPECT_THROW(static_cast<void>(s.record_result(r)), StorageError);
+  EXPECT_EQ(test::query_int(path, "SELECT count(*) FROM results"), 0);
+  EXPECT_EQ(test::query_int(path, "SELECT count(*) FROM dropped_views"), 0);
+  EXPECT_EQ(s.assignment("a")->status, AssignmentStatus::kPending);
+  r.dropped[2].plan_index = 98;
+  expect_ok(s.record_result(r), "result");
+  EXPECT_EQ(s.task_dropped_views(task, {}).items.size(), 3U);
+  EXPECT_EQ(s.assignment("a")->status, AssignmentStatus::kCompleted);
 }
 
 TEST(StoreFile, EveryConnectionRunsWithTheDurabilityPragmas) {

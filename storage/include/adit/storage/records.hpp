@@ -249,7 +249,15 @@ struct MissionQuery {
 /// One run of a task: its assignment and, once it ended, the robot's result.
 struct TaskRun {
   AssignmentRecord assignment;
-  std::optional<core::TaskResult> result;  ///< duration, utilities, distance error, share
+  std::optional<core::TaskResult> result;  ///< duration, utilities, errors, share, dropped views
+};
+
+/// One view pose dropped in a run of a task (SqliteStore::task_dropped_views).
+struct DroppedViewHit {
+  std::string assignment_id;
+  std::string robot_id;
+  double recorded_s{0.0};  ///< when the run's result was stored, s (store clock)
+  core::DroppedView view;  ///< plan index, reason, detail
 };
 
 /// One progress sample located in the mission history.

@@ -63,7 +63,7 @@ struct StoreOptions {
 class SqliteStore {
  public:
   /// Schema version this binary writes (PRAGMA user_version).
-  static constexpr int kSchemaVersion = 2;
+  static constexpr int kSchemaVersion = 3;
 
   /// Opens or creates the database, checks its integrity and upgrades an older schema
   /// (each migration one transaction). Throws StorageError: kCorrupt when the file is not a
@@ -183,9 +183,11 @@ class SqliteStore {
   /// kActive). Re-sent (assignment, seq) pairs, stale epochs and unknown assignments are
   /// counted and skipped. Throws std::invalid_argument on a non-finite pose.
   ProgressBatchResult append_progress(std::span<const core::ProgressSample> samples);
-  /// Stores the result of an assignment and ends it; kStaleEpoch for an older epoch,
-  /// kNotFound for an unknown assignment, kConflict if a result is stored already or the
-  /// task id differs.
+  /// Stores the result of an assignment, with its dropped views, and ends it, in one
+  /// transaction; kStaleEpoch for an older epoch, kNotFound for an unknown assignment,
+  /// kConflict if a result is stored already or the task id differs. Throws
+  /// std::invalid_argument when views_dropped differs from dropped.size() or a reason is
+  /// not a core::DropReason.
   Result<> record_result(const core::TaskResult& result);
 
   // ---- audit log ----------------------------------------------------------------------
@@ -199,11 +201,15 @@ class SqliteStore {
 
   // ---- history ------------------------------------------------------------------------
 
-  /// Every run of a task, newest first (created_s, then assignment id, descending).
+  /// Every run of a task, newest first (created_s, then assignment id, descending), each
+  /// result with its dropped views.
   [[nodiscard]] PageOf<TaskRun> task_runs(std::int64_t task_id, Page page) const;
   /// A robot's runs, newest first; only the ones that did not complete when `failures_only`.
   [[nodiscard]] PageOf<TaskRun> robot_runs(std::string_view robot_id, bool failures_only,
                                            Page page) const;
+  /// The view poses dropped in every run of a task, by plan index, then by when the run's
+  /// result was stored: which poses of the plan keep being given up on, and why.
+  [[nodiscard]] PageOf<DroppedViewHit> task_dropped_views(std::int64_t task_id, Page page) const;
   /// Progress samples of every run of a task with stamp_s in [from_s, to_s], by time
   /// (then storage order): the task's measures as a time series. Throws
   /// std::invalid_argument on a NaN bound or from_s > to_s.
