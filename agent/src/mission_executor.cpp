@@ -104,6 +104,19 @@ std::string seconds(double s) {
   return out.str();
 }
 
+// The dropped notes of `repairs` as the result lists them, in the order dropped.
+std::vector<core::DroppedView> dropped_views(const std::vector<PoseRepairNote>& repairs) {
+  constexpr std::size_t kMaxDetail = 256;  // the wire carries at most 256 bytes of detail
+  std::vector<core::DroppedView> out;
+  for (const auto& n : repairs) {
+    if (n.dropped) {
+      out.push_back(core::DroppedView{static_cast<std::uint32_t>(n.index), n.cause,
+                                      n.reason.substr(0, kMaxDetail)});
+    }
+  }
+  return out;
+}
+
 std::string format_point(const core::Vec3& p) {
   std::ostringstream s;
   s.precision(3);
@@ -626,10 +639,11 @@ std::string MissionExecutor::drop_reason() const {
   return reason;
 }
 
-void MissionExecutor::drop_next(ExecutorOutput& out, const Odometry& odom, std::string reason) {
+void MissionExecutor::drop_next(ExecutorOutput& out, const Odometry& odom, core::DropReason cause,
+                                std::string reason) {
   internal::Task& t = *task_;
   const std::size_t next = t.planner->progress();
-  t.repairs.push_back(PoseRepairNote{t.tour_plan_index[next], true, 0.0, std::move(reason)});
+  t.repairs.push_back(PoseRepairNote{t.tour_plan_index[next], true, 0.0, std::move(reason), cause});
   t.progress_s = odom.stamp_s;
   t.held_s = 0.0;
   std::vector<std::size_t> rest;
@@ -699,7 +713,8 @@ void MissionExecutor::inspect(ExecutorOutput& out, const Odometry& odom) {
   }
   // A pose the robot cannot get to safely is dropped with its reason, and the tour goes on.
   if (odom.stamp_s - t.progress_s > config_.stall_timeout_s) {
-    drop_next(out, odom, "no progress toward it for " + seconds(config_.stall_timeout_s) + " s");
+    drop_next(out, odom, core::DropReason::kNoProgress,
+              "no progress toward it for " + seconds(config_.stall_timeout_s) + " s");
     return;
   }
 
@@ -736,7 +751,7 @@ void MissionExecutor::inspect(ExecutorOutput& out, const Odometry& odom) {
     robot_.stop();
     t.held_s += 1.0 / config_.tick_hz;
     if (t.held_s > config_.hold_timeout_s) {
-      drop_next(out, odom,
+      drop_next(out, odom, core::DropReason::kUnreachable,
                 "not reachable safely: held " + seconds(config_.hold_timeout_s) +
                     " s with no clear pose: it and its repairs stay within the body's reach of the "
                     "LiDAR sweep");
@@ -792,6 +807,8 @@ void MissionExecutor::emit_progress(ExecutorOutput& out, const Odometry& odom) {
   s.views_visited = static_cast<std::uint32_t>(t.views_visited);
   s.views_planned = static_cast<std::uint32_t>(t.assignment.view_plan.size());
   s.path_length = t.path_length;
+  s.views_dropped = static_cast<std::uint32_t>(
+      std::count_if(t.repairs.begin(), t.repairs.end(), [](const auto& n) { return n.dropped; }));
   out.progress.push_back(std::move(s));
 }
 
@@ -819,6 +836,8 @@ ExecutorOutput MissionExecutor::finish(core::ResultStatus status, std::string re
   r.rms_distance_error =
       t.error_count > 0 ? std::sqrt(t.error_sq_sum / double(t.error_count)) : kNaN;
   r.adaptive_share = t.inspect_ticks > 0 ? double(t.adaptive_ticks) / double(t.inspect_ticks) : 0.0;
+  r.dropped = dropped_views(t.repairs);
+  r.views_dropped = static_cast<std::uint32_t>(r.dropped.size());
   out.result = std::move(r);
   out.observed_map = t.current.to_blob(
       t.assignment.map_id + "/observed/" + config_.robot_id + "/" + t.assignment.assignment_id,

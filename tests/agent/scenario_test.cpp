@@ -170,6 +170,33 @@ TEST(Scenario, ObstacleInFrontOfTheRoiUnreachablePosesDroppedWithReasons) {
   }
   std::printf("obstacle: %zu repair notes, %zu poses dropped; %s\n", repairs.size(), dropped.size(),
               r.result->reason.c_str());
+
+  // The same drops, machine-readable: the result lists each with its reason, and progress
+  // counts them as they happen (the count never falls and ends at the result's).
+  EXPECT_EQ(r.result->views_dropped, dropped.size());
+  ASSERT_EQ(r.result->dropped.size(), dropped.size());
+  std::size_t k = 0;
+  for (const auto& n : repairs) {
+    if (!n.dropped) continue;
+    const auto& d = r.result->dropped[k++];
+    EXPECT_EQ(d.plan_index, n.index);
+    EXPECT_EQ(d.reason, n.cause);
+    EXPECT_EQ(d.detail, n.reason.substr(0, 256));
+  }
+  std::uint32_t previous = 0;
+  std::size_t live = 0;  // inspecting samples that count a drop
+  for (const auto& [seq, s] : r.progress) {
+    EXPECT_GE(s.views_dropped, previous) << "seq " << seq;
+    EXPECT_LE(s.views_visited + s.views_dropped, s.views_planned) << "seq " << seq;
+    previous = s.views_dropped;
+    if (s.phase == TaskPhase::kInspecting && s.views_dropped > 0) ++live;
+  }
+  EXPECT_EQ(previous, r.result->views_dropped) << "the last sample's count is the result's";
+  // Only the last drop can end the task in the same tick; earlier ones are seen live.
+  if (dropped.size() > 1) {
+    EXPECT_GT(live, 0U) << "no inspecting sample counted a dropped view";
+  }
+  std::printf("obstacle: %zu inspecting samples counted dropped views live\n", live);
 }
 
 }  // namespace

@@ -40,6 +40,7 @@ struct PoseRepairNote {
   bool dropped{false};   ///< false: moved
   double moved_m{0.0};
   std::string reason;
+  core::DropReason cause{core::DropReason::kInCollision};  ///< why (UpdatePlan: in collision)
 };
 
 /// What the executor did in its last tick (for logs, tests and the benchmark).
@@ -148,7 +149,8 @@ class MissionExecutor {
   // "v of p view poses visited, d dropped: #i why; ..." for the result, empty when none was.
   [[nodiscard]] std::string drop_reason() const;
   // Drops the next tour pose with `reason` and plans the tour over the rest (or finishes).
-  void drop_next(ExecutorOutput& out, const Odometry& odom, std::string reason);
+  void drop_next(ExecutorOutput& out, const Odometry& odom, core::DropReason cause,
+                 std::string reason);
   void emit_progress(ExecutorOutput& out, const Odometry& odom);
 
   RobotBackend& robot_;
