@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -26,6 +27,32 @@ double read_number(const nlohmann::json& j, const char* field) {
     throw std::invalid_argument(std::string("summary: field '") + field + "' is not a number");
   }
   return j.at(field).get<double>();
+}
+
+core::DropReason drop_reason_named(const std::string& name) {
+  for (const auto r : {core::DropReason::kInCollision, core::DropReason::kUnreachable,
+                       core::DropReason::kNoProgress, core::DropReason::kOther}) {
+    if (core::to_string(r) == name) return r;
+  }
+  throw std::invalid_argument("summary: dropped reason '" + name +
+                              "' is not one of in_collision, unreachable, no_progress, other");
+}
+
+// "3 (2 unreachable, 1 in_collision)": the count, then how many of each reason.
+std::string dropped_cell(const RunSummary& r) {
+  std::string cell = std::to_string(r.views_dropped);
+  std::vector<std::pair<core::DropReason, int>> counts;
+  for (const auto& d : r.dropped) {
+    auto it = std::find_if(counts.begin(), counts.end(),
+                           [&](const auto& c) { return c.first == d.reason; });
+    if (it == counts.end()) it = counts.insert(counts.end(), {d.reason, 0});
+    ++it->second;
+  }
+  for (std::size_t i = 0; i < counts.size(); ++i) {
+    cell += (i == 0 ? " (" : ", ") + std::to_string(counts[i].second) + " " +
+            std::string(core::to_string(counts[i].first));
+  }
+  return counts.empty() ? cell : cell + ")";
 }
 
 std::string fixed(double v, int digits) {
@@ -56,6 +83,8 @@ RunSummary summarize(const std::string& label, const AssignmentRecord& record,
     s.views_visited = r.views_visited;
     s.views_planned = r.views_planned;
     s.duration_s = r.duration_s;
+    s.views_dropped = r.views_dropped;
+    s.dropped = r.dropped;
   } else {
     s.status = "none";
   }
@@ -86,7 +115,7 @@ void write_progress_csv(const std::filesystem::path& path, const AssignmentRecor
   std::ofstream out(path);
   if (!out) throw std::runtime_error("cannot write " + path.string());
   out << "seq,stamp_s,phase,x,y,z,yaw,mode,gamma_s,viewing_distance,viewing_distance_error,"
-         "utility,rmse_before,rmse_after,views_visited,views_planned,path_length\n";
+         "utility,rmse_before,rmse_after,views_visited,views_planned,path_length,views_dropped\n";
   out << std::setprecision(9);
   for (const auto& [seq, p] : record.progress) {
     out << p.seq << ',' << p.stamp_s << ',' << core::to_string(p.phase) << ','
@@ -94,12 +123,18 @@ void write_progress_csv(const std::filesystem::path& path, const AssignmentRecor
         << p.pose.yaw << ',' << core::to_string(p.mode) << ',' << p.gamma_s << ','
         << p.viewing_distance << ',' << p.viewing_distance_error << ',' << p.utility << ','
         << p.rmse_before << ',' << p.rmse_after << ',' << p.views_visited << ',' << p.views_planned
-        << ',' << p.path_length << '\n';
+        << ',' << p.path_length << ',' << p.views_dropped << '\n';
   }
   if (!out) throw std::runtime_error("cannot write " + path.string());
 }
 
 void write_summary_json(const std::filesystem::path& path, const RunSummary& s) {
+  nlohmann::json dropped = nlohmann::json::array();
+  for (const auto& d : s.dropped) {
+    dropped.push_back({{"plan_index", d.plan_index},
+                       {"reason", core::to_string(d.reason)},
+                       {"detail", d.detail}});
+  }
   const nlohmann::json j = {{"label", s.label},
                             {"status", s.status},
                             {"reason", s.reason},
@@ -111,7 +146,9 @@ void write_summary_json(const std::filesystem::path& path, const RunSummary& s) 
                             {"views_visited", s.views_visited},
                             {"views_planned", s.views_planned},
                             {"samples", s.samples},
-                            {"duration_s", number(s.duration_s)}};
+                            {"duration_s", number(s.duration_s)},
+                            {"views_dropped", s.views_dropped},
+                            {"dropped", dropped}};
   std::ofstream out(path);
   out << j.dump(2) << '\n';
   if (!out) throw std::runtime_error("cannot write " + path.string());
@@ -132,6 +169,12 @@ RunSummary read_summary_json(const std::filesystem::path& path) {
     s.views_visited = j.at("views_visited").get<std::uint32_t>();
     s.views_planned = j.at("views_planned").get<std::uint32_t>();
     s.samples = j.at("samples").get<std::size_t>();
+    s.views_dropped = j.at("views_dropped").get<std::uint32_t>();
+    for (const auto& d : j.at("dropped")) {
+      s.dropped.push_back(core::DroppedView{d.at("plan_index").get<std::uint32_t>(),
+                                            drop_reason_named(d.at("reason").get<std::string>()),
+                                            d.at("detail").get<std::string>()});
+    }
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(path.string() + ": " + e.what());
   }
@@ -153,6 +196,7 @@ std::string comparison_table(const std::vector<RunSummary>& runs) {
       {"RMS viewing-distance error (m)", {}},
       {"ticks in adaptive mode", {}},
       {"views visited / planned", {}},
+      {"views dropped", {}},
       {"task time (s)", {}},
       {"progress samples", {}},
   };
@@ -165,8 +209,9 @@ std::string comparison_table(const std::vector<RunSummary>& runs) {
     rows[5].second.push_back(fixed(100.0 * r.adaptive_share, 1) + " %");
     rows[6].second.push_back(std::to_string(r.views_visited) + " / " +
                              std::to_string(r.views_planned));
-    rows[7].second.push_back(fixed(r.duration_s, 1));
-    rows[8].second.push_back(std::to_string(r.samples));
+    rows[7].second.push_back(dropped_cell(r));
+    rows[8].second.push_back(fixed(r.duration_s, 1));
+    rows[9].second.push_back(std::to_string(r.samples));
   }
   std::size_t name_width = 0;
   for (const auto& [name, values] : rows) name_width = std::max(name_width, name.size());

@@ -24,6 +24,8 @@ struct RunSummary {
   std::uint32_t views_planned{0};
   std::size_t samples{0};
   double duration_s{0.0};
+  std::uint32_t views_dropped{0};
+  std::vector<core::DroppedView> dropped;  ///< the result's dropped views, in the order dropped
 };
 
 /// Summary of `record`: the result's measures plus the settle time computed from the
