@@ -78,10 +78,14 @@ TEST(Convert, UnknownDropReasonIsRejectedNamingTheEntry) {
   EXPECT_EQ(internal::from_idl(m).dropped[1].reason, core::DropReason::kOther);
 }
 
-TEST(Convert, MoreDroppedViewsThanTheBoundAreRejected) {
+TEST(Convert, MoreDroppedViewsThanTheBoundOrAMiscountAreRejected) {
   msg::TaskResult m = internal::to_idl(test::sample_result("r1"));
   m.dropped().resize(4097);
+  m.views_dropped(4097);
   expect_rejected(m, "TaskResult.dropped has 4097 entries; at most 4096");
+  msg::TaskResult miscounted = internal::to_idl(test::sample_result("r1"));
+  miscounted.views_dropped(5);
+  expect_rejected(miscounted, "TaskResult.views_dropped is 5; it must equal the 4 entries");
 }
 
 TEST(Convert, DropReasonsMatchTheIdlEnumeratorsOneToOne) {
