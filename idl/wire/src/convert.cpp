@@ -271,15 +271,7 @@ core::TaskResult from_idl(const msg::TaskResult& m) {
   v.rms_distance_error = m.rms_distance_error();
   v.adaptive_share = m.adaptive_share();
   v.views_dropped = m.views_dropped();
-  if (m.dropped().size() > kMaxDroppedViews) {
-    throw std::invalid_argument("TaskResult.dropped has " + std::to_string(m.dropped().size()) +
-                                " entries; at most " + std::to_string(kMaxDroppedViews));
-  }
-  if (m.views_dropped() != m.dropped().size()) {
-    throw std::invalid_argument("TaskResult.views_dropped is " + std::to_string(m.views_dropped()) +
-                                "; it must equal the " + std::to_string(m.dropped().size()) +
-                                " entries of TaskResult.dropped");
-  }
+  check_dropped_count(m.dropped().size(), m.views_dropped());
   v.dropped.reserve(m.dropped().size());
   for (std::size_t i = 0; i < m.dropped().size(); ++i) {
     const msg::DroppedView& w = m.dropped()[i];
