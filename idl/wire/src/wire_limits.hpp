@@ -14,6 +14,8 @@ inline constexpr std::size_t kTextBound = 1024;  ///< string<1024>
 inline constexpr std::size_t kFormatBound = 16;  ///< string<16>
 inline constexpr std::size_t kMaxRoiVertices = 256;
 inline constexpr std::size_t kMaxViewPoses = 4096;
+inline constexpr std::size_t kMaxDroppedViews = 4096;  ///< sequence<DroppedView, 4096>
+inline constexpr std::size_t kDetailBound = 256;       ///< DroppedView.detail string<256>
 
 /// Each throws std::invalid_argument naming the field that does not fit and its bound.
 void check_fits(const core::RobotInfo& v);
@@ -21,6 +23,9 @@ void check_fits(const core::RobotState& v);
 void check_fits(const core::Assignment& v);
 void check_fits(const core::ProgressSample& v);
 void check_fits(const core::TaskResult& v);
+/// Throws std::invalid_argument when a result lists more than kMaxDroppedViews dropped views
+/// or its views_dropped differs from the `entries` it lists (checked both ways on the wire).
+void check_dropped_count(std::size_t entries, std::uint32_t views_dropped);
 void check_fits(const core::Command& v);
 void check_fits(const core::CommandAck& v);
 
