@@ -55,6 +55,10 @@ struct Task {
   double repaired_at_s{-1.0};                // map update the last re-repair used
   double progress_s{0.0};                    // last view pose visited or dropped
   double held_s{0.0};                        // time held (no clear target) since then
+  // Detour: a route over M_C (in `route`, `route_poses`) to this tour pose when the straight
+  // line to it is blocked, followed until the pose is visited; planned once per map update.
+  std::optional<std::size_t> detour_to;
+  double detour_planned_at_s{-1.0};
   std::vector<PoseRepairNote> repairs;
   std::unique_ptr<core::KdTreeCloud> cloud;
   std::uint64_t cloud_sequence{0};
@@ -91,6 +95,12 @@ struct Task {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// What a commanded pose keeps from the newest LiDAR sweep beyond the body's radius, m.
+constexpr double kSweepReach = 0.1;
+// Distance between the waypoints of a detour (each is checked before it is commanded), m.
+constexpr double kDetourSpacing = 0.5;
+// Margin around the poses (and the robot) of the region the reach checker covers, m.
+constexpr double kReachPad = 3.0;
 
 bool is_ground(const core::PlatformLimits& limits) {
   return limits.kind == core::PlatformKind::kGround;
@@ -109,6 +119,12 @@ std::string format_point(const core::Vec3& p) {
   s.precision(3);
   s << "(" << p.x() << ", " << p.y() << ", " << p.z() << ")";
   return s.str();
+}
+
+// The platform with its body's radius grown by `extra` metres.
+core::PlatformLimits with_reach(core::PlatformLimits limits, double extra) {
+  limits.radius += extra;
+  return limits;
 }
 
 // Inserts points every `spacing` metres so that no piece of the route is longer.
@@ -346,19 +362,42 @@ std::optional<core::Vec3> MissionExecutor::body_point(const core::Vec3& camera) 
   return checker.valid_position(camera, robot_.limits().camera_z_max + task_->current.resolution());
 }
 
+mapping::CollisionChecker MissionExecutor::reach_checker(const core::Path& points,
+                                                         double extra) const {
+  const internal::Task& t = *task_;
+  core::Vec3 lo = points.front();
+  core::Vec3 hi = points.front();
+  for (const core::Vec3& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double margin = 2.0 * (robot_.limits().height + robot_.limits().camera_z_max);
+  const core::Vec3 pad(kReachPad, kReachPad, 0.0);
+  lo = (lo - pad).cwiseMin(core::Vec3(lo.x(), lo.y(), t.prior_bounds.min.z() - margin));
+  hi = (hi + pad).cwiseMax(core::Vec3(hi.x(), hi.y(), t.prior_bounds.max.z() + margin));
+  return mapping::CollisionChecker(t.current, with_reach(robot_.limits(), extra),
+                                   mapping::Box{lo, hi});
+}
+
 std::optional<std::string> MissionExecutor::plan_route(const core::Vec3& from,
                                                        core::ViewPose goal) {
+  return plan_route(from, goal, whole_checker(), config_.segment_length);
+}
+
+std::optional<std::string> MissionExecutor::plan_route(const core::Vec3& from, core::ViewPose goal,
+                                                       const mapping::CollisionChecker& checker,
+                                                       double spacing) {
   internal::Task& t = *task_;
   const auto start = body_point(from);
   const auto end = body_point(goal.position);
   if (!start) return "the robot's position " + format_point(from) + " is not valid in the map";
   if (!end) return "the goal " + format_point(goal.position) + " is not valid in the map";
   const mapping::PathPlanner planner(
-      whole_checker(), mapping::PlannerOptions{config_.planner_time_s, 0.2,
-                                               static_cast<std::uint32_t>(config_.seed)});
+      checker, mapping::PlannerOptions{config_.planner_time_s, 0.2,
+                                       static_cast<std::uint32_t>(config_.seed)});
   const mapping::PlanResult plan = planner.plan(*start, *end);
   if (!plan.ok()) return std::string(mapping::to_string(plan.status)) + ": " + plan.reason;
-  t.route = segment_route(plan.path, config_.segment_length);
+  t.route = segment_route(plan.path, spacing);
   t.route_poses.clear();
   const core::Vec3 lift(0, 0, t.camera_height);
   for (std::size_t i = 0; i < t.route.size(); ++i) {
@@ -541,8 +580,33 @@ bool MissionExecutor::plan_views(ExecutorOutput& out, const Odometry& odom,
   const core::Assignment& a = t.assignment;
   core::PoseSequence input;
   for (const std::size_t i : plan_indices) input.push_back(a.view_plan[i]);
+  // A ground robot's Pi_LVP has no vertical step (METHOD.md §5.2), so a prediction can never
+  // reach a pose that differs from the robot only in camera height, and the aligned
+  // counterparts of CheckThreshold would sit at heights the robot does not hold. The agent
+  // therefore inspects at one camera height per task - the median of the plan's (already
+  // clamped) heights, commanded throughout and repaired at - and poses that differ only in
+  // height are visited together.
+  if (is_ground(robot_.limits())) {
+    if (!t.camera_z) {
+      std::vector<double> heights;
+      for (const auto& p : input) heights.push_back(p.position.z());
+      std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
+      t.camera_z = heights[heights.size() / 2];
+      if (const auto floor = body_point(odom.position)) {
+        t.camera_z = std::clamp(*t.camera_z, floor->z() + robot_.limits().camera_z_min,
+                                floor->z() + robot_.limits().camera_z_max);
+      }
+    }
+    for (auto& p : input) p.position.z() = *t.camera_z;
+  }
+  // With the body grown by the sweep's reach (and half a voxel: the checker measures to voxel
+  // centres): a pose nearer a surface would never be commandable.
+  core::Path region = core::positions(input);
+  region.push_back(odom.position);
   const mapping::RepairResult repaired =
-      mapping::update_plan(input, -t.view_direction, a.camera.d_view(), whole_checker());
+      mapping::update_plan(input, -t.view_direction, a.camera.d_view(),
+                           reach_checker(region, kSweepReach + 0.5 * t.current.resolution()));
+  t.detour_to.reset();
   std::vector<std::size_t> kept;  // plan index of each repaired pose
   for (const auto& d : repaired.details) {
     const std::size_t index = plan_indices[d.index];
@@ -551,7 +615,7 @@ bool MissionExecutor::plan_views(ExecutorOutput& out, const Odometry& odom,
     t.repairs.push_back(
         PoseRepairNote{index, d.fix == mapping::PoseFix::kDropped, d.moved_m,
                        d.fix == mapping::PoseFix::kDropped
-                           ? d.reason
+                           ? "in the current map: " + d.reason
                            : "moved " + std::to_string(d.moved_m) + " m out of collision"});
   }
   if (repaired.poses.empty()) {
@@ -560,24 +624,8 @@ bool MissionExecutor::plan_views(ExecutorOutput& out, const Odometry& odom,
                                             "every view pose is in collision in the current map"));
     return false;
   }
-  // A ground robot's Pi_LVP has no vertical step (METHOD.md §5.2), so a prediction can never
-  // reach a pose that differs from the robot only in camera height, and the aligned
-  // counterparts of CheckThreshold would sit at heights the robot does not hold. The agent
-  // therefore inspects at one camera height per task - the median of the plan's (already
-  // clamped) heights, commanded throughout - and poses that differ only in height are
-  // visited together.
   core::PoseSequence poses = repaired.poses;
   if (is_ground(robot_.limits())) {
-    if (!t.camera_z) {
-      std::vector<double> heights;
-      for (const auto& p : poses) heights.push_back(p.position.z());
-      std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
-      t.camera_z = heights[heights.size() / 2];
-      if (const auto floor = body_point(odom.position)) {
-        t.camera_z = std::clamp(*t.camera_z, floor->z() + robot_.limits().camera_z_min,
-                                floor->z() + robot_.limits().camera_z_max);
-      }
-    }
     for (auto& p : poses) p.position.z() = *t.camera_z;
   }
   core::TourOptions tour_options;
@@ -628,14 +676,20 @@ std::string MissionExecutor::drop_reason() const {
 
 void MissionExecutor::drop_next(ExecutorOutput& out, const Odometry& odom, std::string reason) {
   internal::Task& t = *task_;
-  const std::size_t next = t.planner->progress();
-  t.repairs.push_back(PoseRepairNote{t.tour_plan_index[next], true, 0.0, std::move(reason)});
+  const core::Vec3 at = t.tour[t.planner->progress()].position;
   t.progress_s = odom.stamp_s;
   t.held_s = 0.0;
+  // The poses the robot would visit together with it (ground: those differing only in
+  // height) share its fate.
   std::vector<std::size_t> rest;
   const std::vector<bool>& visited = t.planner->visited();
   for (std::size_t i = 0; i < t.tour.size(); ++i) {
-    if (!visited[i] && i != next) rest.push_back(t.tour_plan_index[i]);
+    if (visited[i]) continue;
+    if ((t.tour[i].position - at).norm() < config_.visit_tolerance) {
+      t.repairs.push_back(PoseRepairNote{t.tour_plan_index[i], true, 0.0, reason});
+    } else {
+      rest.push_back(t.tour_plan_index[i]);
+    }
   }
   robot_.stop();
   if (rest.empty()) {
@@ -703,32 +757,50 @@ void MissionExecutor::inspect(ExecutorOutput& out, const Odometry& odom) {
     return;
   }
 
+  // A detour ends at its pose (visited), or when the pose turns out not commandable (repaired
+  // below, over the newest sweep).
+  if (t.detour_to && (t.planner->visited()[*t.detour_to] || !commandable(t.tour[*t.detour_to]))) {
+    t.detour_to.reset();
+  }
+  if (t.detour_to) {
+    follow_detour(out, odom);
+    return;
+  }
+
   // The first pose of the chosen path goes to the tracker (METHOD.md §5.7); never a pose in
-  // collision in M_C: else the next tour pose, else hold.
+  // collision in M_C: else the next tour pose, else a detour to it, else hold.
   std::optional<core::ViewPose> target;
   const core::PoseSequence& chosen = baseline ? r.global_segment : r.path;
   if (!chosen.empty()) target = chosen.front();
   if (target && ground) target->position.z() = t.tour.front().position.z();  // one height
-  // Clear = valid in M_C, no point of the newest sweep within the body's reach at the
-  // camera or half-way down to the feet (M_C lags the sweep by up to 1 / map_update_hz), and
-  // a free straight line to it in M_C: the inside of a new object is free in M_C (its prior
-  // M_H had nothing there and the scans only see its surface), so a pose deep inside it
-  // passes the first two tests.
-  core::PointFilter body;
-  body.max_range = robot_.limits().radius + 0.1;
-  if (ground) body.min_z = t.feet_z + 0.2;
+  // Clear = commandable and a free straight line to it in M_C: the inside of a new object is
+  // free in M_C (its prior M_H had nothing there and the scans only see its surface), so a
+  // pose deep inside it can be commandable.
   const auto here = body_point(odom.position);
   const auto clear = [&](const core::ViewPose& p) {
-    if (!mapping::pose_valid(p, checker_for({p.position})) || t.cloud->nearest(p.position, body))
-      return false;
-    const core::Vec3 mid(p.position.x(), p.position.y(), 0.5 * (p.position.z() + t.feet_z));
-    if (ground && t.cloud->nearest(mid, body)) return false;
+    if (!commandable(p)) return false;
     const auto there = body_point(p.position);
-    return !here || (there && !t.checker->first_blocked_segment(core::Path{*here, *there}));
+    if (!here) return true;
+    if (!there) return false;
+    const core::Path line{*here, *there};
+    return !checker_for(line).first_blocked_segment(line);
   };
   if (target && !clear(*target)) target.reset();
-  if (!target && !r.global_segment.empty() && clear(r.global_segment.front())) {
-    target = r.global_segment.front();
+  if (!target && !r.global_segment.empty()) {
+    const core::ViewPose& next = r.global_segment.front();
+    if (clear(next)) {
+      target = next;
+    } else if (commandable(next) && t.detour_planned_at_s != t.last_map_update_s) {
+      // Only the way to it is blocked (a new object in between): a route around over M_C.
+      t.detour_planned_at_s = t.last_map_update_s;
+      if (const auto problem = plan_detour(odom, next)) {
+        drop_next(out, odom, "no collision-free route in the current map: " + *problem);
+        return;
+      }
+      t.detour_to = r.segment_indices.front();
+      follow_detour(out, odom);
+      return;
+    }
   }
   if (!target) {
     // What the robot sees has changed since UpdatePlan: with the newest sweep in M_C, repair
@@ -736,10 +808,13 @@ void MissionExecutor::inspect(ExecutorOutput& out, const Odometry& odom) {
     robot_.stop();
     t.held_s += 1.0 / config_.tick_hz;
     if (t.held_s > config_.hold_timeout_s) {
+      const core::ViewPose& next = t.tour[t.planner->progress()];
       drop_next(out, odom,
-                "not reachable safely: held " + seconds(config_.hold_timeout_s) +
-                    " s with no clear pose: it and its repairs stay within the body's reach of the "
-                    "LiDAR sweep");
+                (mapping::pose_valid(next, checker_for({next.position}))
+                     ? "not reachable safely: it and its repairs stay within the body's reach of "
+                       "the LiDAR sweep"
+                     : "in collision in the current map, and so are its repairs") +
+                    std::string(" (held ") + seconds(config_.hold_timeout_s) + " s)");
       return;
     }
     if (t.repaired_at_s == t.last_map_update_s) return;
@@ -755,19 +830,86 @@ void MissionExecutor::inspect(ExecutorOutput& out, const Odometry& odom) {
     return;
   }
   const core::PoseSequence safe{*target};
-  const double keep_out = robot_.limits().radius + config_.tracking.clearance + 0.3;
+  robot_.command_velocity(
+      controller_.solve(odom, safe, config_.inspection_speed, sweep_obstacles()));
+  trace_.mode = t.mode;
+  trace_.reference = safe.front();
+}
+
+bool MissionExecutor::commandable(const core::ViewPose& p) {
+  const internal::Task& t = *task_;
+  if (!mapping::pose_valid(p, checker_for({p.position}))) return false;
+  core::PointFilter body;
+  body.max_range = robot_.limits().radius + kSweepReach;
+  if (!is_ground(robot_.limits())) return !t.cloud->nearest(p.position, body);
+  body.min_z = t.feet_z + 0.2;
+  const core::Vec3 mid(p.position.x(), p.position.y(), 0.5 * (p.position.z() + t.feet_z));
+  return !t.cloud->nearest(p.position, body) && !t.cloud->nearest(mid, body);
+}
+
+ObstacleQuery MissionExecutor::sweep_obstacles() const {
+  const internal::Task& t = *task_;
   core::PointFilter filter;
-  filter.max_range = keep_out;
-  if (ground) filter.min_z = t.feet_z + 0.25;
-  const core::KdTreeCloud& cloud = *t.cloud;
-  const ObstacleQuery obstacles = [&](const core::Vec3& p) -> std::optional<core::Vec3> {
-    const auto n = cloud.nearest(p, filter);
+  filter.max_range = robot_.limits().radius + config_.tracking.clearance + 0.3;
+  if (is_ground(robot_.limits())) filter.min_z = t.feet_z + 0.25;
+  const core::KdTreeCloud* cloud = t.cloud.get();
+  return [cloud, filter](const core::Vec3& p) -> std::optional<core::Vec3> {
+    const auto n = cloud->nearest(p, filter);
     if (!n) return std::nullopt;
     return n->point;
   };
-  robot_.command_velocity(controller_.solve(odom, safe, config_.inspection_speed, obstacles));
+}
+
+std::optional<std::string> MissionExecutor::plan_detour(const Odometry& odom, core::ViewPose goal) {
+  internal::Task& t = *task_;
+  if (is_ground(robot_.limits())) t.camera_height = goal.position.z() - t.feet_z;
+  // Grown by the sweep's reach only, to keep narrow passages open: each waypoint is checked
+  // against the sweep before it is commanded.
+  return plan_route(odom.position, goal, reach_checker({odom.position, goal.position}, kSweepReach),
+                    kDetourSpacing);
+}
+
+void MissionExecutor::follow_detour(ExecutorOutput& out, const Odometry& odom) {
+  internal::Task& t = *task_;
+  while (t.next_waypoint + 1 < t.route_poses.size() &&
+         (odom.position - t.route_poses[t.next_waypoint].position).norm() <
+             config_.waypoint_tolerance) {
+    ++t.next_waypoint;
+  }
+  // The pieces ahead free in M_C and the next waypoint commandable; else re-plan from here
+  // over the newest sweep (once per map update; else hold).
+  core::Path ahead{t.route[t.next_waypoint - 1]};
+  for (std::size_t i = t.next_waypoint; i < std::min(t.route.size(), t.next_waypoint + 2); ++i) {
+    ahead.push_back(t.route[i]);
+  }
+  if (checker_for(ahead).first_blocked_segment(ahead) ||
+      !commandable(t.route_poses[t.next_waypoint])) {
+    robot_.stop();
+    if (t.detour_planned_at_s == t.last_map_update_s) {
+      t.held_s += 1.0 / config_.tick_hz;
+      if (t.held_s > config_.hold_timeout_s) {
+        drop_next(
+            out, odom,
+            "no collision-free route in the current map: the route around stayed blocked (held " +
+                seconds(config_.hold_timeout_s) + " s)");
+      }
+      return;
+    }
+    t.last_map_update_s = -std::numeric_limits<double>::infinity();
+    update_current_map(odom);
+    t.detour_planned_at_s = t.last_map_update_s;
+    if (const auto problem = plan_detour(odom, t.route_poses.back())) {
+      drop_next(out, odom, "no collision-free route in the current map: " + *problem);
+      return;
+    }
+  }
+  const core::PoseSequence reference(
+      t.route_poses.begin() + static_cast<std::ptrdiff_t>(t.next_waypoint - 1),
+      t.route_poses.end());
+  robot_.command_velocity(
+      controller_.solve(odom, reference, config_.inspection_speed, sweep_obstacles()));
   trace_.mode = t.mode;
-  trace_.reference = safe.front();
+  trace_.reference = reference.size() > 1 ? reference[1] : reference.front();
 }
 
 void MissionExecutor::emit_progress(ExecutorOutput& out, const Odometry& odom) {

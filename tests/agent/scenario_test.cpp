@@ -8,7 +8,10 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <optional>
 #include <set>
+#include <utility>
+#include <vector>
 
 namespace {
 
@@ -37,6 +40,57 @@ AssignmentRecord run_mission(const std::string& scenario, AgentMode mode,
   const auto check = h.dispatcher().check(h.assignment(0).assignment_id);
   EXPECT_TRUE(check.complete()) << check.missing.size() << " progress samples missing";
   return h.dispatcher().record(h.assignment(0).assignment_id);
+}
+
+// The poses of `plan` a ground robot could visit in the true world: at `camera_z`, free for the
+// body grown by the reach the agent keeps from its LiDAR sweep (radius + 0.1 m), and joined to
+// `from` by a chain of such positions on a 0.1 m grid.
+std::set<std::size_t> reachable_in_truth(const adit::sim::World& world,
+                                         adit::core::PlatformLimits limits,
+                                         const adit::core::PoseSequence& plan, double camera_z,
+                                         const adit::core::Vec3& from) {
+  constexpr double kStep = 0.1;
+  constexpr double kPad = 2.0;
+  limits.radius += 0.1;
+  adit::core::Vec3 lo = from;
+  adit::core::Vec3 hi = from;
+  for (const auto& p : plan) {
+    lo = lo.cwiseMin(p.position);
+    hi = hi.cwiseMax(p.position);
+  }
+  lo -= adit::core::Vec3(kPad, kPad, 0.0);
+  const int nx = static_cast<int>(std::ceil((hi.x() - lo.x() + kPad) / kStep)) + 1;
+  const int ny = static_cast<int>(std::ceil((hi.y() - lo.y() + kPad) / kStep)) + 1;
+  const auto cell_of = [&](const adit::core::Vec3& p) {
+    const int i = std::clamp(static_cast<int>(std::lround((p.x() - lo.x()) / kStep)), 0, nx - 1);
+    const int j = std::clamp(static_cast<int>(std::lround((p.y() - lo.y()) / kStep)), 0, ny - 1);
+    return j * nx + i;
+  };
+  const auto free = [&](const adit::core::Vec3& p) {
+    return !world.in_collision({p.x(), p.y(), camera_z}, limits);
+  };
+  std::vector<char> reached(static_cast<std::size_t>(nx * ny), 0);
+  std::vector<int> queue;
+  if (free(from)) queue.push_back(cell_of(from));
+  for (const int c : queue) reached[static_cast<std::size_t>(c)] = 1;
+  for (std::size_t q = 0; q < queue.size(); ++q) {
+    const int i = queue[q] % nx;
+    const int j = queue[q] / nx;
+    for (const auto& [di, dj] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+      const int a = i + di;
+      const int b = j + dj;
+      if (a < 0 || b < 0 || a >= nx || b >= ny || reached[static_cast<std::size_t>(b * nx + a)])
+        continue;
+      reached[static_cast<std::size_t>(b * nx + a)] = 1;  // seen; joined only when free
+      if (free(lo + adit::core::Vec3(a * kStep, b * kStep, 0.0))) queue.push_back(b * nx + a);
+    }
+  }
+  std::set<int> joined(queue.begin(), queue.end());
+  std::set<std::size_t> out;
+  for (std::size_t k = 0; k < plan.size(); ++k) {
+    if (free(plan[k].position) && joined.count(cell_of(plan[k].position))) out.insert(k);
+  }
+  return out;
 }
 
 // Inspecting samples only, in seq order.
@@ -130,10 +184,16 @@ TEST(Scenario, ObstacleInFrontOfTheRoiUnreachablePosesDroppedWithReasons) {
   std::size_t in_collision = 0;
   std::vector<adit::agent::PoseRepairNote> repairs;
   std::uint64_t contacts = 0;
+  std::optional<std::set<std::size_t>> reachable;  // at the inspection start
   const AssignmentRecord r = run_mission(
       "obstacle", AgentMode::kAdaptive,
       [&](MissionHarness& h) {
         const auto& ex = h.robot(0).agent->executor();
+        if (!reachable && !ex.tour().empty()) {
+          reachable = reachable_in_truth(h.world(), h.robot(0).robot->limits(),
+                                         h.assignment(0).view_plan, ex.tour().front().position.z(),
+                                         h.robot(0).robot->odometry().position);
+        }
         if (const auto& ref = ex.trace().reference) {
           ++ticks;
           if (h.world().in_collision(ref->position, h.robot(0).robot->limits())) ++in_collision;
@@ -148,9 +208,12 @@ TEST(Scenario, ObstacleInFrontOfTheRoiUnreachablePosesDroppedWithReasons) {
   EXPECT_EQ(contacts, 0U);
   ASSERT_FALSE(repairs.empty()) << "the obstacle should force UpdatePlan to act";
   for (const auto& n : repairs) EXPECT_FALSE(n.reason.empty());
-  // The poses beside the object stay within the body's reach of what the LiDAR sees: they
-  // are dropped with their reasons and the tour completes with the reachable ones.
+  // The poses inside the object (and their repairs, which M_C - free inside the object - puts
+  // there) are dropped with their reasons; those the robot can reach in the true world are
+  // visited, the ones beyond the object by a route around it; the tour completes.
   EXPECT_EQ(r.result->status, ResultStatus::kCompleted) << r.result->reason;
+  ASSERT_TRUE(reachable);
+  EXPECT_LT(reachable->size(), r.assignment.view_plan.size()) << "the object blocks some poses";
   std::set<std::size_t> dropped;
   for (const auto& n : repairs) {
     if (n.dropped) dropped.insert(n.index);
@@ -162,14 +225,22 @@ TEST(Scenario, ObstacleInFrontOfTheRoiUnreachablePosesDroppedWithReasons) {
   for (const std::size_t i : dropped) {
     std::string needle = "#";  // built piecewise: GCC 12 warns on "#" + to_string + ":"
     needle += std::to_string(i);
-    const auto at = r.result->reason.find(needle);
-    const bool listed =
-        at != std::string::npos &&
-        !std::isdigit(static_cast<unsigned char>(r.result->reason[at + needle.size()]));
+    bool listed = false;  // "#2" is not listed by "#21"
+    for (auto at = r.result->reason.find(needle); at != std::string::npos && !listed;
+         at = r.result->reason.find(needle, at + 1)) {
+      listed = !std::isdigit(static_cast<unsigned char>(r.result->reason[at + needle.size()]));
+    }
     EXPECT_TRUE(listed) << "dropped pose " << i << " missing from: " << r.result->reason;
   }
-  std::printf("obstacle: %zu repair notes, %zu poses dropped; %s\n", repairs.size(), dropped.size(),
-              r.result->reason.c_str());
+  std::size_t reachable_dropped = 0;
+  for (const std::size_t i : dropped) reachable_dropped += reachable->count(i);
+  EXPECT_LE(reachable_dropped, 1U) << "poses reachable in the true world dropped";
+  EXPECT_GE(r.result->views_visited + 1, reachable->size());
+  std::printf(
+      "obstacle: %u of %zu poses visited, %zu reachable in the true world (%zu of them dropped); "
+      "%zu repair notes; %s\n",
+      r.result->views_visited, r.assignment.view_plan.size(), reachable->size(), reachable_dropped,
+      repairs.size(), r.result->reason.c_str());
 }
 
 }  // namespace

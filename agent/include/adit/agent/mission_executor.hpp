@@ -58,17 +58,22 @@ struct TickTrace {
 /// current map M_C, which starts as a copy of M_H and integrates LiDAR scans at
 /// `map_update_hz`; a blocked piece is re-planned over M_C, and no route gives a
 /// kUnreachable result with the planner's reason), then isCollisionFree/UpdatePlan over M_C
-/// (poses moved or dropped, with reasons), ComputeVisitingTour (SA-TSP from the robot's
-/// position), and the adaptive loop: each tick the core decision over the newest LiDAR
-/// sweep, the tracker on the chosen path (never on a pose that is in collision in M_C),
+/// for the body grown by the reach it keeps from the LiDAR sweep (poses moved or dropped, with
+/// reasons), ComputeVisitingTour (SA-TSP from the robot's position), and the adaptive loop:
+/// each tick the core decision over the newest LiDAR sweep, the tracker on the chosen path
+/// (never on a pose that is in collision in M_C or within the body's reach of the sweep),
 /// viewpoint utility from the newest depth image, a progress sample, and CheckThreshold
-/// (complete when every tour pose is visited or dropped). The next tour pose is dropped with
-/// its reason (in `repairs()` and the result) when, since the last pose was visited or
-/// dropped, the robot has held `hold_timeout_s` in all (no clear pose: the poses and their
-/// repairs stay within the body's reach of the LiDAR sweep) or none was visited or dropped in
-/// `stall_timeout_s`; the tour goes on over the rest. The result carries its reason and summary
-/// measures; M_C goes back as the observed map. In kBaseline mode the global tour is tracked
-/// directly.
+/// (complete when every tour pose is visited or dropped). When the next tour pose is
+/// commandable but the straight line to it is blocked in M_C (a new object in between), a
+/// local OMPL route around over M_C (waypoints every 0.5 m, each checked like any commanded
+/// pose, re-planned when blocked) is tracked until the pose is visited; no such route drops
+/// it ("no collision-free route in the current map"). The next tour pose (with those within
+/// `visit_tolerance` of it) is also dropped with its reason (in `repairs()` and the result)
+/// when, since the last pose was visited or dropped, the robot has held `hold_timeout_s` in
+/// all (the pose and its repairs in collision in M_C, or within the body's reach of the sweep)
+/// or none was visited or dropped in `stall_timeout_s`; the tour goes on over the rest. The
+/// result carries its reason and summary measures; M_C goes back as the observed map. In
+/// kBaseline mode the global tour is tracked directly.
 ///
 /// Time is the robot's clock: the caller calls `tick()` once per period (1 / tick_hz) and
 /// advances the backend in between (`RobotBackend::wait_until`). Not thread-safe: one
@@ -137,6 +142,23 @@ class MissionExecutor {
   // Plans the route from `from` (camera) to `goal` over M_C; nullopt on success, else why.
   // `goal` by value: callers pass the current route's end, which this replaces.
   [[nodiscard]] std::optional<std::string> plan_route(const core::Vec3& from, core::ViewPose goal);
+  // The same over `checker`, with waypoints at most `spacing` metres apart.
+  [[nodiscard]] std::optional<std::string> plan_route(const core::Vec3& from, core::ViewPose goal,
+                                                      const mapping::CollisionChecker& checker,
+                                                      double spacing);
+  // A checker over M_C around `points` (m) for the body's radius grown by `extra` (m).
+  [[nodiscard]] mapping::CollisionChecker reach_checker(const core::Path& points,
+                                                        double extra) const;
+  // Valid in M_C, and no point of the newest sweep within the body's reach of it (at the
+  // camera and, ground, half-way down to the feet: M_C lags the sweep).
+  [[nodiscard]] bool commandable(const core::ViewPose& pose);
+  // The tracker's clearance query over the newest sweep.
+  [[nodiscard]] ObstacleQuery sweep_obstacles() const;
+  // Inspection: a route around what blocks the straight line to tour pose `goal`, over M_C
+  // for the reach checker's body; nullopt on success, else why.
+  [[nodiscard]] std::optional<std::string> plan_detour(const Odometry& odom, core::ViewPose goal);
+  // Tracks the detour (re-planned when blocked), the same rules as every commanded pose.
+  void follow_detour(ExecutorOutput& out, const Odometry& odom);
   void navigate(ExecutorOutput& out, const Odometry& odom);
   void inspect(ExecutorOutput& out, const Odometry& odom);
   void update_current_map(const Odometry& odom);
@@ -147,7 +169,8 @@ class MissionExecutor {
                                 const std::vector<std::size_t>& plan_indices);
   // "v of p view poses visited, d dropped: #i why; ..." for the result, empty when none was.
   [[nodiscard]] std::string drop_reason() const;
-  // Drops the next tour pose with `reason` and plans the tour over the rest (or finishes).
+  // Drops the next tour pose (and those within visit_tolerance of it) with `reason` and plans
+  // the tour over the rest (or finishes).
   void drop_next(ExecutorOutput& out, const Odometry& odom, std::string reason);
   void emit_progress(ExecutorOutput& out, const Odometry& odom);
 
