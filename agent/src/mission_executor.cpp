@@ -371,10 +371,12 @@ mapping::CollisionChecker MissionExecutor::reach_checker(const core::Path& point
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
+  // Over M_H's height, as the local checker (update_current_map).
   const double margin = 2.0 * (robot_.limits().height + robot_.limits().camera_z_max);
-  const core::Vec3 pad(kReachPad, kReachPad, 0.0);
-  lo = (lo - pad).cwiseMin(core::Vec3(lo.x(), lo.y(), t.prior_bounds.min.z() - margin));
-  hi = (hi + pad).cwiseMax(core::Vec3(hi.x(), hi.y(), t.prior_bounds.max.z() + margin));
+  lo = core::Vec3(lo.x() - kReachPad, lo.y() - kReachPad,
+                  std::min(lo.z(), t.prior_bounds.min.z()) - margin);
+  hi = core::Vec3(hi.x() + kReachPad, hi.y() + kReachPad,
+                  std::max(hi.z(), t.prior_bounds.max.z()) + margin);
   return mapping::CollisionChecker(t.current, with_reach(robot_.limits(), extra),
                                    mapping::Box{lo, hi});
 }
@@ -615,7 +617,7 @@ bool MissionExecutor::plan_views(ExecutorOutput& out, const Odometry& odom,
     t.repairs.push_back(
         PoseRepairNote{index, d.fix == mapping::PoseFix::kDropped, d.moved_m,
                        d.fix == mapping::PoseFix::kDropped
-                           ? "in the current map: " + d.reason
+                           ? d.reason + " in the current map"
                            : "moved " + std::to_string(d.moved_m) + " m out of collision"});
   }
   if (repaired.poses.empty()) {
@@ -900,8 +902,8 @@ void MissionExecutor::follow_detour(ExecutorOutput& out, const Odometry& odom) {
     t.detour_planned_at_s = t.last_map_update_s;
     if (const auto problem = plan_detour(odom, t.route_poses.back())) {
       drop_next(out, odom, "no collision-free route in the current map: " + *problem);
-      return;
     }
+    return;  // the new route is checked like the old one from the next tick
   }
   const core::PoseSequence reference(
       t.route_poses.begin() + static_cast<std::ptrdiff_t>(t.next_waypoint - 1),
