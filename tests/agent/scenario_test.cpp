@@ -214,6 +214,10 @@ TEST(Scenario, ObstacleInFrontOfTheRoiUnreachablePosesDroppedWithReasons) {
   EXPECT_EQ(r.result->status, ResultStatus::kCompleted) << r.result->reason;
   ASSERT_TRUE(reachable);
   EXPECT_LT(reachable->size(), r.assignment.view_plan.size()) << "the object blocks some poses";
+  // Some reachable poses lie beyond the object (x > 21.6 m; the robot comes from x = 2 m).
+  EXPECT_TRUE(std::any_of(reachable->begin(), reachable->end(), [&](std::size_t i) {
+    return r.assignment.view_plan[i].position.x() > 22.0;
+  }));
   std::set<std::size_t> dropped;
   for (const auto& n : repairs) {
     if (n.dropped) dropped.insert(n.index);
