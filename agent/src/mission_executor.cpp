@@ -884,8 +884,8 @@ void MissionExecutor::follow_detour(ExecutorOutput& out, const Odometry& odom) {
   for (std::size_t i = t.next_waypoint; i < std::min(t.route.size(), t.next_waypoint + 2); ++i) {
     ahead.push_back(t.route[i]);
   }
-  if (checker_for(ahead).first_blocked_segment(ahead) ||
-      !commandable(t.route_poses[t.next_waypoint])) {
+  const core::ViewPose& waypoint = t.route_poses[std::min(t.next_waypoint, t.route.size() - 1)];
+  if (checker_for(ahead).first_blocked_segment(ahead) || !commandable(waypoint)) {
     robot_.stop();
     if (t.detour_planned_at_s == t.last_map_update_s) {
       t.held_s += 1.0 / config_.tick_hz;
