@@ -530,18 +530,24 @@ ExecutorOutput MissionExecutor::tick() {
   return out;
 }
 
-void MissionExecutor::navigate(ExecutorOutput& out, const Odometry& odom) {
+core::Path MissionExecutor::advance_route(const Odometry& odom) {
   internal::Task& t = *task_;
   while (t.next_waypoint + 1 < t.route_poses.size() &&
          (odom.position - t.route_poses[t.next_waypoint].position).norm() <
              config_.waypoint_tolerance) {
     ++t.next_waypoint;
   }
-  // The piece being driven and the next one must be free in M_C; else re-plan over M_C.
   core::Path ahead{t.route[t.next_waypoint - 1]};
   for (std::size_t i = t.next_waypoint; i < std::min(t.route.size(), t.next_waypoint + 2); ++i) {
     ahead.push_back(t.route[i]);
   }
+  return ahead;
+}
+
+void MissionExecutor::navigate(ExecutorOutput& out, const Odometry& odom) {
+  internal::Task& t = *task_;
+  // The piece being driven and the next one must be free in M_C; else re-plan over M_C.
+  const core::Path ahead = advance_route(odom);
   if (const auto blocked = checker_for(ahead).first_blocked_segment(ahead)) {
     ++t.replans;
     const core::Vec3 where = ahead[std::min(*blocked + 1, ahead.size() - 1)];
@@ -890,17 +896,9 @@ std::optional<std::string> MissionExecutor::plan_detour(const Odometry& odom, co
 
 void MissionExecutor::follow_detour(ExecutorOutput& out, const Odometry& odom) {
   internal::Task& t = *task_;
-  while (t.next_waypoint + 1 < t.route_poses.size() &&
-         (odom.position - t.route_poses[t.next_waypoint].position).norm() <
-             config_.waypoint_tolerance) {
-    ++t.next_waypoint;
-  }
   // The pieces ahead free in M_C and the next waypoint commandable; else re-plan from here
   // over the newest sweep (once per map update; else hold).
-  core::Path ahead{t.route[t.next_waypoint - 1]};
-  for (std::size_t i = t.next_waypoint; i < std::min(t.route.size(), t.next_waypoint + 2); ++i) {
-    ahead.push_back(t.route[i]);
-  }
+  const core::Path ahead = advance_route(odom);
   const core::ViewPose& waypoint = t.route_poses[std::min(t.next_waypoint, t.route.size() - 1)];
   if (checker_for(ahead).first_blocked_segment(ahead) || !commandable(waypoint)) {
     robot_.stop();

@@ -161,6 +161,9 @@ class MissionExecutor {
   [[nodiscard]] std::optional<std::string> plan_detour(const Odometry& odom, core::ViewPose goal);
   // Tracks the detour (re-planned when blocked), the same rules as every commanded pose.
   void follow_detour(ExecutorOutput& out, const Odometry& odom);
+  // Moves past the route waypoints within waypoint_tolerance; the route from the last one
+  // passed through the next two.
+  core::Path advance_route(const Odometry& odom);
   void navigate(ExecutorOutput& out, const Odometry& odom);
   void inspect(ExecutorOutput& out, const Odometry& odom);
   void update_current_map(const Odometry& odom);
