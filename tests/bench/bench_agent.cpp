@@ -4,9 +4,11 @@
 //
 // Each benchmark runs one mission (or a fixed stretch of simulated time) once; the counters
 // give simulated seconds per wall second (sim_x, target >= 10 with LiDAR and camera on) and
-// the agent's tick time (planning + control) p50 / p99 in ms. BM_SimulatorOnly is the
-// baseline: the same robot and sensors stepped with no agent. ADIT_MAP_HZ overrides the
-// agents' current-map update rate (AgentConfig::map_update_hz, default 1 Hz).
+// the agent's tick time (planning + control) p50 / p99 in ms. Baselines in the same run:
+// BM_SimulatorOnly (the same robot and sensors stepped with no agent) and
+// BM_MineThreeAgents/0 (the three agents on one thread, against /1: a thread each, as three
+// adit-agent processes would run). ADIT_MAP_HZ overrides the agents' current-map update rate
+// (AgentConfig::map_update_hz, default 1 Hz).
 
 #include "../agent/mission_harness.hpp"
 
