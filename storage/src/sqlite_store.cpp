@@ -211,20 +211,46 @@ void SqliteStore::backup_to(const std::filesystem::path& target) const {
   if (std::filesystem::exists(target)) {
     throw std::invalid_argument("backup target " + target.string() + " exists already");
   }
-  Connection destination(target, false, impl_->options.busy_timeout_ms);
-  // Read from a read connection so that writers go on; ":memory:" copies from the writer.
-  impl_->read([&](Connection& source) {
-    sqlite3_backup* backup = sqlite3_backup_init(destination.get(), "main", source.get(), "main");
-    if (backup == nullptr) {
-      internal::fail(destination.get(), sqlite3_errcode(destination.get()), "starting backup");
+  // Copied into "<target>.partial" and renamed when complete: a failed backup leaves no
+  // file that looks like one.
+  std::filesystem::path partial = target;
+  partial += ".partial";
+  const auto remove_partial = [&] {
+    std::error_code ignored;
+    for (const char* suffix : {"", "-wal", "-shm", "-journal"}) {
+      std::filesystem::path p = partial;
+      p += suffix;
+      std::filesystem::remove(p, ignored);
     }
-    // All pages in one step, inside the read connection's snapshot; writers go on (WAL).
-    const int rc = sqlite3_backup_step(backup, -1);
-    const int finish = sqlite3_backup_finish(backup);
-    if (rc != SQLITE_DONE) internal::fail(destination.get(), rc, "copying to " + target.string());
-    if (finish != SQLITE_OK) internal::fail(destination.get(), finish, "finishing backup");
-    return 0;
-  });
+  };
+  remove_partial();  // left by a backup that was killed
+  try {
+    {
+      Connection destination(partial, false, impl_->options.busy_timeout_ms);
+      // Read from a read connection so that writers go on; ":memory:" copies from the writer.
+      impl_->read([&](Connection& source) {
+        sqlite3_backup* backup =
+            sqlite3_backup_init(destination.get(), "main", source.get(), "main");
+        if (backup == nullptr) {
+          internal::fail(destination.get(), sqlite3_errcode(destination.get()), "starting backup");
+        }
+        // All pages in one step, inside the read connection's snapshot; writers go on (WAL).
+        const int rc = sqlite3_backup_step(backup, -1);
+        const int finish = sqlite3_backup_finish(backup);
+        if (rc != SQLITE_DONE)
+          internal::fail(destination.get(), rc, "copying to " + target.string());
+        if (finish != SQLITE_OK) internal::fail(destination.get(), finish, "finishing backup");
+        return 0;
+      });
+    }  // closed: the copy is whole in `partial`
+    std::filesystem::rename(partial, target);
+  } catch (const std::filesystem::filesystem_error& e) {
+    remove_partial();
+    throw StorageError(StorageErrorKind::kIo, "backup to " + target.string() + ": " + e.what());
+  } catch (...) {
+    remove_partial();
+    throw;
+  }
 }
 
 // ---- maps ---------------------------------------------------------------------------

@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <set>
 #include <stdexcept>
@@ -654,8 +655,16 @@ TEST_P(StoreContract, OnlineBackupHoldsTheSameData) {
   auto& s = store();
   const auto tasks = test::seed(s, 3);
   const auto target = dir_ / "backup.db";
+  const auto partial = dir_ / "backup.db.partial";
+  std::ofstream(partial) << "left by a backup that was killed";
   s.backup_to(target);
+  EXPECT_FALSE(std::filesystem::exists(partial));
   EXPECT_THROW(s.backup_to(target), std::invalid_argument);
+  // A backup that fails leaves no file behind.
+  const auto nowhere = dir_ / "no-such-dir" / "backup.db";
+  EXPECT_THROW(s.backup_to(nowhere), StorageError);
+  EXPECT_FALSE(std::filesystem::exists(nowhere));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "no-such-dir" / "backup.db.partial"));
   SqliteStore copy(target);
   EXPECT_EQ(copy.integrity_check(), "ok");
   EXPECT_EQ(copy.tasks({}).items.size(), 3U);

@@ -81,7 +81,8 @@ class SqliteStore {
   /// Runs PRAGMA integrity_check: "ok", or the problems found.
   [[nodiscard]] std::string integrity_check() const;
   /// Writes a consistent copy of the live database to `target` (online backup API) while
-  /// writes go on; throws StorageError on failure, std::invalid_argument if `target` exists.
+  /// writes go on, via "<target>.partial" renamed when complete (a failed backup leaves no
+  /// file); throws StorageError on failure, std::invalid_argument if `target` exists.
   void backup_to(const std::filesystem::path& target) const;
 
   // ---- maps ---------------------------------------------------------------------------
