@@ -27,6 +27,21 @@ const ScenarioData& scenario_data(const std::string& name) {
   return *slot;
 }
 
+std::vector<std::pair<std::size_t, std::size_t>> ground_fleet(const ScenarioData& data,
+                                                              std::size_t n) {
+  std::vector<std::pair<std::size_t, std::size_t>> out;
+  const auto& robots = data.scenario.robots;
+  const auto& tasks = data.scenario.tasks;
+  std::size_t task = 0;
+  for (std::size_t r = 0; r < robots.size() && out.size() < n; ++r) {
+    if (robots[r].limits.kind != core::PlatformKind::kGround) continue;
+    while (task < tasks.size() && tasks[task].platform != core::PlatformKind::kGround) ++task;
+    if (task == tasks.size()) break;
+    out.emplace_back(r, task++);
+  }
+  return out;
+}
+
 LockstepThreads::LockstepThreads(std::size_t n, std::function<void(std::size_t)> work)
     : work_(std::move(work)),
       start_(static_cast<std::ptrdiff_t>(n + 1)),

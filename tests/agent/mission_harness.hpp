@@ -69,6 +69,11 @@ class LockstepThreads {
   std::vector<std::jthread> threads_;
 };
 
+/// (robot, task) pairs for up to `n` ground robots of the scenario, each on the next ground
+/// task in scenario order.
+[[nodiscard]] std::vector<std::pair<std::size_t, std::size_t>> ground_fleet(
+    const ScenarioData& data, std::size_t n);
+
 class MissionHarness {
  public:
   MissionHarness(const ScenarioData& data, HarnessOptions options);

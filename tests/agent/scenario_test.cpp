@@ -8,8 +8,10 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 #include <set>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -272,6 +274,36 @@ TEST(Scenario, ObstacleInFrontOfTheRoiUnreachablePosesDroppedWithReasons) {
     EXPECT_GT(live, 0U) << "no inspecting sample counted a dropped view";
   }
   std::printf("obstacle: %zu inspecting samples counted dropped views live\n", live);
+}
+
+// A fleet: three quadrupeds on their tasks in the `mine` network at once, each agent and robot
+// on a thread of its own over one bus; every task completes with every view visited and every
+// progress sample of each arrives.
+TEST(Scenario, MineFleetOfThreeCompletesInParallel) {
+  const auto& data = scenario_data("mine");
+  HarnessOptions options;
+  options.robot_tasks = adit::test::ground_fleet(data, 3);
+  ASSERT_EQ(options.robot_tasks.size(), 3U);
+  MissionHarness h(data, options);
+  ASSERT_TRUE(h.start());
+  h.run(400.0);
+  ASSERT_TRUE(h.wait_for_reports());
+  std::set<std::string> robots;
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    const auto& a = h.assignment(i);
+    robots.insert(a.robot_id);
+    const auto r = h.dispatcher().record(a.assignment_id);
+    ASSERT_TRUE(r.result) << a.assignment_id;
+    EXPECT_EQ(r.result->status, ResultStatus::kCompleted)
+        << a.assignment_id << ": " << r.result->reason;
+    EXPECT_EQ(r.result->views_visited, a.view_plan.size()) << a.assignment_id;
+    EXPECT_EQ(r.result->robot_id, a.robot_id);
+    EXPECT_TRUE(h.dispatcher().check(a.assignment_id).complete()) << a.assignment_id;
+    std::printf("mine fleet: %s %s in %.1f s, %u/%zu views, mean utility %.3f\n",
+                a.robot_id.c_str(), a.task_name.c_str(), r.result->duration_s,
+                r.result->views_visited, a.view_plan.size(), r.result->mean_utility);
+  }
+  EXPECT_EQ(robots.size(), 3U) << "three different robots";
 }
 
 }  // namespace

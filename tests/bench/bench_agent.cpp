@@ -62,13 +62,7 @@ void BM_MineThreeAgents(benchmark::State& state) {
   const auto& data = scenario_data("mine");
   HarnessOptions options;
   options.threads = state.range(0) != 0;
-  options.robot_tasks.clear();
-  std::size_t task = 0;
-  for (std::size_t r = 0; r < data.scenario.robots.size() && options.robot_tasks.size() < 3; ++r) {
-    if (data.scenario.robots[r].limits.kind != adit::core::PlatformKind::kGround) continue;
-    while (data.scenario.tasks[task].platform != adit::core::PlatformKind::kGround) ++task;
-    options.robot_tasks.emplace_back(r, task++);
-  }
+  options.robot_tasks = adit::test::ground_fleet(data, 3);
   run_mission(state, "mine", options, 120.0);
 }
 
