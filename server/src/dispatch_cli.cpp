@@ -85,11 +85,24 @@ int run(const std::map<std::string, std::string>& opts, std::ostream& out, std::
     done = dispatcher.wait_for_all_progress(a.assignment_id, std::chrono::seconds(1));
     if (!done) dispatcher.refresh();  // the agent's link lease, about once a second
   }
+  // The observed map follows the result (it is larger); bounded wait.
+  if (done) (void)dispatcher.wait_for_observed_map(a.assignment_id, std::chrono::seconds(10));
   const AssignmentRecord record = dispatcher.record(a.assignment_id);
   const SequenceCheck check = dispatcher.check(a.assignment_id);
   const std::string label = get("label", a.assignment_id);
   const std::filesystem::path dir = opts.at("out");
   std::filesystem::create_directories(dir);
+  if (record.observed_map) {
+    const core::MapBlob& m = *record.observed_map;
+    const std::filesystem::path file = dir / (label + "-observed." + m.format);
+    std::ofstream(file, std::ios::binary)
+        .write(reinterpret_cast<const char*>(m.bytes.data()),
+               static_cast<std::streamsize>(m.bytes.size()));
+    out << "observed map: " << m.map_id << " v" << m.version << ", " << m.bytes.size()
+        << " bytes -> " << file.string() << "\n";
+  } else {
+    out << "observed map: not received\n";
+  }
   write_progress_csv(dir / (label + ".csv"), record);
   const RunSummary summary = summarize(label, record);
   write_summary_json(dir / (label + ".json"), summary);

@@ -70,7 +70,7 @@ Dispatcher::Dispatcher(wire::Bus& bus) : bus_(bus) {
   subscriptions_.push_back(bus_.subscribe_command_ack([=](const core::CommandAck& a) {
     with_record(a.assignment_id, [&](AssignmentRecord& r) { r.acks.push_back(a); });
   }));
-  subscriptions_.push_back(bus_.subscribe_map([=](const core::MapBlob& m) {
+  subscriptions_.push_back(bus_.subscribe_observed_map([=](const core::MapBlob& m) {
     const auto observed = core::parse_observed_map_id(m.map_id);
     if (!observed) return;
     with_record(observed->assignment_id, [&](AssignmentRecord& r) { r.observed_map = m; });
@@ -156,6 +156,15 @@ bool Dispatcher::wait_for_all_progress(const std::string& assignment_id,
   return changed_.wait_for(lock, timeout, [&] {
     const auto it = records_.find(assignment_id);
     return it != records_.end() && it->second.result && check_locked(it->second).complete();
+  });
+}
+
+bool Dispatcher::wait_for_observed_map(const std::string& assignment_id,
+                                       std::chrono::milliseconds timeout) const {
+  std::unique_lock lock(mutex_);
+  return changed_.wait_for(lock, timeout, [&] {
+    const auto it = records_.find(assignment_id);
+    return it != records_.end() && it->second.observed_map.has_value();
   });
 }
 

@@ -2,6 +2,7 @@
 // profile, this test's own domain): assignment -> completion -> result, every progress
 // sample accounted for. The agent is stopped by its pid.
 
+#include "adit/mapping/occupancy_map.hpp"
 #include "adit/sim/scenario.hpp"
 #include "test_support.hpp"
 
@@ -77,6 +78,13 @@ TEST(Process, AgentOverDdsCompletesTheTaskForTheDispatcher) {
   EXPECT_NE(log.find("| completed"), std::string::npos) << log;
   EXPECT_NE(log.find("0 missing"), std::string::npos) << log;
   EXPECT_NE(log.find("final sample received"), std::string::npos) << log;
+  // The map the agent observed came back over its own topic, whole (a readable OctoMap).
+  EXPECT_NE(log.find("observed map: nominal/observed/"), std::string::npos) << log;
+  const std::string observed = slurp(dir / "out" / "run-observed.bt");
+  const std::vector<std::uint8_t> bytes(observed.begin(), observed.end());
+  EXPECT_TRUE(adit::mapping::OccupancyMap::from_bytes(bytes, adit::mapping::MapFormat::kBt)
+                  .bounds()
+                  .has_value());
   // The per-tick CSV: a header plus one line per sample, seq 0.. without gaps.
   std::ifstream csv(dir / "out" / "run.csv");
   std::string line;

@@ -243,8 +243,9 @@ TEST_P(BusContract, MapSurvivesInjectedLossDuplicationAndReordering) {
   receiver_options.map_retry_interval = std::chrono::milliseconds(150);
   auto server = make("server", receiver_options);
   Inbox<core::MapBlob> maps;
-  auto sub = server->subscribe_map(maps.handler());
-  const auto map = test::make_map("observed/r1", 4, 200 * 1024 + 17);  // 51 chunks
+  auto sub = server->subscribe_observed_map(maps.handler());
+  const auto map = test::make_map(core::observed_map_id({"mine", "r1", "a-1"}), 4,
+                                  200 * 1024 + 17);  // 51 chunks
   agent->publish(map);
   ASSERT_TRUE(maps.wait_count(1, std::chrono::seconds(20)));
   EXPECT_EQ(maps.items().front().bytes, map.bytes);
@@ -254,6 +255,34 @@ TEST_P(BusContract, MapSurvivesInjectedLossDuplicationAndReordering) {
   EXPECT_GT(rs.map_chunks_duplicate, 0u);
   EXPECT_EQ(rs.maps_delivered, 1u);
   EXPECT_GT(agent->stats().map_requests_served, 0u);
+}
+
+// Maps robots observed go to the server's observed-map subscription only, every other map
+// to map subscriptions only: robots never receive each other's (over DDS not even a chunk).
+TEST_P(BusContract, ObservedMapsReachOnlyObservedMapSubscriptions) {
+  auto server = make("server");
+  auto agent = make("agent");
+  auto other = make("other-agent");
+  Inbox<core::MapBlob> server_maps;
+  Inbox<core::MapBlob> server_observed;
+  Inbox<core::MapBlob> other_maps;
+  auto s1 = server->subscribe_map(server_maps.handler());
+  auto s2 = server->subscribe_observed_map(server_observed.handler());
+  auto s3 = other->subscribe_map(other_maps.handler());
+  const auto observed = test::make_map(core::observed_map_id({"mine", "r1", "a-1"}), 1, 9000);
+  agent->publish(observed);
+  server->publish(test::make_map("mine", 5, 3000));
+  ASSERT_TRUE(server_observed.wait_count(1));
+  ASSERT_TRUE(other_maps.wait_count(1));
+  EXPECT_EQ(server_observed.items().front().map_id, observed.map_id);
+  EXPECT_EQ(server_observed.items().front().bytes, observed.bytes);
+  EXPECT_EQ(other_maps.items().front().map_id, "mine");
+  // Published first, the observed map reached the other agent ahead of the server's map in
+  // memory (one queue) and not at all over DDS (its chunks travel on a topic agents do not
+  // read).
+  EXPECT_EQ(other->stats().map_chunks_received, 1u) << "no chunk of the observed map";
+  EXPECT_EQ(other_maps.items().size(), 1u);
+  EXPECT_TRUE(server_maps.items().empty()) << "neither its own map nor the observed one";
 }
 
 TEST_P(BusContract, MapVersionsOnlyMoveForward) {

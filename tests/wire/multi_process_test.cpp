@@ -137,7 +137,7 @@ int run_agent(int domain, const std::string& robot, int lease_ms) {
     bus.publish(ack);
     if (m.bytes.size() < 8u * 1024 * 1024) {
       core::MapBlob back = m;
-      back.map_id = "observed/" + robot;
+      back.map_id = core::observed_map_id({m.map_id, robot, "a-4"});
       bus.publish(back);
     }
   });
@@ -172,7 +172,7 @@ TEST_F(MultiProcess, EveryTypeCrossesProcessesAndMapsTravelBothWays) {
   auto s3 = server.subscribe_progress(progress.handler());
   auto s4 = server.subscribe_task_result(results.handler());
   auto s5 = server.subscribe_command_ack(acks.handler());
-  auto s6 = server.subscribe_map(maps.handler());
+  auto s6 = server.subscribe_observed_map(maps.handler());
   Child agent({kAgentFlag, std::to_string(domain_.id()), "r1", "3000"});
   ASSERT_GT(agent.pid(), 0);
   ASSERT_TRUE(infos.wait_count(1, 20s));
@@ -208,7 +208,7 @@ TEST_F(MultiProcess, EveryTypeCrossesProcessesAndMapsTravelBothWays) {
   EXPECT_TRUE(map_acked);
   // The observed map came back through 25 % chunk loss and 25 % duplication, intact.
   ASSERT_TRUE(maps.wait_count(1, 30s));
-  EXPECT_EQ(maps.items()[0].map_id, "observed/r1");
+  EXPECT_EQ(maps.items()[0].map_id, "mine/observed/r1/a-4");
   EXPECT_EQ(maps.items()[0].bytes, map.bytes);
   const auto st = server.stats();
   EXPECT_GT(st.map_requests_sent, 0u);

@@ -36,7 +36,7 @@ using eprosima::fastrtps::types::ReturnCode_t;
 namespace {
 
 constexpr auto kPollPeriod = std::chrono::milliseconds(100);
-constexpr std::size_t kTopicCount = 9;
+constexpr std::size_t kTopicCount = 10;
 
 void check(const ReturnCode_t& rc, const std::string& what) {
   if (rc != ReturnCode_t::RETCODE_OK) {
@@ -224,7 +224,7 @@ class DdsCore : public std::enable_shared_from_this<DdsCore> {
       : config_(config),
         options_(std::move(options)),
         sender_id_(unique_sender_id(options_.name)),
-        sender_(sender_id_, options_, [this](const MapChunk& c) { write(c); }) {
+        sender_(sender_id_, options_, [this](const MapChunk& c) { write_chunk(c); }) {
     options_.validate();
     intraprocess_off();
     auto qos = dds::participant_qos(config_);  // validates; throws std::invalid_argument
@@ -262,6 +262,16 @@ class DdsCore : public std::enable_shared_from_this<DdsCore> {
 
   void publish_map(const core::MapBlob& map) { sender_.publish(map); }
 
+  // Chunks of maps robots observed go on their own topic: robots never receive them.
+  void write_chunk(const MapChunk& c) {
+    const Topic t =
+        core::parse_observed_map_id(c.map_id) ? Topic::kObservedMapChunk : Topic::kMapChunk;
+    auto sample = to_idl(c);
+    if (!writers_[slot_of(t)]->write(&sample)) {
+      throw std::runtime_error("Fast DDS: write on " + std::string(dds::topic_name(t)) + " failed");
+    }
+  }
+
   template <class Core>
   Subscription subscribe(Handler<Core> h, const char* what) {
     auto slot = std::make_shared<HandlerSlot<Core>>(std::move(h), what, handler_errors_);
@@ -283,7 +293,7 @@ class DdsCore : public std::enable_shared_from_this<DdsCore> {
         Topic::kRobotState, listener, mask, [slot] { slot->close(); }, nullptr);
   }
 
-  Subscription subscribe_map(Handler<core::MapBlob> h) {
+  Subscription subscribe_map(Handler<core::MapBlob> h, Topic topic) {
     auto slot = std::make_shared<HandlerSlot<core::MapBlob>>(std::move(h), "map", handler_errors_);
     auto assembler = std::make_shared<MapAssembler>(
         sender_id_, options_, [slot](const core::MapBlob& m) { slot->call(m); },
@@ -300,8 +310,7 @@ class DdsCore : public std::enable_shared_from_this<DdsCore> {
         },
         rejected_);
     return add_reader(
-        Topic::kMapChunk, listener, fdds::StatusMask::data_available(), [slot] { slot->close(); },
-        assembler);
+        topic, listener, fdds::StatusMask::data_available(), [slot] { slot->close(); }, assembler);
   }
 
   BusStats stats() const {
@@ -334,8 +343,7 @@ class DdsCore : public std::enable_shared_from_this<DdsCore> {
   };
 
   template <class Core>
-  void add_topic() {
-    constexpr Topic t = Wire<Core>::kTopic;
+  void add_topic(Topic t = Wire<Core>::kTopic) {
     fdds::TypeSupport type(new typename Wire<Core>::Type());
     // No XTypes type objects on the wire: Fast DDS 2.9's TypeObjectFactory is not
     // thread-safe, and building a remote type during discovery while this process still
@@ -343,7 +351,9 @@ class DdsCore : public std::enable_shared_from_this<DdsCore> {
     // use the same generated types; names and keys suffice to match.
     type->auto_fill_type_object(false);
     type->auto_fill_type_information(false);
-    check(type.register_type(participant_), "register_type " + type.get_type_name());
+    if (participant_->find_type(type.get_type_name()).empty()) {  // one type, two map topics
+      check(type.register_type(participant_), "register_type " + type.get_type_name());
+    }
     const std::string name(dds::topic_name(t));
     topics_[slot_of(t)] =
         require(participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT),
@@ -367,6 +377,7 @@ class DdsCore : public std::enable_shared_from_this<DdsCore> {
     add_topic<core::CommandAck>();
     add_topic<MapChunk>();
     add_topic<MapRequest>();
+    add_topic<MapChunk>(Topic::kObservedMapChunk);
     // This bus answers retry requests for the maps it published.
     request_listener_ = std::make_shared<ReaderListener<MapRequest>>(
         [this](const MapRequest& r, const fdds::SampleInfo&) {
@@ -528,7 +539,11 @@ Subscription DdsBus::subscribe_command_ack(Handler<core::CommandAck> h) {
   return core_->subscribe(std::move(h), "command ack");
 }
 Subscription DdsBus::subscribe_map(Handler<core::MapBlob> h) {
-  return core_->subscribe_map(std::move(h));
+  return core_->subscribe_map(std::move(h), dds::Topic::kMapChunk);
+}
+
+Subscription DdsBus::subscribe_observed_map(Handler<core::MapBlob> h) {
+  return core_->subscribe_map(std::move(h), dds::Topic::kObservedMapChunk);
 }
 Subscription DdsBus::subscribe_liveliness(Handler<LivelinessEvent> h) {
   return core_->subscribe_liveliness(std::move(h));

@@ -152,7 +152,8 @@ class InMemoryEndpoint : public std::enable_shared_from_this<InMemoryEndpoint> {
     return make_subscription(sink);
   }
 
-  Subscription subscribe_map(Handler<core::MapBlob> h) {
+  // `observed`: maps robots observed only, else every other map.
+  Subscription subscribe_map(Handler<core::MapBlob> h, bool observed) {
     auto slot = std::make_shared<HandlerSlot<core::MapBlob>>(std::move(h), "map", handler_errors_);
     std::weak_ptr<InMemoryEndpoint> self = weak_from_this();
     auto assembler = std::make_shared<MapAssembler>(
@@ -161,8 +162,9 @@ class InMemoryEndpoint : public std::enable_shared_from_this<InMemoryEndpoint> {
           if (auto e = self.lock()) e->hub_->broadcast(std::make_shared<const Sample>(r));
         });
     auto sink = std::make_shared<Sink>();
-    sink->deliver = [assembler](const Sample& s) {
-      if (const auto* c = std::get_if<MapChunk>(&s)) {
+    sink->deliver = [assembler, observed](const Sample& s) {
+      const auto* c = std::get_if<MapChunk>(&s);
+      if (c && core::parse_observed_map_id(c->map_id).has_value() == observed) {
         assembler->on_chunk(*c, MapAssembler::Clock::now());
       }
     };
@@ -367,7 +369,11 @@ Subscription InMemoryBus::subscribe_command_ack(Handler<core::CommandAck> h) {
   return endpoint_->subscribe(std::move(h), "command ack");
 }
 Subscription InMemoryBus::subscribe_map(Handler<core::MapBlob> h) {
-  return endpoint_->subscribe_map(std::move(h));
+  return endpoint_->subscribe_map(std::move(h), false);
+}
+
+Subscription InMemoryBus::subscribe_observed_map(Handler<core::MapBlob> h) {
+  return endpoint_->subscribe_map(std::move(h), true);
 }
 Subscription InMemoryBus::subscribe_liveliness(Handler<LivelinessEvent> h) {
   return endpoint_->subscribe(std::move(h), "liveliness");

@@ -14,7 +14,7 @@ constexpr int kReaderSamplesPerInstance = 64;
 
 bool latched(Topic t) {
   return t == Topic::kRobotInfo || t == Topic::kAssignment || t == Topic::kTaskResult ||
-         t == Topic::kMapChunk;
+         t == Topic::kMapChunk || t == Topic::kObservedMapChunk;
 }
 
 int depth(Topic t) {
@@ -62,6 +62,7 @@ std::string_view topic_name(Topic t) {
     case Topic::kCommandAck: return "adit/robot/command_ack";
     case Topic::kMapChunk: return "adit/map/chunk";
     case Topic::kMapRequest: return "adit/map/request";
+    case Topic::kObservedMapChunk: return "adit/map/observed";
   }
   return "adit/unknown";
 }

@@ -85,6 +85,9 @@ class Dispatcher {
   /// Waits until the result is here and `check` is complete; false on timeout.
   [[nodiscard]] bool wait_for_all_progress(const std::string& assignment_id,
                                            std::chrono::milliseconds timeout) const;
+  /// Waits until the map the robot observed during the assignment arrived; false on timeout.
+  [[nodiscard]] bool wait_for_observed_map(const std::string& assignment_id,
+                                           std::chrono::milliseconds timeout) const;
   /// Waits until an acknowledgement of `command_id` arrived; nullopt on timeout.
   [[nodiscard]] std::optional<core::CommandAck> wait_for_ack(
       const std::string& assignment_id, std::uint64_t command_id,

@@ -159,8 +159,12 @@ class Bus {
   [[nodiscard]] virtual Subscription subscribe_command(Handler<core::Command> h) = 0;
   /// Handler for every command acknowledgement.
   [[nodiscard]] virtual Subscription subscribe_command_ack(Handler<core::CommandAck> h) = 0;
-  /// Handler for each complete, verified map version from another bus.
+  /// Handler for each complete, verified map version from another bus, except maps robots
+  /// observed (ids of core::observed_map_id): robots never receive each other's.
   [[nodiscard]] virtual Subscription subscribe_map(Handler<core::MapBlob> h) = 0;
+  /// Handler for each complete, verified map a robot observed (agent -> server; over DDS on
+  /// a topic of its own, adit/map/observed).
+  [[nodiscard]] virtual Subscription subscribe_observed_map(Handler<core::MapBlob> h) = 0;
   /// Handler for liveliness evidence about robots' state writers.
   [[nodiscard]] virtual Subscription subscribe_liveliness(Handler<LivelinessEvent> h) = 0;
 

@@ -32,8 +32,9 @@ enum class Topic {
   kTaskResult,
   kCommand,
   kCommandAck,
-  kMapChunk,
+  kMapChunk,  ///< maps for the robots (historical maps M_H)
   kMapRequest,
+  kObservedMapChunk,  ///< maps robots observed, for the server (core::observed_map_id)
 };
 
 /// DDS topic name, e.g. "adit/task/assignment".

@@ -59,6 +59,7 @@ class InMemoryBus final : public Bus {
   [[nodiscard]] Subscription subscribe_command(Handler<core::Command> h) override;
   [[nodiscard]] Subscription subscribe_command_ack(Handler<core::CommandAck> h) override;
   [[nodiscard]] Subscription subscribe_map(Handler<core::MapBlob> h) override;
+  [[nodiscard]] Subscription subscribe_observed_map(Handler<core::MapBlob> h) override;
   [[nodiscard]] Subscription subscribe_liveliness(Handler<LivelinessEvent> h) override;
 
   [[nodiscard]] BusStats stats() const override;
