@@ -92,6 +92,14 @@ void Agent::step() {
     }
   }
   // Assignments are handled in arrival order once their map is here (or the wait is over).
+  // While map chunks keep arriving the wait goes on: a large map on a slow link.
+  if (!waiting_for_map_.empty()) {
+    const std::uint64_t chunks = bus_.stats().map_chunks_received;
+    if (chunks != map_chunks_seen_) {
+      for (auto& w : waiting_for_map_) w.second = now;
+    }
+    map_chunks_seen_ = chunks;
+  }
   while (!waiting_for_map_.empty()) {
     const auto& [a, arrived] = waiting_for_map_.front();
     if (!a.revoked && !executor_.has_map(a.map_id, a.map_version) &&

@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -106,11 +107,11 @@ bool is_ground(const core::PlatformLimits& limits) {
   return limits.kind == core::PlatformKind::kGround;
 }
 
-// "3.0" for 3 s: seconds in reasons, one decimal.
-std::string seconds(double s) {
+// "3.0" for 3: seconds and metres in reasons, one decimal.
+std::string one_decimal(double v) {
   std::ostringstream out;
   out.precision(1);
-  out << std::fixed << s;
+  out << std::fixed << v;
   return out.str();
 }
 
@@ -132,6 +133,29 @@ std::string format_point(const core::Vec3& p) {
   s.precision(3);
   s << "(" << p.x() << ", " << p.y() << ", " << p.z() << ")";
   return s.str();
+}
+
+// The valid body position nearest to `camera` for `checker` (ground: the floor point within
+// `max_drop` below; aerial: the position itself), searched on rings one voxel apart out to
+// `reach` metres: the current map may claim the robot's own place (a floor hole its LiDAR
+// carved, a noisy voxel) while it stands there, and a route must start somewhere valid.
+std::optional<core::Vec3> nearest_valid(const mapping::CollisionChecker& checker,
+                                        const core::Vec3& camera, double max_drop, double reach) {
+  const bool ground = checker.platform().kind == core::PlatformKind::kGround;
+  const auto at = [&](const core::Vec3& p) -> std::optional<core::Vec3> {
+    if (ground) return checker.valid_position(p, max_drop);
+    return checker.is_free(p) ? std::optional<core::Vec3>(p) : std::nullopt;
+  };
+  if (const auto here = at(camera)) return here;
+  const double step = checker.resolution();
+  for (double r = step; r <= reach + 1e-9; r += step) {
+    const int n = std::max(8, static_cast<int>(std::ceil(2.0 * std::numbers::pi * r / step)));
+    for (int k = 0; k < n; ++k) {
+      const double a = 2.0 * std::numbers::pi * k / n;
+      if (const auto p = at(camera + core::Vec3(r * std::cos(a), r * std::sin(a), 0.0))) return p;
+    }
+  }
+  return std::nullopt;
 }
 
 // The platform with its body's radius grown by `extra` metres.
@@ -404,9 +428,14 @@ std::optional<std::string> MissionExecutor::plan_route(const core::Vec3& from, c
                                                        const mapping::CollisionChecker& checker,
                                                        double spacing) {
   internal::Task& t = *task_;
-  const auto start = body_point(from);
+  const double reach = robot_.limits().radius;
+  const auto start =
+      nearest_valid(checker, from, robot_.limits().camera_z_max + t.current.resolution(), reach);
   const auto end = body_point(goal.position);
-  if (!start) return "the robot's position " + format_point(from) + " is not valid in the map";
+  if (!start) {
+    return "the robot's position " + format_point(from) +
+           " is not valid in the map (nor any within " + one_decimal(reach) + " m)";
+  }
   if (!end) return "the goal " + format_point(goal.position) + " is not valid in the map";
   const mapping::PathPlanner planner(
       checker, mapping::PlannerOptions{config_.planner_time_s, 0.2,
@@ -777,7 +806,7 @@ void MissionExecutor::inspect(ExecutorOutput& out, const Odometry& odom) {
   // A pose the robot cannot get to safely is dropped with its reason, and the tour goes on.
   if (odom.stamp_s - t.progress_s > config_.stall_timeout_s) {
     drop_next(out, odom, core::DropReason::kNoProgress,
-              "no progress toward it for " + seconds(config_.stall_timeout_s) + " s");
+              "no progress toward it for " + one_decimal(config_.stall_timeout_s) + " s");
     return;
   }
 
@@ -839,7 +868,7 @@ void MissionExecutor::inspect(ExecutorOutput& out, const Odometry& odom) {
                 (valid ? "not reachable safely: it and its repairs stay within the body's reach of "
                          "the LiDAR sweep"
                        : "in collision in the current map, and so are its repairs") +
-                    std::string(" (held ") + seconds(config_.hold_timeout_s) + " s)");
+                    std::string(" (held ") + one_decimal(config_.hold_timeout_s) + " s)");
       return;
     }
     if (t.repaired_at_s == t.last_map_update_s) return;
@@ -908,7 +937,7 @@ void MissionExecutor::follow_detour(ExecutorOutput& out, const Odometry& odom) {
         drop_next(
             out, odom, core::DropReason::kUnreachable,
             "no collision-free route in the current map: the route around stayed blocked (held " +
-                seconds(config_.hold_timeout_s) + " s)");
+                one_decimal(config_.hold_timeout_s) + " s)");
       }
       return;
     }

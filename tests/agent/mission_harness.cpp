@@ -78,7 +78,7 @@ void LockstepThreads::run() {
 
 MissionHarness::MissionHarness(const ScenarioData& data, HarnessOptions options)
     : data_(data),
-      server_bus_(std::make_unique<wire::InMemoryBus>(network_)),
+      server_bus_(std::make_unique<wire::InMemoryBus>(network_, options.bus)),
       dispatcher_(std::make_unique<server::Dispatcher>(*server_bus_)),
       world_(std::make_shared<const sim::World>(data.scenario.truth)) {
   const auto historical = mapping::OccupancyMap::from_blob(data.historical);
@@ -89,13 +89,14 @@ MissionHarness::MissionHarness(const ScenarioData& data, HarnessOptions options)
     sim::SimulationConfig sim_config;
     sim_config.seed = options.seed + robot_index;
     h.robot = std::make_unique<sim::SimulatedRobot>(world_, r.limits, r.start, sim_config);
-    h.bus = std::make_unique<wire::InMemoryBus>(network_);
+    h.bus = std::make_unique<wire::InMemoryBus>(network_, options.bus);
     agent::AgentConfig config;
     config.robot_id = r.name;
     config.mode = options.mode;
     config.on_link_loss = options.on_link_loss;
     config.seed = options.seed;
     config.stall_timeout_s = options.stall_timeout_s;
+    config.map_wait_s = options.map_wait_s;
     if (const char* hz = std::getenv("ADIT_MAP_HZ")) config.map_update_hz = std::stod(hz);
     sim::SimulatedRobot* clock = h.robot.get();
     h.agent =

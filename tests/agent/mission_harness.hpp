@@ -47,6 +47,8 @@ struct HarnessOptions {
   std::uint64_t seed{1};
   double stall_timeout_s{90.0};  ///< AgentConfig::stall_timeout_s
   bool threads{true};            ///< each robot on a thread of its own (else all on the caller's)
+  double map_wait_s{10.0};       ///< AgentConfig::map_wait_s
+  wire::BusOptions bus;          ///< every bus's (map chunk size, retries, injected faults)
 };
 
 /// Runs `work(i)` for i in [0, n) on n threads of their own, all at once, each time `run()` is

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace {
@@ -101,6 +102,45 @@ constexpr const char* kRefusalNames[] = {"EmptyPlan", "NanPose", "UnknownMap", "
 
 INSTANTIATE_TEST_SUITE_P(Agent, Refusal, ::testing::Values(0, 1, 2, 3),
                          [](const auto& info) { return std::string(kRefusalNames[info.param]); });
+
+// A large map on a slow link: its chunks trickle in (one retry round after another) for far
+// longer than map_wait_s of link-clock time, and the assignment waits for it instead of being
+// refused, because chunks keep arriving.
+TEST(Agent, AnAssignmentWaitsForAMapWhileItsChunksKeepArriving) {
+  HarnessOptions options;
+  options.map_wait_s = 0.25;
+  options.bus.map_chunk_bytes = 1024;
+  options.bus.map_retry_interval = std::chrono::milliseconds(20);
+  options.bus.map_faults.drop_probability = 0.7;
+  options.bus.map_faults.seed = 5;
+  MissionHarness h(scenario_data("nominal"), options);
+  const auto& a = h.assignment(0);
+  h.dispatcher().assign(a);
+  h.dispatcher().publish_map(h.data().historical);
+  // One simulated step (0.1 s of link clock) after each batch of chunks the agent's bus got.
+  const auto chunks = [&] { return h.robot(0).bus->stats().map_chunks_received; };
+  double waited_s = 0.0;
+  std::uint64_t seen = 0;
+  const auto waiting = [&] {
+    return !h.robot(0).agent->executor().assignment() &&
+           !h.dispatcher().wait_for_result(a.assignment_id, std::chrono::milliseconds(0));
+  };
+  for (int i = 0; i < 300 && waiting(); ++i) {
+    for (int k = 0; k < 200 && chunks() == seen; ++k) {
+      (void)h.robot(0).agent->wait_for_input(std::chrono::milliseconds(5));
+    }
+    seen = chunks();
+    h.step();
+    waited_s += 0.1;
+  }
+  ASSERT_TRUE(h.robot(0).agent->executor().assignment()) << "never taken";
+  EXPECT_TRUE(h.robot(0).agent->executor().busy()) << "refused";
+  EXPECT_GT(waited_s, 2 * options.map_wait_s) << "the map came too fast to test the wait";
+  EXPECT_GT(h.robot(0).bus->stats().map_requests_sent, 0U);
+  std::printf("map of %zu bytes in %llu chunks received over %.1f s of link clock\n",
+              h.data().historical.bytes.size(), static_cast<unsigned long long>(chunks()),
+              waited_s);
+}
 
 TEST(Agent, RevokeStopsTheTaskAndAnOlderEpochIsIgnored) {
   MissionHarness h(scenario_data("nominal"), {});

@@ -85,7 +85,10 @@ class Agent {
   std::condition_variable inbox_cv_;
   std::deque<Inbound> inbox_;
 
-  std::vector<std::pair<core::Assignment, double>> waiting_for_map_;  // with arrival time
+  // With the link-clock time since when each waits (its arrival, or the last map chunk the
+  // bus received while it waited).
+  std::vector<std::pair<core::Assignment, double>> waiting_for_map_;
+  std::uint64_t map_chunks_seen_{0};  // BusStats::map_chunks_received at the last step
   double last_refresh_{0.0};
   bool link_up_{true};
   double next_state_s_{0.0};

@@ -49,9 +49,11 @@ struct AgentConfig {
   std::uint32_t progress_every{1};  ///< one progress sample every n ticks (1: every tick)
   double state_hz{5.0};             ///< RobotState (heartbeat) rate, Hz
   double link_timeout_s{3.0};  ///< no assignment refresh for this long = link lost, s (link clock)
-  double map_wait_s{10.0};     ///< an assignment waits this long for its map, s (link clock)
-  std::uint64_t seed{1};       ///< seeds the tour search and OMPL
-  TrackingConfig tracking;     ///< step_s is set from tick_hz
+  /// An assignment whose map is not here is refused (unknown map) after this long without a
+  /// map chunk arriving, s (link clock).
+  double map_wait_s{10.0};
+  std::uint64_t seed{1};    ///< seeds the tour search and OMPL
+  TrackingConfig tracking;  ///< step_s is set from tick_hz
 
   /// Throws std::invalid_argument naming the first bad field and the accepted range.
   void validate() const;
