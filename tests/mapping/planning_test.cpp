@@ -274,6 +274,22 @@ TEST(PathwayGraph, UnreachableIsExplicitAndBytesRoundTrip) {
   EXPECT_EQ(m.at(0), d);
 }
 
+// A seeded planner draws its own samples: the same problem and seed give the same path, in
+// whatever order other planners run; another seed another path.
+TEST(PathPlanner, TheSeedFixesTheSamples) {
+  const CollisionChecker checker(tunnel_map(), ground());
+  const auto plan = [&](std::uint32_t seed) {
+    return PathPlanner(checker, PlannerOptions{2.0, 0.0, seed})
+        .plan(Vec3(3, -1, 0.2), Vec3(27, -1, 0.2));
+  };
+  const PlanResult a = plan(7);
+  const PlanResult other = plan(8);
+  const PlanResult b = plan(7);
+  ASSERT_TRUE(a.ok() && b.ok() && other.ok());
+  EXPECT_EQ(a.path, b.path);
+  EXPECT_NE(a.path, other.path);
+}
+
 TEST_F(Seeded, PlannerFindsAPathThroughTheDoorAndReportsFailures) {
   const CollisionChecker checker(tunnel_map(), ground());
   const PathPlanner planner(checker, PlannerOptions{2.0, 0.2});

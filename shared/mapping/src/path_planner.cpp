@@ -12,9 +12,11 @@
 #include <ompl/geometric/PathSimplifier.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
 
 #include <chrono>
 #include <cmath>
+#include <mutex>
 #include <queue>
 #include <stdexcept>
 
@@ -39,8 +41,13 @@ void set_state(ob::State* s, const Vec3& p) {
 // Samples around valid voxels: OMPL's uniform sampler would spend nearly every sample in rock.
 class CellSampler : public ob::StateSampler {
  public:
-  CellSampler(const ob::StateSpace* space, const std::vector<Vec3>& cells, double res, bool ground)
-      : ob::StateSampler(space), cells_(cells), res_(res), ground_(ground) {}
+  // `seed` 0: the sampler's RNG keeps OMPL's seed; else it is seeded locally, so that a
+  // planner's samples do not depend on what other threads draw.
+  CellSampler(const ob::StateSpace* space, const std::vector<Vec3>& cells, double res, bool ground,
+              std::uint32_t seed)
+      : ob::StateSampler(space), cells_(cells), res_(res), ground_(ground) {
+    if (seed != 0) rng_.setLocalSeed(seed);
+  }
 
   void sampleUniform(ob::State* state) override {
     const Vec3& c =
@@ -232,8 +239,14 @@ PlanResult PathPlanner::plan(const Vec3& start, const Vec3& goal) const {
   space->setBounds(bounds);
   const double res = checker_->resolution();
   const bool ground = checker_->platform().kind == core::PlatformKind::kGround;
-  space->setStateSamplerAllocator([this, res, ground](const ob::StateSpace* sp) {
-    return std::make_shared<CellSampler>(sp, cells_, res, ground);
+  const std::uint32_t seed = options_.seed;
+  if (seed != 0) {
+    // Seeds the generators OMPL creates itself (the simplifier's); OMPL takes it once.
+    static std::once_flag once;
+    std::call_once(once, [seed] { ompl::RNG::setSeed(seed); });
+  }
+  space->setStateSamplerAllocator([this, res, ground, seed](const ob::StateSpace* sp) {
+    return std::make_shared<CellSampler>(sp, cells_, res, ground, seed);
   });
   auto si = std::make_shared<ob::SpaceInformation>(space);
   const CollisionChecker& checker = *checker_;

@@ -38,7 +38,10 @@ struct PlanResult {
 struct PlannerOptions {
   double time_budget_s{1.0};      ///< OMPL solve time, > 0
   double simplify_budget_s{0.2};  ///< path simplification time, >= 0
-  std::uint32_t seed{0};  ///< 0: OMPL's own seed; otherwise ompl::RNG::setSeed (once per process)
+  /// 0: OMPL's own seeds. Otherwise the state sampler is seeded with it (the same problem gives
+  /// the same samples, whatever other threads plan) and ompl::RNG::setSeed gets the first
+  /// non-zero seed of the process (OMPL's other generators, e.g. the simplifier's).
+  std::uint32_t seed{0};
 
   /// Throws std::invalid_argument naming a non-finite or out-of-range field.
   void validate() const;
@@ -49,7 +52,8 @@ struct PlannerOptions {
 /// simplification; only EXACT_SOLUTION counts). Ground robots plan over floor points; start
 /// and goal go through CollisionChecker::snap. kUnreachable is decided before planning from
 /// the connected components of the valid voxels (joined up to two voxels apart). For reproducible
-/// runs call ompl::RNG::setSeed once before the first plan. OMPL logs at WARN.
+/// runs set PlannerOptions::seed (the simplifier's shortcuts still follow OMPL's process-wide
+/// generator). OMPL logs at WARN.
 ///
 /// Refers to `checker`, which must outlive it. Each call builds its own OMPL problem, so
 /// concurrent calls are safe.
