@@ -18,7 +18,6 @@
 #include "test_support.hpp"
 
 #include <benchmark/benchmark.h>
-#include <ompl/util/RandomNumbers.h>
 
 #include <algorithm>
 #include <chrono>
@@ -178,7 +177,7 @@ BENCHMARK(BM_OmplTunnel)->Unit(benchmark::kMillisecond)->Iterations(30);
 }  // namespace
 
 int main(int argc, char** argv) {
-  ompl::RNG::setSeed(1);
+  adit::mapping::seed_planning_process(1);
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

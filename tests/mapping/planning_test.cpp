@@ -276,7 +276,7 @@ TEST(PathwayGraph, UnreachableIsExplicitAndBytesRoundTrip) {
 
 // A seeded planner draws its own samples: the same problem and seed give the same path, in
 // whatever order other planners run; another seed another path.
-TEST(PathPlanner, TheSeedFixesTheSamples) {
+TEST_F(Seeded, TheSeedFixesThePlannersSamples) {
   const CollisionChecker checker(tunnel_map(), ground());
   const auto plan = [&](std::uint32_t seed) {
     return PathPlanner(checker, PlannerOptions{2.0, 0.0, seed})

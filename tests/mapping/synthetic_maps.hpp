@@ -4,8 +4,7 @@
 
 #include "adit/mapping/collision_checker.hpp"
 #include "adit/mapping/map_import.hpp"
-
-#include <ompl/util/RandomNumbers.h>
+#include "adit/mapping/path_planner.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -22,7 +21,7 @@ namespace adit::mapping::test {
 /// Seeds OMPL's generator once per process (before any planner samples), for reproducible runs.
 inline void seed_ompl_once() {
   static const bool seeded = [] {
-    ompl::RNG::setSeed(42);
+    seed_planning_process(42);
     return true;
   }();
   static_cast<void>(seeded);

@@ -16,7 +16,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <mutex>
 #include <queue>
 #include <stdexcept>
 
@@ -133,6 +132,11 @@ std::string_view to_string(PlanStatus status) {
   return "unknown";
 }
 
+void seed_planning_process(std::uint32_t seed) {
+  if (seed == 0) throw std::invalid_argument("planning seed must be > 0 (OMPL ignores 0)");
+  ompl::RNG::setSeed(seed);
+}
+
 void PlannerOptions::validate() const {
   if (!std::isfinite(time_budget_s) || time_budget_s <= 0.0) {
     throw std::invalid_argument("PlannerOptions.time_budget_s must be finite and > 0");
@@ -240,11 +244,6 @@ PlanResult PathPlanner::plan(const Vec3& start, const Vec3& goal) const {
   const double res = checker_->resolution();
   const bool ground = checker_->platform().kind == core::PlatformKind::kGround;
   const std::uint32_t seed = options_.seed;
-  if (seed != 0) {
-    // Seeds the generators OMPL creates itself (the simplifier's); OMPL takes it once.
-    static std::once_flag once;
-    std::call_once(once, [seed] { ompl::RNG::setSeed(seed); });
-  }
   space->setStateSamplerAllocator([this, res, ground, seed](const ob::StateSpace* sp) {
     return std::make_shared<CellSampler>(sp, cells_, res, ground, seed);
   });

@@ -38,22 +38,27 @@ struct PlanResult {
 struct PlannerOptions {
   double time_budget_s{1.0};      ///< OMPL solve time, > 0
   double simplify_budget_s{0.2};  ///< path simplification time, >= 0
-  /// 0: OMPL's own seeds. Otherwise the state sampler is seeded with it (the same problem gives
-  /// the same samples, whatever other threads plan) and ompl::RNG::setSeed gets the first
-  /// non-zero seed of the process (OMPL's other generators, e.g. the simplifier's).
+  /// 0: OMPL's own seed. Otherwise the planner's state sampler is seeded with it: the same
+  /// problem gives the same samples, whatever other threads plan. (The simplifier draws from
+  /// OMPL's process-wide generator: seed_planning_process.)
   std::uint32_t seed{0};
 
   /// Throws std::invalid_argument naming a non-finite or out-of-range field.
   void validate() const;
 };
 
+/// Seeds OMPL's process-wide generator (what the path simplifier draws): call once at process
+/// start, before any planning (OMPL ignores later changes, with an error message). Throws
+/// std::invalid_argument for 0. Not thread-safe.
+void seed_planning_process(std::uint32_t seed);
+
 /// Start -> goal paths with OMPL (RRT-Connect in R^3, sampling valid voxels, motions checked by
 /// CollisionChecker::segment_free, validity resolution 0.5 voxel / extent, shortcut
 /// simplification; only EXACT_SOLUTION counts). Ground robots plan over floor points; start
 /// and goal go through CollisionChecker::snap. kUnreachable is decided before planning from
 /// the connected components of the valid voxels (joined up to two voxels apart). For reproducible
-/// runs set PlannerOptions::seed (the simplifier's shortcuts still follow OMPL's process-wide
-/// generator). OMPL logs at WARN.
+/// runs set PlannerOptions::seed and call seed_planning_process once at start. OMPL logs at
+/// WARN.
 ///
 /// Refers to `checker`, which must outlive it. Each call builds its own OMPL problem, so
 /// concurrent calls are safe.
