@@ -4,6 +4,7 @@
 
 #include "adit/core/camera.hpp"
 #include "adit/core/geometry.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,16 +16,7 @@
 
 namespace adit::core::test {
 
-/// Expects `f` to throw std::invalid_argument whose message contains `needle`.
-template <typename F>
-void expect_invalid(F&& f, const std::string& needle) {
-  try {
-    f();
-    ADD_FAILURE() << "no exception; expected one mentioning '" << needle << "'";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-  }
-}
+using adit::test::expect_invalid;
 
 /// Points of the vertical wall y = `wall_y`, x in [x0, x1], z in [0, height], on a grid of
 /// `spacing` (grid nodes at integer multiples of `spacing`), plus, when `floor_depth` > 0, the

@@ -41,16 +41,7 @@ OccupancyMap small_map() {
   return map;
 }
 
-// Expects std::invalid_argument whose message contains `needle`.
-template <class F>
-void expect_invalid(F&& f, const std::string& needle) {
-  try {
-    f();
-    ADD_FAILURE() << "no exception; expected one mentioning '" << needle << "'";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-  }
-}
+using adit::test::expect_invalid;
 
 TEST(OccupancyMap, RejectsAbsurdResolution) {
   expect_invalid([] { OccupancyMap m(0.0); }, "resolution");

@@ -1,12 +1,27 @@
 #pragma once
 
-// Helpers shared by every test executable: real data, temporary directories, DDS domains.
+// Helpers shared by every test executable: real data, temporary directories, DDS domains,
+// error-message checks.
+
+#include <gtest/gtest.h>
 
 #include <filesystem>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 namespace adit::test {
+
+/// Expects `f` to throw std::invalid_argument whose message contains `needle`.
+template <typename F>
+void expect_invalid(F&& f, const std::string& needle) {
+  try {
+    f();
+    ADD_FAILURE() << "no exception; expected one mentioning '" << needle << "'";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
 
 /// Folder of the real test data (`../shared/data` beside the checkout, or ADIT_DATA_DIR at
 /// configure time, or the ADIT_DATA_DIR environment variable); nullopt when absent.
