@@ -198,8 +198,7 @@ MissionExecutor::MissionExecutor(RobotBackend& robot, AgentConfig config)
 MissionExecutor::~MissionExecutor() = default;
 
 void MissionExecutor::add_map(const core::MapBlob& map) {
-  if (core::parse_observed_map_id(map.map_id)) return;  // another robot's, for the server
-  (void)mapping::OccupancyMap::from_blob(map);          // validates checksum, format and bytes
+  (void)mapping::OccupancyMap::from_blob(map);  // validates checksum, format and bytes
   maps_[{map.map_id, map.version}] = map;
 }
 

@@ -71,7 +71,7 @@ TEST_P(Refusal, BadAssignmentIsRefusedWithReason) {
       expected = ErrorCode::kUnknownMap;
       fragment = "version 99";
       break;
-    default: {  // the agents ignore maps robots observed: those are for the server
+    default: {  // maps robots observed go to the server only (Bus::subscribe_observed_map)
       adit::core::MapBlob observed = h.data().historical;
       observed.map_id = adit::core::observed_map_id({observed.map_id, "other-robot", "a-1"});
       h.dispatcher().publish_map(observed);

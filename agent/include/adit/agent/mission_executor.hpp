@@ -87,8 +87,7 @@ class MissionExecutor {
   MissionExecutor(const MissionExecutor&) = delete;
   MissionExecutor& operator=(const MissionExecutor&) = delete;
 
-  /// Keeps a map version (M_H) for later assignments; ignores maps robots observed (ids of
-  /// core::observed_map_id: they are for the server). Throws std::invalid_argument when the
+  /// Keeps a map version (M_H) for later assignments. Throws std::invalid_argument when the
   /// blob is malformed (bad checksum, format or bytes).
   void add_map(const core::MapBlob& map);
   /// True when `add_map` got that map id and version.
