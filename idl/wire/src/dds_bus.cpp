@@ -251,12 +251,10 @@ class DdsCore : public std::enable_shared_from_this<DdsCore> {
   }
 
   template <class Core>
-  void write(const Core& v) {
+  void write(const Core& v, Topic t = Wire<Core>::kTopic) {
     auto sample = to_idl(v);  // throws std::invalid_argument when it does not fit
-    fdds::DataWriter* w = writers_[slot_of(Wire<Core>::kTopic)];
-    if (!w->write(&sample)) {
-      throw std::runtime_error("Fast DDS: write on " +
-                               std::string(dds::topic_name(Wire<Core>::kTopic)) + " failed");
+    if (!writers_[slot_of(t)]->write(&sample)) {
+      throw std::runtime_error("Fast DDS: write on " + std::string(dds::topic_name(t)) + " failed");
     }
   }
 
@@ -264,12 +262,7 @@ class DdsCore : public std::enable_shared_from_this<DdsCore> {
 
   // Chunks of maps robots observed go on their own topic: robots never receive them.
   void write_chunk(const MapChunk& c) {
-    const Topic t =
-        core::parse_observed_map_id(c.map_id) ? Topic::kObservedMapChunk : Topic::kMapChunk;
-    auto sample = to_idl(c);
-    if (!writers_[slot_of(t)]->write(&sample)) {
-      throw std::runtime_error("Fast DDS: write on " + std::string(dds::topic_name(t)) + " failed");
-    }
+    write(c, core::parse_observed_map_id(c.map_id) ? Topic::kObservedMapChunk : Topic::kMapChunk);
   }
 
   template <class Core>
