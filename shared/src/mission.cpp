@@ -1,5 +1,8 @@
 #include "adit/core/mission.hpp"
 
+#include <stdexcept>
+#include <string>
+
 namespace adit::core {
 
 std::string_view to_string(TrackingMode v) {
@@ -59,6 +62,25 @@ std::string_view to_string(DropReason v) {
     case DropReason::kOther: return "other";
   }
   return "unknown";
+}
+
+void check_dropped_views(const TaskResult& r) {
+  if (r.views_dropped != r.dropped.size()) {
+    throw std::invalid_argument("TaskResult.views_dropped is " + std::to_string(r.views_dropped) +
+                                "; it must equal the " + std::to_string(r.dropped.size()) +
+                                " entries of TaskResult.dropped");
+  }
+  for (const auto& d : r.dropped) {
+    if (static_cast<int>(d.reason) < 0 || d.reason > DropReason::kOther) {
+      throw std::invalid_argument("TaskResult.dropped.reason must be a core::DropReason (got " +
+                                  std::to_string(static_cast<int>(d.reason)) + ")");
+    }
+    if (d.plan_index >= r.views_planned) {
+      throw std::invalid_argument("TaskResult.dropped.plan_index " + std::to_string(d.plan_index) +
+                                  " must be below views_planned " +
+                                  std::to_string(r.views_planned));
+    }
+  }
 }
 
 namespace {

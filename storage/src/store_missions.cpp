@@ -419,17 +419,7 @@ ProgressBatchResult SqliteStore::append_progress(std::span<const core::ProgressS
 Result<> SqliteStore::record_result(const core::TaskResult& result) {
   internal::require_text(result.assignment_id, "TaskResult.assignment_id");
   internal::require_text(result.robot_id, "TaskResult.robot_id");
-  if (result.views_dropped != result.dropped.size()) {
-    throw std::invalid_argument("TaskResult.views_dropped (" +
-                                std::to_string(result.views_dropped) + ") must equal the " +
-                                std::to_string(result.dropped.size()) + " entries of dropped");
-  }
-  for (const auto& v : result.dropped) {
-    if (static_cast<int>(v.reason) < 0 || v.reason > core::DropReason::kOther) {
-      throw std::invalid_argument("TaskResult.dropped.reason must be a core::DropReason (got " +
-                                  std::to_string(static_cast<int>(v.reason)) + ")");
-    }
-  }
+  core::check_dropped_views(result);
   return impl_->write([&](Connection& c) -> Result<> {
     const auto key = find_assignment(c, result.assignment_id);
     if (!key) return refuse(Outcome::kNotFound, not_found("assignment", result.assignment_id));

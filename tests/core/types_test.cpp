@@ -91,6 +91,23 @@ TEST(Geometry, PathLengthWrapAngleAndValidation) {
   expect_invalid([] { require_valid_path({{0, 0, INFINITY}}, "local path"); }, "local path[0]");
 }
 
+TEST(DroppedViews, CountReasonAndPlanIndexAreChecked) {
+  core::TaskResult r;
+  r.views_planned = 10;
+  r.dropped = {{3, core::DropReason::kInCollision, "in collision"},
+               {9, core::DropReason::kNoProgress, ""}};
+  r.views_dropped = 2;
+  EXPECT_NO_THROW(core::check_dropped_views(r));
+  r.views_dropped = 1;
+  expect_invalid([&] { core::check_dropped_views(r); }, "views_dropped is 1");
+  r.views_dropped = 2;
+  r.dropped[1].plan_index = 10;
+  expect_invalid([&] { core::check_dropped_views(r); }, "plan_index 10");
+  r.dropped[1].plan_index = 9;
+  r.dropped[0].reason = static_cast<core::DropReason>(9);
+  expect_invalid([&] { core::check_dropped_views(r); }, "DropReason");
+}
+
 TEST(ObservedMapId, RoundTripsAndRejectsOtherIds) {
   const core::ObservedMapId parts{"mine/level-2", "spot-1", "mission-7/task-3"};
   const std::string id = core::observed_map_id(parts);

@@ -271,7 +271,7 @@ core::TaskResult from_idl(const msg::TaskResult& m) {
   v.rms_distance_error = m.rms_distance_error();
   v.adaptive_share = m.adaptive_share();
   v.views_dropped = m.views_dropped();
-  check_dropped_count(m.dropped().size(), m.views_dropped());
+  check_dropped_views_fit(m.dropped().size());
   v.dropped.reserve(m.dropped().size());
   for (std::size_t i = 0; i < m.dropped().size(); ++i) {
     const msg::DroppedView& w = m.dropped()[i];
@@ -280,6 +280,7 @@ core::TaskResult from_idl(const msg::TaskResult& m) {
         w.plan_index(), enum_from(w.reason(), core::DropReason::kOther, field.c_str()),
         w.detail().to_string()});
   }
+  core::check_dropped_views(v);
   return v;
 }
 

@@ -68,26 +68,15 @@ void check_fits(const core::TaskResult& v) {
   id(v.robot_id, "TaskResult.robot_id");
   id(v.assignment_id, "TaskResult.assignment_id");
   bounded(v.reason, kTextBound, "TaskResult.reason");
-  check_dropped_count(v.dropped.size(), v.views_dropped);
-  for (const auto& d : v.dropped) {
-    bounded(d.detail, kDetailBound, "TaskResult.dropped.detail");
-    if (d.plan_index >= v.views_planned) {
-      throw std::invalid_argument("TaskResult.dropped.plan_index " + std::to_string(d.plan_index) +
-                                  " must be below views_planned " +
-                                  std::to_string(v.views_planned));
-    }
-  }
+  check_dropped_views_fit(v.dropped.size());
+  for (const auto& d : v.dropped) bounded(d.detail, kDetailBound, "TaskResult.dropped.detail");
+  core::check_dropped_views(v);
 }
 
-void check_dropped_count(std::size_t entries, std::uint32_t views_dropped) {
+void check_dropped_views_fit(std::size_t entries) {
   if (entries > kMaxDroppedViews) {
     throw std::invalid_argument("TaskResult.dropped has " + std::to_string(entries) +
                                 " entries; at most " + std::to_string(kMaxDroppedViews));
-  }
-  if (views_dropped != entries) {
-    throw std::invalid_argument("TaskResult.views_dropped is " + std::to_string(views_dropped) +
-                                "; it must equal the " + std::to_string(entries) +
-                                " entries of TaskResult.dropped");
   }
 }
 

@@ -23,9 +23,8 @@ void check_fits(const core::RobotState& v);
 void check_fits(const core::Assignment& v);
 void check_fits(const core::ProgressSample& v);
 void check_fits(const core::TaskResult& v);
-/// Throws std::invalid_argument when a result lists more than kMaxDroppedViews dropped views
-/// or its views_dropped differs from the `entries` it lists (checked both ways on the wire).
-void check_dropped_count(std::size_t entries, std::uint32_t views_dropped);
+/// Throws std::invalid_argument when a result lists more than kMaxDroppedViews dropped views.
+void check_dropped_views_fit(std::size_t entries);
 void check_fits(const core::Command& v);
 void check_fits(const core::CommandAck& v);
 

@@ -160,6 +160,11 @@ struct MapBlob {
   std::uint64_t checksum{0};  ///< core::checksum64 of `bytes`
 };
 
+/// Throws std::invalid_argument naming the field when `r.views_dropped` differs from the
+/// entries of `r.dropped`, or an entry's reason is not a DropReason or its plan index is not
+/// below `r.views_planned`.
+void check_dropped_views(const TaskResult& r);
+
 /// The parts of the id of a map a robot sends back at the end of an assignment.
 struct ObservedMapId {
   std::string map_id;  ///< the map the assignment ran on
