@@ -95,9 +95,11 @@ int run(const std::map<std::string, std::string>& opts, std::ostream& out, std::
   if (record.observed_map) {
     const core::MapBlob& m = *record.observed_map;
     const std::filesystem::path file = dir / (label + "-observed." + m.format);
-    std::ofstream(file, std::ios::binary)
-        .write(reinterpret_cast<const char*>(m.bytes.data()),
-               static_cast<std::streamsize>(m.bytes.size()));
+    std::ofstream bt(file, std::ios::binary);
+    bt.write(reinterpret_cast<const char*>(m.bytes.data()),
+             static_cast<std::streamsize>(m.bytes.size()));
+    bt.flush();
+    if (!bt) throw std::runtime_error("cannot write " + file.string());
     out << "observed map: " << m.map_id << " v" << m.version << ", " << m.bytes.size()
         << " bytes -> " << file.string() << "\n";
   } else {
