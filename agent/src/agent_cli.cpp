@@ -1,7 +1,6 @@
 #include "adit/agent/agent_cli.hpp"
 
 #include "adit/agent/agent.hpp"
-#include "adit/mapping/path_planner.hpp"
 #include "adit/sim/scenario.hpp"
 #include "adit/sim/simulated_robot.hpp"
 #include "adit/sim/world.hpp"
@@ -71,9 +70,6 @@ int run_agent_cli(std::span<const std::string> args, std::ostream& out, std::ost
       config.on_link_loss = link_loss_policy_from_string(opts.at("on-link-loss"));
     }
     if (opts.count("seed")) config.seed = std::stoull(opts.at("seed"));
-    if (const auto seed = static_cast<std::uint32_t>(config.seed); seed != 0) {
-      mapping::seed_planning_process(seed);  // before any planning in this process
-    }
     sim::SimulationConfig sim_config;
     sim_config.speed = opts.count("speed") ? std::stod(opts.at("speed")) : 1.0;
     sim_config.seed = config.seed;

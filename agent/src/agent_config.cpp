@@ -48,7 +48,11 @@ void AgentConfig::validate() const {
   require_positive(navigation_speed, "navigation_speed");
   require_positive(inspection_speed, "inspection_speed");
   require_positive(visit_tolerance, "visit_tolerance");
-  require_positive(planner_time_s, "planner_time_s");
+  if (planner_iterations == 0) {
+    throw std::invalid_argument("AgentConfig.planner_iterations must be >= 1");
+  }
+  if (route_tries < 1) throw std::invalid_argument("AgentConfig.route_tries must be >= 1");
+  require_positive(planner_time_cap_s, "planner_time_cap_s");
   require_positive(task_timeout_s, "task_timeout_s");
   require_positive(stall_timeout_s, "stall_timeout_s");
   require_positive(hold_timeout_s, "hold_timeout_s");

@@ -46,6 +46,14 @@ struct Task {
   std::size_t next_waypoint{1};
   double camera_height{0.0};  // ground: camera above the floor point, m
   int replans{0};
+  // A route request not yet planned: its goal, failed tries, the map update of the last try,
+  // and whether the robot stood too tight to plan from (it backs off toward the route).
+  bool route_pending{false};
+  core::ViewPose route_goal;
+  int route_failures{0};
+  double route_tried_at_s{-std::numeric_limits<double>::infinity()};
+  bool start_tight{false};
+  std::optional<core::Vec3> blocked_near;  // where the route was blocked, for the reason
 
   // Inspection
   std::unique_ptr<core::AdaptivePlanner> planner;
@@ -361,13 +369,18 @@ ExecutorOutput MissionExecutor::handle(const core::Command& c) {
       }
       if (busy()) out = finish(core::ResultStatus::kAborted, "returning home on command");
       const Odometry odom = robot_.odometry();
-      if (const auto problem = plan_route(odom.position, home_)) {
-        return reply(core::ErrorCode::kInternal, "no way home: " + *problem);
+      const RouteAttempt route = plan_route(odom.position, home_);
+      if (route.outcome == RouteOutcome::kNoRoute) {
+        return reply(core::ErrorCode::kInternal, "no way home: " + route.reason);
       }
       task_->returning = true;
       task_->paused = false;
       task_->phase = core::TaskPhase::kNavigating;
-      return reply(core::ErrorCode::kOk, "returning home");
+      task_->route_pending = route.outcome == RouteOutcome::kRetry;
+      task_->blocked_near.reset();
+      return reply(core::ErrorCode::kOk, task_->route_pending
+                                             ? "returning home (" + route.reason + "; trying again)"
+                                             : "returning home");
     }
   }
   return reply(core::ErrorCode::kInvalidArgument, "unknown command kind");
@@ -418,29 +431,60 @@ mapping::CollisionChecker MissionExecutor::reach_checker(const core::Path& point
                                    mapping::Box{lo, hi});
 }
 
-std::optional<std::string> MissionExecutor::plan_route(const core::Vec3& from,
-                                                       core::ViewPose goal) {
+MissionExecutor::RouteAttempt MissionExecutor::plan_route(const core::Vec3& from,
+                                                          core::ViewPose goal) {
   return plan_route(from, goal, whole_checker(), config_.segment_length);
 }
 
-std::optional<std::string> MissionExecutor::plan_route(const core::Vec3& from, core::ViewPose goal,
-                                                       const mapping::CollisionChecker& checker,
-                                                       double spacing) {
+MissionExecutor::RouteAttempt MissionExecutor::plan_route(const core::Vec3& from,
+                                                          core::ViewPose goal,
+                                                          const mapping::CollisionChecker& checker,
+                                                          double spacing) {
   internal::Task& t = *task_;
+  if (goal.position != t.route_goal.position || goal.yaw != t.route_goal.yaw) {
+    t.route_failures = 0;  // a new request
+  }
+  t.route_goal = goal;
+  t.route_tried_at_s = t.last_map_update_s;
+  // Not proven: another try at the next map update, until route_tries have failed.
+  const auto retry = [&](std::string why) {
+    ++t.route_failures;
+    if (t.route_failures >= config_.route_tries) {
+      return RouteAttempt{RouteOutcome::kNoRoute, "no route found in " +
+                                                      std::to_string(t.route_failures) +
+                                                      " tries (not proven unreachable): " + why};
+    }
+    return RouteAttempt{RouteOutcome::kRetry, std::move(why)};
+  };
   const double reach = robot_.limits().radius;
   const auto start =
       nearest_valid(checker, from, robot_.limits().camera_z_max + t.current.resolution(), reach);
   const auto end = body_point(goal.position);
+  t.start_tight = !start;
   if (!start) {
-    return "the robot's position " + format_point(from) +
-           " is not valid in the map (nor any within " + one_decimal(reach) + " m)";
+    return retry("the robot's position " + format_point(from) +
+                 " is not valid in the map (nor any within " + one_decimal(reach) + " m)");
   }
-  if (!end) return "the goal " + format_point(goal.position) + " is not valid in the map";
+  if (!end) {
+    return {RouteOutcome::kNoRoute,
+            "the goal " + format_point(goal.position) + " is not valid in the map"};
+  }
+  const int doublings = std::min(t.route_failures, 16);
   const mapping::PathPlanner planner(
-      checker, mapping::PlannerOptions{config_.planner_time_s, 0.2,
-                                       static_cast<std::uint32_t>(config_.seed)});
+      checker,
+      mapping::PlannerOptions{config_.planner_iterations << doublings, config_.planner_time_cap_s,
+                              static_cast<std::uint32_t>(config_.seed % 0xffffffffULL) + 1U});
   const mapping::PlanResult plan = planner.plan(*start, *end);
-  if (!plan.ok()) return std::string(mapping::to_string(plan.status)) + ": " + plan.reason;
+  const std::string why = std::string(mapping::to_string(plan.status)) + ": " + plan.reason;
+  switch (plan.status) {
+    case mapping::PlanStatus::kSuccess: break;
+    case mapping::PlanStatus::kBudgetExhausted: return retry(why);
+    case mapping::PlanStatus::kStartInCollision: t.start_tight = true; return retry(why);
+    case mapping::PlanStatus::kGoalInCollision:
+    case mapping::PlanStatus::kUnreachable: return {RouteOutcome::kNoRoute, why};
+  }
+  t.route_failures = 0;
+  t.route_pending = false;
   t.route = segment_route(plan.path, spacing);
   t.route_poses.clear();
   const core::Vec3 lift(0, 0, t.camera_height);
@@ -451,7 +495,7 @@ std::optional<std::string> MissionExecutor::plan_route(const core::Vec3& from, c
   t.route_poses.back() = goal;
   t.next_waypoint = 1;
   controller_.reset();
-  return std::nullopt;
+  return {RouteOutcome::kPlanned, {}};
 }
 
 ExecutorOutput MissionExecutor::start(const core::Assignment& a) {
@@ -488,11 +532,13 @@ ExecutorOutput MissionExecutor::start(const core::Assignment& a) {
     const auto floor = body_point(odom.position);
     t.camera_height = floor ? odom.position.z() - floor->z() : robot_.limits().camera_z_min;
   }
-  if (const auto problem = plan_route(odom.position, goal)) {
+  const RouteAttempt route = plan_route(odom.position, goal);
+  if (route.outcome == RouteOutcome::kNoRoute) {
     out.append(finish(core::ResultStatus::kUnreachable,
-                      "no route to the task over the historical map: " + *problem));
+                      "no route to the task over the historical map: " + route.reason));
     return out;
   }
+  t.route_pending = route.outcome == RouteOutcome::kRetry;  // tried again at the next map update
   emit_progress(out, odom);
   return out;
 }
@@ -572,27 +618,54 @@ core::Path MissionExecutor::advance_route(const Odometry& odom) {
   return ahead;
 }
 
+bool MissionExecutor::retry_route(ExecutorOutput& out, const Odometry& odom) {
+  internal::Task& t = *task_;
+  if (t.route_tried_at_s == t.last_map_update_s) {
+    // Hold until the next map update; from a tight spot, back off along the route driven.
+    if (t.start_tight && !t.route.empty()) {
+      const core::PoseSequence back{t.route_poses[t.next_waypoint - 1]};
+      robot_.command_velocity(
+          controller_.solve(odom, back, 0.5 * config_.navigation_speed, nullptr));
+    } else {
+      robot_.stop();
+    }
+    if (!t.returning) emit_progress(out, odom);
+    return false;
+  }
+  const core::Vec3 from = body_point(odom.position) || t.route.empty()
+                              ? odom.position
+                              : t.route_poses[t.next_waypoint - 1].position;
+  const RouteAttempt route = plan_route(from, t.route_goal);
+  if (route.outcome == RouteOutcome::kPlanned) return true;
+  robot_.stop();
+  if (route.outcome == RouteOutcome::kRetry) {
+    if (!t.returning) emit_progress(out, odom);
+    return false;
+  }
+  if (t.returning) {
+    t.phase = core::TaskPhase::kDone;
+    return false;
+  }
+  out.append(
+      finish(core::ResultStatus::kUnreachable,
+             (t.blocked_near ? "route blocked near " + format_point(*t.blocked_near) + " and "
+                             : std::string()) +
+                 "no route over the current map: " + route.reason));
+  return false;
+}
+
 void MissionExecutor::navigate(ExecutorOutput& out, const Odometry& odom) {
   internal::Task& t = *task_;
   // The piece being driven and the next one must be free in M_C; else re-plan over M_C.
-  const core::Path ahead = advance_route(odom);
-  if (const auto blocked = checker_for(ahead).first_blocked_segment(ahead)) {
-    ++t.replans;
-    const core::Vec3 where = ahead[std::min(*blocked + 1, ahead.size() - 1)];
-    const core::Vec3 from =
-        body_point(odom.position) ? odom.position : t.route_poses[t.next_waypoint - 1].position;
-    if (const auto problem = plan_route(from, t.route_poses.back())) {
-      if (t.returning) {
-        t.phase = core::TaskPhase::kDone;
-        robot_.stop();
-        return;
-      }
-      out.append(finish(core::ResultStatus::kUnreachable,
-                        "route blocked near " + format_point(where) +
-                            " and no other route over the current map: " + *problem));
-      return;
+  if (!t.route_pending) {
+    const core::Path ahead = advance_route(odom);
+    if (const auto blocked = checker_for(ahead).first_blocked_segment(ahead)) {
+      ++t.replans;
+      t.route_pending = true;
+      t.blocked_near = ahead[std::min(*blocked + 1, ahead.size() - 1)];
     }
   }
+  if (t.route_pending && !retry_route(out, odom)) return;
   const core::ViewPose& goal = t.route_poses.back();
   if (t.next_waypoint + 1 >= t.route_poses.size() &&
       (odom.position - goal.position).norm() < config_.waypoint_tolerance) {
@@ -681,7 +754,6 @@ bool MissionExecutor::plan_views(ExecutorOutput& out, const Odometry& odom,
   core::TourOptions tour_options;
   tour_options.seed = config_.seed;
   tour_options.max_iterations = 200'000;
-  tour_options.time_budget_s = std::numeric_limits<double>::infinity();
   const core::Tour tour =
       core::plan_visiting_tour(odom.position, core::positions(poses), tour_options);
   t.tour.clear();
@@ -845,9 +917,14 @@ void MissionExecutor::inspect(ExecutorOutput& out, const Odometry& odom) {
     } else if (commandable(next) && t.detour_planned_at_s != t.last_map_update_s) {
       // Only the way to it is blocked (a new object in between): a route around over M_C.
       t.detour_planned_at_s = t.last_map_update_s;
-      if (const auto problem = plan_detour(odom, next)) {
+      const RouteAttempt detour = plan_detour(odom, next);
+      if (detour.outcome == RouteOutcome::kRetry) {
+        robot_.stop();  // tried again at the next map update
+        return;
+      }
+      if (detour.outcome == RouteOutcome::kNoRoute) {
         drop_next(out, odom, core::DropReason::kUnreachable,
-                  "no collision-free route in the current map: " + *problem);
+                  "no collision-free route in the current map: " + detour.reason);
         return;
       }
       t.detour_to = r.segment_indices.front();
@@ -913,7 +990,8 @@ ObstacleQuery MissionExecutor::sweep_obstacles() const {
   };
 }
 
-std::optional<std::string> MissionExecutor::plan_detour(const Odometry& odom, core::ViewPose goal) {
+MissionExecutor::RouteAttempt MissionExecutor::plan_detour(const Odometry& odom,
+                                                           core::ViewPose goal) {
   internal::Task& t = *task_;
   if (is_ground(robot_.limits())) t.camera_height = goal.position.z() - t.feet_z;
   // Grown by the sweep's reach only, to keep narrow passages open: each waypoint is checked
@@ -943,11 +1021,12 @@ void MissionExecutor::follow_detour(ExecutorOutput& out, const Odometry& odom) {
     t.last_map_update_s = -std::numeric_limits<double>::infinity();
     update_current_map(odom);
     t.detour_planned_at_s = t.last_map_update_s;
-    if (const auto problem = plan_detour(odom, t.route_poses.back())) {
+    const RouteAttempt detour = plan_detour(odom, t.route_poses.back());
+    if (detour.outcome == RouteOutcome::kNoRoute) {
       drop_next(out, odom, core::DropReason::kUnreachable,
-                "no collision-free route in the current map: " + *problem);
+                "no collision-free route in the current map: " + detour.reason);
     }
-    return;  // the new route is checked like the old one from the next tick
+    return;  // a new route is checked like the old one from the next tick; else tried again
   }
   const core::PoseSequence reference(
       t.route_poses.begin() + static_cast<std::ptrdiff_t>(t.next_waypoint - 1),

@@ -23,10 +23,9 @@ constexpr double kEndTemperature = 0.03;
 // Temperature and clock are refreshed every this many move trials.
 constexpr std::uint64_t kScheduleStride = 256;
 // Iterated local search after the annealing: double-bridge kicks per node, each within a
-// window of this many positions, and the share of the time budget the annealing may use.
+// window of this many positions.
 constexpr std::uint64_t kKicksPerNode = 8;
 constexpr std::size_t kKickWindow = 50;
-constexpr double kAnnealTimeShare = 0.8;
 // Improvements smaller than this (relative to the cost scale) are treated as none.
 constexpr double kRelativeEpsilon = 1e-12;
 
@@ -71,14 +70,18 @@ class CycleSolver {
   // Anneals (keeping the best cycle seen), then polishes it; returns the annealing trials.
   std::uint64_t run() {
     if (n_ < 4) return 0;
-    const auto start = Clock::now();
-    const bool timed = std::isfinite(options_.time_budget_s);
-    const auto budget = std::chrono::duration_cast<Clock::duration>(
-        std::chrono::duration<double>(timed ? options_.time_budget_s : 0.0));
-    const std::uint64_t iterations = anneal(start, timed);
-    polish(start + budget, timed);
+    timed_ = std::isfinite(options_.time_cap_s);
+    if (timed_) {
+      deadline_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                     std::chrono::duration<double>(options_.time_cap_s));
+    }
+    const std::uint64_t iterations = anneal();
+    polish();
     return iterations;
   }
+
+  // True when the safety cap cut the search short.
+  [[nodiscard]] bool time_capped() const { return time_capped_; }
 
   [[nodiscard]] const std::vector<std::size_t>& cycle() const { return tour_; }
 
@@ -249,9 +252,14 @@ class CycleSolver {
     return t > 0.0 && random_unit() < std::exp(-delta / t);
   }
 
-  // Anneals for the iteration budget or the annealing share of the time budget.
-  std::uint64_t anneal(Clock::time_point start, bool timed) {
-    const double time_s = kAnnealTimeShare * options_.time_budget_s;
+  // Checked every kScheduleStride trials: the safety cap has passed.
+  [[nodiscard]] bool out_of_time() {
+    if (timed_ && !time_capped_ && Clock::now() >= deadline_) time_capped_ = true;
+    return time_capped_;
+  }
+
+  // Anneals for the iteration budget on a schedule of the trial count alone.
+  std::uint64_t anneal() {
     double current = cycle_cost();
     double best = current;
     std::vector<std::size_t> best_tour = tour_;
@@ -259,13 +267,8 @@ class CycleSolver {
     std::uint64_t it = 0;
     for (; it < options_.max_iterations; ++it) {
       if (it % kScheduleStride == 0) {
-        double progress = static_cast<double>(it) / static_cast<double>(options_.max_iterations);
-        if (timed) {
-          const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-          if (elapsed >= time_s) break;
-          progress = std::max(progress, elapsed / time_s);
-        }
-        t = temperature(progress);
+        if (out_of_time()) break;
+        t = temperature(static_cast<double>(it) / static_cast<double>(options_.max_iterations));
       }
       // One draw picks the node and its neighbour, another the kind of move.
       const std::uint64_t pick = rng_.next();
@@ -414,15 +417,15 @@ class CycleSolver {
   }
 
   // Local search to a local optimum, then double-bridge kicks each followed by local search,
-  // kept when they lower the cost (iterated local search), within the polish budget.
-  void polish(Clock::time_point deadline, bool timed) {
+  // kept when they lower the cost (iterated local search).
+  void polish() {
     local_search(tour_);
     if (n_ < 8) return;
     std::vector<std::size_t> saved;
     std::vector<std::size_t> touched;
     const std::uint64_t kicks = kKicksPerNode * n_;
     for (std::uint64_t k = 0; k < kicks; ++k) {
-      if (timed && k % kScheduleStride == 0 && Clock::now() >= deadline) break;
+      if (k % kScheduleStride == 0 && out_of_time()) break;
       saved = tour_;
       double delta = double_bridge(touched);
       delta += local_search(touched);
@@ -436,6 +439,9 @@ class CycleSolver {
   std::size_t n_;
   TourOptions options_;
   SplitMix64 rng_;
+  bool timed_{false};
+  Clock::time_point deadline_{};
+  bool time_capped_{false};
   std::vector<std::vector<std::size_t>> neighbours_;
   double scale_{1.0};
   double eps_{0.0};
@@ -494,10 +500,10 @@ void TourOptions::validate() const {
   if (max_iterations == 0) {
     throw std::invalid_argument("tour options max_iterations must be > 0, got 0");
   }
-  if (std::isnan(time_budget_s) || time_budget_s <= 0.0) {
+  if (std::isnan(time_cap_s) || time_cap_s <= 0.0) {
     throw std::invalid_argument(
-        "tour options time_budget_s must be > 0 s (or infinity for none), got " +
-        std::to_string(time_budget_s));
+        "tour options time_cap_s must be > 0 s (or infinity for none), got " +
+        std::to_string(time_cap_s));
   }
 }
 
@@ -506,6 +512,7 @@ Tour solve_closed_tour(const TourCostMatrix& costs, const TourOptions& options) 
   internal::CycleSolver solver(costs, options, 0);
   Tour tour;
   tour.iterations = solver.run();
+  tour.time_capped = solver.time_capped();
   const auto& cycle = solver.cycle();
   const auto zero = std::find(cycle.begin(), cycle.end(), std::size_t{0});
   tour.order.assign(zero, cycle.end());
@@ -538,6 +545,7 @@ Tour solve_open_tour(const TourCostMatrix& costs, std::size_t start, const TourO
   internal::CycleSolver solver(with_dummy, options, n);
   Tour tour;
   tour.iterations = solver.run();
+  tour.time_capped = solver.time_capped();
   const auto& cycle = solver.cycle();
   const std::size_t m = cycle.size();
   const std::size_t at =

@@ -98,6 +98,7 @@ MissionHarness::MissionHarness(const ScenarioData& data, HarnessOptions options)
     config.stall_timeout_s = options.stall_timeout_s;
     config.map_wait_s = options.map_wait_s;
     if (const char* hz = std::getenv("ADIT_MAP_HZ")) config.map_update_hz = std::stod(hz);
+    if (options.configure) options.configure(config);
     sim::SimulatedRobot* clock = h.robot.get();
     h.agent =
         std::make_unique<agent::Agent>(*h.bus, *h.robot, config, [clock] { return clock->now(); });

@@ -49,6 +49,7 @@ struct HarnessOptions {
   bool threads{true};            ///< each robot on a thread of its own (else all on the caller's)
   double map_wait_s{10.0};       ///< AgentConfig::map_wait_s
   wire::BusOptions bus;          ///< every bus's (map chunk size, retries, injected faults)
+  std::function<void(agent::AgentConfig&)> configure;  ///< last word on each agent's config
 };
 
 /// Runs `work(i)` for i in [0, n) on n threads of their own, all at once, each time `run()` is

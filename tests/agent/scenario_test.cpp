@@ -29,10 +29,12 @@ using adit::test::scenario_data;
 // Runs robot 0 on task 0 of `scenario` to the end; every report must arrive.
 AssignmentRecord run_mission(const std::string& scenario, AgentMode mode,
                              const std::function<void(MissionHarness&)>& per_tick = {},
-                             double stall_timeout_s = 90.0) {
+                             double stall_timeout_s = 90.0,
+                             std::function<void(adit::agent::AgentConfig&)> configure = {}) {
   HarnessOptions options;
   options.mode = mode;
   options.stall_timeout_s = stall_timeout_s;
+  options.configure = std::move(configure);
   MissionHarness h(scenario_data(scenario), options);
   EXPECT_TRUE(h.start());
   h.run(400.0, [&] {
@@ -173,11 +175,45 @@ TEST(Scenario, RockfallIsReplannedAround) {
   EXPECT_GE(replans, 1);
 }
 
+// A planning budget that runs out is not "unreachable": with a first budget far too small the
+// robot waits and tries again at each map update with twice the budget, and completes.
+TEST(Scenario, ARouteWhosePlanningBudgetRunsOutIsTriedAgain) {
+  int replans = 0;
+  const AssignmentRecord r = run_mission(
+      "rockfall", AgentMode::kAdaptive,
+      [&](MissionHarness& h) { replans = h.robot(0).agent->executor().replans(); }, 90.0,
+      [](adit::agent::AgentConfig& c) {
+        c.planner_iterations = 1;
+        c.route_tries = 30;
+      });
+  ASSERT_TRUE(r.result);
+  EXPECT_EQ(r.result->status, ResultStatus::kCompleted) << r.result->reason;
+  EXPECT_GE(replans, 1);
+}
+
+// Only after route_tries failed tries is the task given up, and the reason says it was not
+// proven unreachable.
+TEST(Scenario, ARouteIsGivenUpAfterItsTriesSayingItWasNotProvenUnreachable) {
+  const AssignmentRecord r =
+      run_mission("rockfall", AgentMode::kAdaptive, {}, 90.0, [](adit::agent::AgentConfig& c) {
+        c.planner_iterations = 1;
+        c.route_tries = 2;
+      });
+  ASSERT_TRUE(r.result);
+  EXPECT_EQ(r.result->status, ResultStatus::kUnreachable);
+  EXPECT_NE(r.result->reason.find("no route found in 2 tries (not proven unreachable)"),
+            std::string::npos)
+      << r.result->reason;
+  EXPECT_NE(r.result->reason.find("budget_exhausted"), std::string::npos) << r.result->reason;
+}
+
 TEST(Scenario, RockfallWithoutBypassIsUnreachableWithReason) {
   const AssignmentRecord r = run_mission("rockfall_dead_end", AgentMode::kAdaptive);
   ASSERT_TRUE(r.result);
   EXPECT_EQ(r.result->status, ResultStatus::kUnreachable);
   EXPECT_NE(r.result->reason.find("blocked"), std::string::npos) << r.result->reason;
+  // Proven by the planner over the current map, not a budget that ran out.
+  EXPECT_EQ(r.result->reason.find("not proven"), std::string::npos) << r.result->reason;
   EXPECT_EQ(r.result->views_visited, 0U);
 }
 

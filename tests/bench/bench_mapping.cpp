@@ -113,7 +113,7 @@ void BM_Ranking20x2000(benchmark::State& state) {
     benchmark::DoNotOptimize(m);
   }
   // Naive: one OMPL query per pair, timed on a sample and extrapolated.
-  const PathPlanner planner(checker, PlannerOptions{2.0, 0.1});
+  const PathPlanner planner(checker, PlannerOptions{});
   constexpr int kSample = 20;
   const auto t0 = std::chrono::steady_clock::now();
   int solved = 0;
@@ -139,17 +139,19 @@ void BM_OmplTunnel(benchmark::State& state) {
       map_from_points(test::surface_cloud(test::tunnel_with_door(), 0.1), 0.2);
   const CollisionChecker checker(map, PlatformLimits::quadruped());
   const test::FineGrid grid(checker);
-  const PathPlanner planner(checker, PlannerOptions{1.0, 0.2});
+  const PathPlanner planner(checker, PlannerOptions{});
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> y(-1.4, 1.4);
   std::vector<double> times;
   std::vector<double> ratios;
+  std::vector<double> iterations;
   for (auto _ : state) {
     // One side of the dividing wall to the other.
     const Vec3 start(std::uniform_real_distribution<double>(1.0, 13.0)(rng), y(rng), 0.2);
     const Vec3 goal(std::uniform_real_distribution<double>(17.0, 29.0)(rng), y(rng), 0.2);
     const PlanResult r = planner.plan(start, goal);
     times.push_back(r.planning_time_s);
+    iterations.push_back(static_cast<double>(r.iterations));
     state.PauseTiming();
     const auto s = grid.node_at(Vec3((std::floor(start.x() / 0.2) + 0.5) * 0.2,
                                      (std::floor(start.y() / 0.2) + 0.5) * 0.2, 0.2));
@@ -171,13 +173,13 @@ void BM_OmplTunnel(benchmark::State& state) {
   state.counters["median_ms"] = 1e3 * median(times);
   state.counters["length_ratio"] = median(ratios);
   state.counters["solved"] = static_cast<double>(ratios.size());
+  state.counters["median_iterations"] = median(iterations);
 }
 BENCHMARK(BM_OmplTunnel)->Unit(benchmark::kMillisecond)->Iterations(30);
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  adit::mapping::seed_planning_process(1);
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

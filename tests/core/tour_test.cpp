@@ -14,6 +14,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace adit::core {
@@ -74,7 +75,7 @@ double brute_force_closed(const TourCostMatrix& c) {
 TourOptions deterministic_options(std::uint64_t seed = 1) {
   TourOptions o;
   o.seed = seed;
-  o.time_budget_s = std::numeric_limits<double>::infinity();
+  o.time_cap_s = std::numeric_limits<double>::infinity();
   return o;
 }
 
@@ -83,7 +84,7 @@ TourOptions deterministic_options(std::uint64_t seed = 1) {
 
 class TsplibTour : public ::testing::TestWithParam<const char*> {};
 
-TEST_P(TsplibTour, WithinThreePercentOfTheOptimumUnderOneSecond) {
+TEST_P(TsplibTour, WithinThreePercentOfTheOptimum) {
   const std::string name = GetParam();
   ADIT_REQUIRE_DATA(tsp, "tsplib/" + name + ".tsp");
   ADIT_REQUIRE_DATA(opt_tour, "tsplib/" + name + ".opt.tour");
@@ -98,8 +99,8 @@ TEST_P(TsplibTour, WithinThreePercentOfTheOptimumUnderOneSecond) {
                              [&](std::size_t i, std::size_t j) { return inst.distance(i, j); });
   TourOptions options;
   options.seed = 7;
-  options.time_budget_s = 0.9;
   const Tour tour = solve_closed_tour(costs, options);
+  EXPECT_FALSE(tour.time_capped);
   ASSERT_TRUE(is_permutation_of_indices(tour.order, inst.x.size()));
   EXPECT_EQ(tour.order.front(), 0U);
   EXPECT_DOUBLE_EQ(tour.cost, inst.closed_length(tour.order));
@@ -247,12 +248,39 @@ TEST(Tour, TheCostCallbackDecidesTheOrder) {
   EXPECT_NEAR(free.cost, 4.0 + 4 * 0.2, 1e-9);
 }
 
-TEST(Tour, ATinyTimeBudgetStillGivesAValidTour) {
+// The search is bounded by its trial count: with every core busy (and other solvers on other
+// threads) a seed gives the very tour it gives on a quiet machine.
+TEST(Tour, TheSameSeedGivesTheSameTourUnderLoad) {
+  const Path points = random_points(300, 8);
+  const Vec3 start(1, 2, 0);
+  std::vector<Tour> quiet;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    quiet.push_back(plan_visiting_tour(start, points, TourOptions{.seed = seed}));
+  }
+  const adit::test::CpuHog hog;
+  std::vector<Tour> loaded(quiet.size());
+  std::vector<std::thread> threads;
+  for (std::size_t i = 0; i < quiet.size(); ++i) {
+    threads.emplace_back(
+        [&, i] { loaded[i] = plan_visiting_tour(start, points, TourOptions{.seed = i + 1}); });
+  }
+  for (auto& t : threads) t.join();
+  for (std::size_t i = 0; i < quiet.size(); ++i) {
+    EXPECT_FALSE(quiet[i].time_capped);
+    EXPECT_FALSE(loaded[i].time_capped);
+    EXPECT_EQ(loaded[i].order, quiet[i].order) << "seed " << i + 1;
+    EXPECT_EQ(loaded[i].cost, quiet[i].cost) << "seed " << i + 1;
+    EXPECT_EQ(loaded[i].iterations, quiet[i].iterations);
+  }
+}
+
+TEST(Tour, TheSafetyCapStillGivesAValidTourAndSaysSo) {
   const Path points = random_points(200, 5);
   TourOptions options;
-  options.time_budget_s = 1e-6;
+  options.time_cap_s = 1e-9;
   const Tour tour = plan_visiting_tour(Vec3::Zero(), points, options);
   EXPECT_TRUE(is_permutation_of_indices(tour.order, points.size()));
+  EXPECT_TRUE(tour.time_capped);
   EXPECT_LT(tour.iterations, options.max_iterations);
   EXPECT_NEAR(tour.cost, open_cost(Vec3::Zero(), points, tour.order), 1e-6);
 }
@@ -273,8 +301,8 @@ TEST(Tour, RejectsInvalidInputNamingTheField) {
                  "max_iterations");
   for (const double budget : {0.0, -1.0, std::numeric_limits<double>::quiet_NaN()}) {
     TourOptions bad_time;
-    bad_time.time_budget_s = budget;
-    expect_invalid([&] { (void)plan_visiting_tour(Vec3::Zero(), ok, bad_time); }, "time_budget_s");
+    bad_time.time_cap_s = budget;
+    expect_invalid([&] { (void)plan_visiting_tour(Vec3::Zero(), ok, bad_time); }, "time_cap_s");
   }
   expect_invalid(
       [&] {

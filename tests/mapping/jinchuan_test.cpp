@@ -120,8 +120,7 @@ TEST(Jinchuan, DriftsAreFreeAndPathsStayInThem) {
   }
   // OMPL finds exact, collision-free paths between drift points over the real map too (never
   // shorter than the straight line).
-  test::seed_ompl_once();
-  const PathPlanner planner(checker, PlannerOptions{3.0, 0.3});
+  const PathPlanner planner(checker, PlannerOptions{.max_iterations = 100'000});
   for (std::size_t k = 0; k < 3; ++k) {
     const std::size_t j = from_first[k];
     const PlanResult r = planner.plan(points[0], points[j]);

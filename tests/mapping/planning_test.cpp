@@ -8,12 +8,14 @@
 #include "adit/mapping/pathway_graph.hpp"
 #include "adit/mapping/pose_repair.hpp"
 #include "synthetic_maps.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
 #include <limits>
 
 #include <random>
+#include <thread>
 
 namespace adit::mapping {
 namespace {
@@ -51,11 +53,6 @@ void expect_path_clear(const core::Path& path, const CollisionChecker& checker,
     }
   }
 }
-
-class Seeded : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() { test::seed_ompl_once(); }
-};
 
 TEST(CollisionChecker, GroundBodyNeedsFloorHeadroomAndClearance) {
   const CollisionChecker c(tunnel_map(), ground());
@@ -276,10 +273,10 @@ TEST(PathwayGraph, UnreachableIsExplicitAndBytesRoundTrip) {
 
 // A seeded planner draws its own samples: the same problem and seed give the same path, in
 // whatever order other planners run; another seed another path.
-TEST_F(Seeded, TheSeedFixesThePlannersSamples) {
+TEST(Planner, TheSeedFixesThePath) {
   const CollisionChecker checker(tunnel_map(), ground());
   const auto plan = [&](std::uint32_t seed) {
-    return PathPlanner(checker, PlannerOptions{2.0, 0.0, seed})
+    return PathPlanner(checker, PlannerOptions{.seed = seed})
         .plan(Vec3(3, -1, 0.2), Vec3(27, -1, 0.2));
   };
   const PlanResult a = plan(7);
@@ -287,15 +284,51 @@ TEST_F(Seeded, TheSeedFixesThePlannersSamples) {
   const PlanResult b = plan(7);
   ASSERT_TRUE(a.ok() && b.ok() && other.ok());
   EXPECT_EQ(a.path, b.path);
+  EXPECT_EQ(a.iterations, b.iterations);
   EXPECT_NE(a.path, other.path);
 }
 
-TEST_F(Seeded, PlannerFindsAPathThroughTheDoorAndReportsFailures) {
+// The search is bounded by iterations, not time: with every core busy (and planners on other
+// threads drawing at the same time) each seed gives exactly the route it gives on a quiet
+// machine, including how many iterations a failing budget used.
+TEST(Planner, TheRouteDoesNotDependOnTheMachinesLoad) {
   const CollisionChecker checker(tunnel_map(), ground());
-  const PathPlanner planner(checker, PlannerOptions{2.0, 0.2});
+  const auto plan = [&](std::uint32_t seed, std::uint64_t iterations) {
+    return PathPlanner(checker, PlannerOptions{.max_iterations = iterations, .seed = seed})
+        .plan(Vec3(3, -1, 0.2), Vec3(27, -1, 0.2));
+  };
+  std::vector<PlanResult> quiet;
+  for (std::uint32_t seed = 1; seed <= 6; ++seed) quiet.push_back(plan(seed, 20'000));
+  const PlanResult quiet_short = plan(3, 2);
+  ASSERT_EQ(quiet_short.status, PlanStatus::kBudgetExhausted);
+  const adit::test::CpuHog hog;
+  std::vector<PlanResult> loaded(quiet.size());
+  {
+    std::vector<std::thread> threads;  // the seeds planned at once, as agents on threads do
+    for (std::size_t i = 0; i < quiet.size(); ++i) {
+      threads.emplace_back([&, i] { loaded[i] = plan(static_cast<std::uint32_t>(i + 1), 20'000); });
+    }
+    for (auto& t : threads) t.join();
+  }
+  for (std::size_t i = 0; i < quiet.size(); ++i) {
+    ASSERT_TRUE(quiet[i].ok()) << quiet[i].reason;
+    EXPECT_EQ(loaded[i].status, quiet[i].status) << "seed " << i + 1;
+    EXPECT_EQ(loaded[i].path, quiet[i].path) << "seed " << i + 1;
+    EXPECT_EQ(loaded[i].iterations, quiet[i].iterations) << "seed " << i + 1;
+    EXPECT_FALSE(loaded[i].time_capped);
+  }
+  const PlanResult loaded_short = plan(3, 2);
+  EXPECT_EQ(loaded_short.status, PlanStatus::kBudgetExhausted);
+  EXPECT_EQ(loaded_short.iterations, quiet_short.iterations);
+}
+
+TEST(Planner, FindsAPathThroughTheDoorAndReportsFailures) {
+  const CollisionChecker checker(tunnel_map(), ground());
+  const PathPlanner planner(checker);
   const PlanResult r = planner.plan(Vec3(3, -1, 0.2), Vec3(27, -1, 0.2));
   ASSERT_TRUE(r.ok()) << r.reason;
   EXPECT_TRUE(r.reason.empty());
+  EXPECT_GT(r.iterations, 0U);
   expect_path_clear(r.path, checker, tunnel_map());
   EXPECT_NEAR(r.length_m, core::path_length(r.path), 1e-9);
   EXPECT_GE(r.length_m, 24.0);
@@ -303,6 +336,7 @@ TEST_F(Seeded, PlannerFindsAPathThroughTheDoorAndReportsFailures) {
             PlanStatus::kStartInCollision);
   EXPECT_EQ(planner.plan(Vec3(3, -1, 0.2), Vec3(3, -1, 2.5)).status, PlanStatus::kGoalInCollision);
 
+  // Proven: the door is closed.
   const OccupancyMap closed =
       map_from_points(test::surface_cloud(test::tunnel_with_door(false), kRes / 2), kRes);
   const CollisionChecker closed_checker(closed, ground());
@@ -310,30 +344,60 @@ TEST_F(Seeded, PlannerFindsAPathThroughTheDoorAndReportsFailures) {
   EXPECT_EQ(none.status, PlanStatus::kUnreachable);
   EXPECT_FALSE(none.reason.empty());
 
-  const PlanResult rushed =
-      PathPlanner(checker, PlannerOptions{1e-6, 0.0}).plan(Vec3(3, -1, 0.2), Vec3(27, -1, 0.2));
-  EXPECT_EQ(rushed.status, PlanStatus::kTimeout);
-  EXPECT_THROW(PathPlanner(checker, PlannerOptions{0.0, 0.0}), std::invalid_argument);
+  // Not proven: the budget ran out, and the reason says so (never "unreachable").
+  const PlanResult rushed = PathPlanner(checker, PlannerOptions{.max_iterations = 2})
+                                .plan(Vec3(3, -1, 0.2), Vec3(27, -1, 0.2));
+  EXPECT_EQ(rushed.status, PlanStatus::kBudgetExhausted);
+  EXPECT_EQ(rushed.iterations, 2U);
+  EXPECT_FALSE(rushed.time_capped);
+  EXPECT_NE(rushed.reason.find("2 iterations"), std::string::npos) << rushed.reason;
+  EXPECT_NE(rushed.reason.find("not proven unreachable"), std::string::npos) << rushed.reason;
+  // The wall-clock safety cap is reported as such.
+  const PlanResult capped =
+      PathPlanner(checker, PlannerOptions{.max_iterations = 1'000'000'000, .time_cap_s = 1e-9})
+          .plan(Vec3(3, -1, 0.2), Vec3(27, -1, 0.2));
+  EXPECT_EQ(capped.status, PlanStatus::kBudgetExhausted);
+  EXPECT_TRUE(capped.time_capped);
+  EXPECT_NE(capped.reason.find("safety cap"), std::string::npos) << capped.reason;
+
+  adit::test::expect_invalid([&] { PathPlanner(checker, PlannerOptions{.max_iterations = 0}); },
+                             "max_iterations");
+  adit::test::expect_invalid([&] { PathPlanner(checker, PlannerOptions{.time_cap_s = 0.0}); },
+                             "time_cap_s");
+  adit::test::expect_invalid([&] { PathPlanner(checker, PlannerOptions{.seed = 0}); }, "seed");
 }
 
-TEST_F(Seeded, ReplansOneBlockedSegmentOverTheCurrentMap) {
-  OccupancyMap current = tunnel_map();
-  // A fallen block across most of the tunnel at x in [6, 7]: passable only at y > 0.6.
-  current.set_box(Box{Vec3(6.0, -2.0, 0.2), Vec3(7.0, 0.6, 3.0)}, Occupancy::kOccupied);
-  const CollisionChecker checker(current, ground());
-  const core::Path global{Vec3(2, 0, 0.2), Vec3(10, 0, 0.2), Vec3(12, 0, 0.2)};
-  ASSERT_EQ(checker.first_blocked_segment(global), std::optional<std::size_t>(0));
-  const PathPlanner planner(checker, PlannerOptions{2.0, 0.2});
-  const PlanResult r = planner.replan_blocked(global);
+// The shortcut pass is deterministic and only keeps free segments: a zig-zag through the door
+// becomes shorter, with the same ends, every segment free, the same result every time.
+TEST(Planner, ShortensAPathWithFreeShortcutsOnly) {
+  const CollisionChecker checker(tunnel_map(), ground());
+  const PlanResult r =
+      PathPlanner(checker, PlannerOptions{.seed = 5}).plan(Vec3(3, -1, 0.2), Vec3(27, -1, 0.2));
   ASSERT_TRUE(r.ok()) << r.reason;
-  EXPECT_EQ(r.path.front(), global.front());
-  EXPECT_EQ(r.path.back(), global.back());
-  EXPECT_FALSE(checker.first_blocked_segment(r.path));
-  expect_path_clear(r.path, checker, current);
-  // Nothing blocked: the path comes back unchanged.
-  const core::Path clear{Vec3(2, 0, 0.2), Vec3(5, 0, 0.2)};
-  EXPECT_EQ(planner.replan_blocked(clear).path, clear);
-  EXPECT_THROW(static_cast<void>(planner.replan_blocked({})), std::invalid_argument);
+  core::Path zigzag;
+  for (std::size_t i = 0; i + 1 < r.path.size(); ++i) {
+    zigzag.push_back(r.path[i]);
+    // A free detour point half-way (sideways where that stays free).
+    const Vec3 mid = 0.5 * (r.path[i] + r.path[i + 1]);
+    for (const double dy : {0.6, -0.6, 0.3, -0.3, 0.0}) {
+      const Vec3 p = mid + Vec3(0, dy, 0);
+      if (checker.segment_free(r.path[i], p) && checker.segment_free(p, r.path[i + 1])) {
+        zigzag.push_back(p);
+        break;
+      }
+    }
+  }
+  zigzag.push_back(r.path.back());
+  ASSERT_FALSE(checker.first_blocked_segment(zigzag));
+  const core::Path shorter = shorten_path(zigzag, checker);
+  EXPECT_EQ(shorter.front(), zigzag.front());
+  EXPECT_EQ(shorter.back(), zigzag.back());
+  EXPECT_FALSE(checker.first_blocked_segment(shorter));
+  expect_path_clear(shorter, checker, tunnel_map());
+  EXPECT_LT(core::path_length(shorter), core::path_length(zigzag));
+  EXPECT_LE(core::path_length(shorter), r.length_m + 1e-9);
+  EXPECT_EQ(shorten_path(zigzag, checker), shorter);
+  EXPECT_THROW(static_cast<void>(shorten_path({}, checker)), std::invalid_argument);
 }
 
 TEST(PoseRepair, MovesAlongTheNormalOrDropsWithAReason) {

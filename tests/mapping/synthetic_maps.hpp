@@ -18,15 +18,6 @@
 
 namespace adit::mapping::test {
 
-/// Seeds OMPL's generator once per process (before any planner samples), for reproducible runs.
-inline void seed_ompl_once() {
-  static const bool seeded = [] {
-    seed_planning_process(42);
-    return true;
-  }();
-  static_cast<void>(seeded);
-}
-
 /// The free space of a synthetic mine as a union of boxes (metres).
 using Openings = std::vector<Box>;
 

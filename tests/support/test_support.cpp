@@ -1,3 +1,4 @@
+#include <cstdint>
 #include "test_support.hpp"
 
 #include <fcntl.h>
@@ -75,6 +76,20 @@ DdsDomain::DdsDomain() {
 
 DdsDomain::~DdsDomain() {
   if (fd_ >= 0) ::close(fd_);
+}
+
+CpuHog::CpuHog(unsigned threads) {
+  for (unsigned i = 0; i < threads; ++i) {
+    threads_.emplace_back([this] {
+      volatile std::uint64_t x = 0;
+      while (!stop_.load(std::memory_order_relaxed)) x = x + 1;
+    });
+  }
+}
+
+CpuHog::~CpuHog() {
+  stop_ = true;
+  for (auto& t : threads_) t.join();
 }
 
 fs::path self_executable() { return fs::read_symlink("/proc/self/exe"); }

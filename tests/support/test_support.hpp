@@ -5,10 +5,13 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <thread>
+#include <vector>
 
 namespace adit::test {
 
@@ -60,6 +63,20 @@ class DdsDomain {
  private:
   int id_{-1};
   int fd_{-1};
+};
+
+/// Busy threads (one per core by default) spinning until destruction: a CPU hog for tests that
+/// show an outcome does not depend on the machine's load. Stopped and joined by the destructor.
+class CpuHog {
+ public:
+  explicit CpuHog(unsigned threads = std::max(2U, std::thread::hardware_concurrency()));
+  ~CpuHog();
+  CpuHog(const CpuHog&) = delete;
+  CpuHog& operator=(const CpuHog&) = delete;
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::vector<std::thread> threads_;
 };
 
 /// Path of the running test executable (to re-launch it as a child process).

@@ -9,10 +9,8 @@
 #include <ompl/base/StateSampler.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/PathGeometric.h>
-#include <ompl/geometric/PathSimplifier.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/util/Console.h>
-#include <ompl/util/RandomNumbers.h>
 
 #include <chrono>
 #include <cmath>
@@ -40,12 +38,11 @@ void set_state(ob::State* s, const Vec3& p) {
 // Samples around valid voxels: OMPL's uniform sampler would spend nearly every sample in rock.
 class CellSampler : public ob::StateSampler {
  public:
-  // `seed` 0: the sampler's RNG keeps OMPL's seed; else it is seeded locally, so that a
-  // planner's samples do not depend on what other threads draw.
+  // Seeded locally, so that a planner's samples do not depend on what other threads draw.
   CellSampler(const ob::StateSpace* space, const std::vector<Vec3>& cells, double res, bool ground,
               std::uint32_t seed)
       : ob::StateSampler(space), cells_(cells), res_(res), ground_(ground) {
-    if (seed != 0) rng_.setLocalSeed(seed);
+    rng_.setLocalSeed(seed);
   }
 
   void sampleUniform(ob::State* state) override {
@@ -127,23 +124,46 @@ std::string_view to_string(PlanStatus status) {
     case PlanStatus::kStartInCollision: return "start_in_collision";
     case PlanStatus::kGoalInCollision: return "goal_in_collision";
     case PlanStatus::kUnreachable: return "unreachable";
-    case PlanStatus::kTimeout: return "timeout";
+    case PlanStatus::kBudgetExhausted: return "budget_exhausted";
   }
   return "unknown";
 }
 
-void seed_planning_process(std::uint32_t seed) {
-  if (seed == 0) throw std::invalid_argument("planning seed must be > 0 (OMPL ignores 0)");
-  ompl::RNG::setSeed(seed);
+void PlannerOptions::validate() const {
+  if (max_iterations == 0) throw std::invalid_argument("PlannerOptions.max_iterations must be > 0");
+  if (std::isnan(time_cap_s) || time_cap_s <= 0.0) {
+    throw std::invalid_argument("PlannerOptions.time_cap_s must be > 0 s (or infinity), got " +
+                                std::to_string(time_cap_s));
+  }
+  if (seed == 0) throw std::invalid_argument("PlannerOptions.seed must be > 0");
 }
 
-void PlannerOptions::validate() const {
-  if (!std::isfinite(time_budget_s) || time_budget_s <= 0.0) {
-    throw std::invalid_argument("PlannerOptions.time_budget_s must be finite and > 0");
+core::Path shorten_path(const core::Path& path, const CollisionChecker& checker) {
+  core::require_valid_path(path, "shorten_path path");
+  if (path.size() < 3) return path;
+  // Points along the path about one voxel apart, with the original vertices among them.
+  const double spacing = checker.resolution();
+  core::Path dense{path.front()};
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const Vec3 d = path[i] - path[i - 1];
+    const int n = std::max(1, static_cast<int>(std::ceil(d.norm() / spacing)));
+    for (int k = 1; k < n; ++k) dense.push_back(path[i - 1] + d * (static_cast<double>(k) / n));
+    dense.push_back(path[i]);
   }
-  if (!std::isfinite(simplify_budget_s) || simplify_budget_s < 0.0) {
-    throw std::invalid_argument("PlannerOptions.simplify_budget_s must be finite and >= 0");
-  }
+  const auto pass = [&checker](const core::Path& in) {
+    core::Path out{in.front()};
+    std::size_t i = 0;
+    while (i + 1 < in.size()) {
+      // The next point is always kept (it is on the path); farther ones while the straight
+      // line to them stays free.
+      std::size_t j = i + 1;
+      while (j + 1 < in.size() && checker.segment_free(in[i], in[j + 1])) ++j;
+      out.push_back(in[j]);
+      i = j;
+    }
+    return out;
+  };
+  return pass(pass(dense));
 }
 
 PathPlanner::PathPlanner(const CollisionChecker& checker, PlannerOptions options)
@@ -266,68 +286,44 @@ PlanResult PathPlanner::plan(const Vec3& start, const Vec3& goal) const {
   planner->setRange(std::max(20.0 * res, 4.0 * checker.platform().radius));
   planner->setProblemDefinition(pdef);
   planner->setup();
-  const ob::PlannerStatus status =
-      planner->solve(ob::timedPlannerTerminationCondition(options_.time_budget_s));
+  // Work-bounded: RRT-Connect evaluates the condition once per iteration. The wall-clock cap
+  // only guards against a pathological map; hitting it is reported (time_capped).
+  std::uint64_t iterations = 0;
+  bool time_capped = false;
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                            std::chrono::duration<double>(std::min(options_.time_cap_s, 1e6)));
+  const std::uint64_t max_iterations = options_.max_iterations;
+  const ob::PlannerStatus status = planner->solve(ob::PlannerTerminationCondition([&] {
+    if (++iterations > max_iterations) return true;
+    if (iterations % 64 == 1 && std::chrono::steady_clock::now() >= deadline) time_capped = true;
+    return time_capped;
+  }));
   if (status != ob::PlannerStatus::EXACT_SOLUTION) {
-    PlanResult r = failure(PlanStatus::kTimeout, std::string("no exact solution within ") +
-                                                     std::to_string(options_.time_budget_s) +
-                                                     " s (OMPL: " + status.asString() + ")");
+    PlanResult r = failure(
+        PlanStatus::kBudgetExhausted,
+        time_capped ? "no exact solution within the " + std::to_string(options_.time_cap_s) +
+                          " s safety cap (" + std::to_string(iterations) + " iterations)"
+                    : "no exact solution within " + std::to_string(max_iterations) +
+                          " iterations (not proven unreachable)");
+    r.iterations = std::min(iterations, max_iterations);
+    r.time_capped = time_capped;
     r.planning_time_s = elapsed();
     return r;
   }
   auto* geometric = pdef->getSolutionPath()->as<og::PathGeometric>();
-  og::PathGeometric simplified(*geometric);
-  if (options_.simplify_budget_s > 0.0) {
-    og::PathSimplifier simplifier(si);
-    simplifier.simplify(simplified, options_.simplify_budget_s);
+  core::Path raw;
+  for (std::size_t i = 0; i < geometric->getStateCount(); ++i) {
+    raw.push_back(to_vec(geometric->getState(i)));
   }
   PlanResult r;
   r.status = PlanStatus::kSuccess;
-  for (std::size_t i = 0; i < simplified.getStateCount(); ++i) {
-    r.path.push_back(to_vec(simplified.getState(i)));
-  }
-  if (checker.first_blocked_segment(r.path)) {
-    // The simplifier only keeps checked motions; this is a guard, not an expected case.
-    r.path.clear();
-    for (std::size_t i = 0; i < geometric->getStateCount(); ++i) {
-      r.path.push_back(to_vec(geometric->getState(i)));
-    }
-  }
+  r.path = shorten_path(raw, checker);
+  // The shortcuts are checked segments; this is a guard, not an expected case.
+  if (checker.first_blocked_segment(r.path)) r.path = std::move(raw);
+  r.iterations = std::min(iterations, max_iterations);
   r.length_m = core::path_length(r.path);
   r.planning_time_s = elapsed();
-  return r;
-}
-
-PlanResult PathPlanner::replan_blocked(const core::Path& path) const {
-  core::require_valid_path(path, "replan_blocked path");
-  const std::optional<std::size_t> blocked = checker_->first_blocked_segment(path);
-  if (!blocked) {
-    PlanResult r;
-    r.status = PlanStatus::kSuccess;
-    r.path = path;
-    r.length_m = core::path_length(path);
-    return r;
-  }
-  const std::size_t i = *blocked;
-  if (!checker_->snap(path[i])) {
-    return failure(PlanStatus::kStartInCollision,
-                   "waypoint " + std::to_string(i) + " before the blockage is not valid");
-  }
-  std::size_t j = i + 1;
-  while (j < path.size() && !checker_->snap(path[j])) ++j;
-  if (j >= path.size()) {
-    return failure(PlanStatus::kGoalInCollision,
-                   "no valid waypoint after the blockage at segment " + std::to_string(i));
-  }
-  PlanResult piece = plan(path[i], path[j]);
-  if (!piece.ok()) return piece;
-  PlanResult r;
-  r.status = PlanStatus::kSuccess;
-  r.path.assign(path.begin(), path.begin() + static_cast<std::ptrdiff_t>(i));
-  r.path.insert(r.path.end(), piece.path.begin(), piece.path.end());
-  r.path.insert(r.path.end(), path.begin() + static_cast<std::ptrdiff_t>(j) + 1, path.end());
-  r.length_m = core::path_length(r.path);
-  r.planning_time_s = piece.planning_time_s;
   return r;
 }
 

@@ -42,8 +42,14 @@ struct AgentConfig {
   double navigation_speed{0.8};    ///< cruise speed on the route, m/s (capped by the platform)
   double inspection_speed{0.4};    ///< cruise speed along view poses, m/s
   double visit_tolerance{0.3};     ///< a tour pose is visited within this distance, m
-  double planner_time_s{1.0};      ///< OMPL time budget per (re)plan, s (wall)
-  double task_timeout_s{900.0};    ///< whole task, s
+  /// RRT-Connect iterations of a route's first planning try; each retry of the same route (once
+  /// per map update) doubles it. Work, not time: the same map gives the same route on any load.
+  std::uint64_t planner_iterations{10'000};
+  /// Planning tries of one route whose budget ran out (or whose start was too tight to plan
+  /// from) before the route is given up (the task reports unreachable, saying so), >= 1.
+  int route_tries{5};
+  double planner_time_cap_s{30.0};  ///< wall-clock safety cap of one planning try, s (wall)
+  double task_timeout_s{900.0};     ///< whole task, s
   double stall_timeout_s{90.0};  ///< no pose visited or dropped this long: the next one dropped, s
   double hold_timeout_s{3.0};  ///< held this long in all since the last visit: next pose dropped, s
   std::uint32_t progress_every{1};  ///< one progress sample every n ticks (1: every tick)
@@ -52,7 +58,7 @@ struct AgentConfig {
   /// An assignment whose map is not here is refused (unknown map) after this long without a
   /// map chunk arriving, s (link clock).
   double map_wait_s{10.0};
-  std::uint64_t seed{1};    ///< seeds the tour search and OMPL
+  std::uint64_t seed{1};    ///< seeds the tour search and the route planner
   TrackingConfig tracking;  ///< step_s is set from tick_hz
 
   /// Throws std::invalid_argument naming the first bad field and the accepted range.

@@ -57,8 +57,12 @@ struct TickTrace {
 /// On an accepted assignment: NavigateToTask (OMPL path over the historical map M_H, cut into
 /// segments of `segment_length`; before and while each is driven it is checked against the
 /// current map M_C, which starts as a copy of M_H and integrates LiDAR scans at
-/// `map_update_hz`; a blocked piece is re-planned over M_C, and no route gives a
-/// kUnreachable result with the planner's reason), then isCollisionFree/UpdatePlan over M_C
+/// `map_update_hz`; a blocked piece is re-planned over M_C. Planning is bounded by
+/// iterations (`planner_iterations`, seeded): when a try's budget runs out the robot stops and
+/// tries again at each map update with twice the budget (backing off toward the last waypoint
+/// passed when its own position is too tight to plan from); a kUnreachable result comes only
+/// when the planner proves there is no route over the current map or after `route_tries`
+/// tries, and its reason says which), then isCollisionFree/UpdatePlan over M_C
 /// for the body grown by the reach it keeps from the LiDAR sweep (poses moved or dropped, with
 /// reasons), ComputeVisitingTour (SA-TSP from the robot's position), and the adaptive loop:
 /// each tick the core decision over the newest LiDAR sweep, the tracker on the chosen path
@@ -140,13 +144,25 @@ class MissionExecutor {
   [[nodiscard]] const mapping::CollisionChecker& whole_checker();
   // The local checker when it answers exactly at every point, else whole_checker().
   [[nodiscard]] const mapping::CollisionChecker& checker_for(const core::Path& points);
-  // Plans the route from `from` (camera) to `goal` over M_C; nullopt on success, else why.
-  // `goal` by value: callers pass the current route's end, which this replaces.
-  [[nodiscard]] std::optional<std::string> plan_route(const core::Vec3& from, core::ViewPose goal);
-  // The same over `checker`, with waypoints at most `spacing` metres apart.
-  [[nodiscard]] std::optional<std::string> plan_route(const core::Vec3& from, core::ViewPose goal,
-                                                      const mapping::CollisionChecker& checker,
-                                                      double spacing);
+  // What a route request came to: a route (in the task's route), another try due at the next
+  // map update (the planner's budget ran out, or the start is too tight to plan from), or no
+  // route (proven by the planner, or config_.route_tries tries failed; `reason` says which).
+  enum class RouteOutcome { kPlanned, kRetry, kNoRoute };
+  struct RouteAttempt {
+    RouteOutcome outcome{RouteOutcome::kNoRoute};
+    std::string reason;  // empty when planned
+  };
+  // Plans the route from `from` (camera) to `goal` over M_C (the whole-map checker, waypoints
+  // segment_length apart). `goal` by value: callers pass the current route's end, which this
+  // replaces.
+  [[nodiscard]] RouteAttempt plan_route(const core::Vec3& from, core::ViewPose goal);
+  // The same over `checker`, with waypoints at most `spacing` metres apart. Tries of one goal
+  // are counted (each with twice the previous iteration budget) until one succeeds.
+  [[nodiscard]] RouteAttempt plan_route(const core::Vec3& from, core::ViewPose goal,
+                                        const mapping::CollisionChecker& checker, double spacing);
+  // NavigateToTask with a pending route: one try per map update (else hold, backing off toward
+  // the last waypoint passed when the start was too tight); true when a route is ready.
+  [[nodiscard]] bool retry_route(ExecutorOutput& out, const Odometry& odom);
   // A checker over M_C around `points` (m) for the body's radius grown by `extra` (m).
   [[nodiscard]] mapping::CollisionChecker reach_checker(const core::Path& points,
                                                         double extra) const;
@@ -156,8 +172,8 @@ class MissionExecutor {
   // The tracker's clearance query over the newest sweep.
   [[nodiscard]] ObstacleQuery sweep_obstacles() const;
   // Inspection: a route around what blocks the straight line to tour pose `goal`, over M_C
-  // for the reach checker's body; nullopt on success, else why.
-  [[nodiscard]] std::optional<std::string> plan_detour(const Odometry& odom, core::ViewPose goal);
+  // for the reach checker's body.
+  [[nodiscard]] RouteAttempt plan_detour(const Odometry& odom, core::ViewPose goal);
   // Tracks the detour (re-planned when blocked), the same rules as every commanded pose.
   void follow_detour(ExecutorOutput& out, const Odometry& odom);
   // Moves past the route waypoints within waypoint_tolerance; the route from the last one

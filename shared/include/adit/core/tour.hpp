@@ -46,13 +46,15 @@ class TourCostMatrix {
   std::vector<double> costs_;
 };
 
-/// Search budget and seed of the tour solver. The annealing stops at whichever budget runs
-/// out first (it may use 80% of the time budget, the polish the rest); while the time budget
-/// does not bind, the result is deterministic for a seed.
+/// Search budget and seed of the tour solver. The search is bounded by work: `max_iterations`
+/// annealing trials on a schedule that follows the trial count alone, then a polish of a fixed
+/// number of kicks per node, so the same seed gives the same tour on any machine load. The
+/// wall-clock cap is a safety net only (it stops the search early, reported in
+/// Tour::time_capped, and only then does the result depend on the load).
 struct TourOptions {
   std::uint64_t seed{1};                  ///< random seed of the search
   std::uint64_t max_iterations{500'000};  ///< annealing move trials, > 0
-  double time_budget_s{1.0};              ///< wall-clock cap on the search, s, > 0 (inf: none)
+  double time_cap_s{30.0};                ///< wall-clock safety cap, s, > 0 (inf: none)
 
   /// Throws std::invalid_argument naming the field when a budget is 0, negative or NaN.
   void validate() const;
@@ -63,6 +65,7 @@ struct Tour {
   std::vector<std::size_t> order;  ///< node (or point) indices in visiting order
   double cost{0.0};                ///< total travel cost along `order` (closed: with the return)
   std::uint64_t iterations{0};     ///< annealing move trials performed
+  bool time_capped{false};         ///< the wall-clock safety cap cut the search short
 };
 
 /// Closed tour: a cycle through every node of `costs`, reported starting at node 0; `cost`
