@@ -2,6 +2,7 @@
 // process over an InMemoryBus, on the generated scenario worlds, on the simulated clock.
 
 #include "mission_harness.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -205,6 +206,30 @@ TEST(Scenario, ARouteIsGivenUpAfterItsTriesSayingItWasNotProvenUnreachable) {
             std::string::npos)
       << r.result->reason;
   EXPECT_NE(r.result->reason.find("budget_exhausted"), std::string::npos) << r.result->reason;
+}
+
+// Planning is bounded by work and seeded per agent: the same run under a CPU hog on every core
+// is the same run, to the last progress sample (the route around the rock fall included).
+TEST(Scenario, TheSameSeedGivesTheSameRunOnAnyLoad) {
+  int replans = 0;
+  const auto count = [&](MissionHarness& h) { replans = h.robot(0).agent->executor().replans(); };
+  const AssignmentRecord quiet = run_mission("rockfall", AgentMode::kAdaptive, count);
+  ASSERT_GE(replans, 1);
+  const AssignmentRecord loaded = [&] {
+    const adit::test::CpuHog hog;
+    return run_mission("rockfall", AgentMode::kAdaptive);
+  }();
+  ASSERT_TRUE(quiet.result && loaded.result);
+  EXPECT_EQ(loaded.result->status, quiet.result->status);
+  EXPECT_EQ(loaded.result->path_length, quiet.result->path_length);
+  EXPECT_EQ(loaded.result->duration_s, quiet.result->duration_s);
+  EXPECT_EQ(loaded.result->views_visited, quiet.result->views_visited);
+  ASSERT_EQ(loaded.progress.size(), quiet.progress.size());
+  for (auto q = quiet.progress.begin(), l = loaded.progress.begin(); q != quiet.progress.end();
+       ++q, ++l) {
+    ASSERT_EQ(l->second.pose.position, q->second.pose.position) << "at seq " << q->first;
+    ASSERT_EQ(l->second.mode, q->second.mode) << "at seq " << q->first;
+  }
 }
 
 TEST(Scenario, RockfallWithoutBypassIsUnreachableWithReason) {
