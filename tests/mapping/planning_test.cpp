@@ -111,9 +111,10 @@ TEST(CollisionChecker, GroundBridgesFloorHolesUpToTheGapWidth) {
 }
 
 // A region checker answers exactly as the whole map's wherever it says so (floor bridging
-// included), is conservative elsewhere, and refuses a bad region.
+// included), is conservative elsewhere (a region smaller than the map: `partial`), and refuses
+// a bad region.
 void expect_region_matches_whole(const OccupancyMap& map, const core::PlatformLimits& platform,
-                                 const Box& region) {
+                                 const Box& region, bool partial = true) {
   const CollisionChecker whole(map, platform);
   const CollisionChecker local(map, platform, region);
   EXPECT_EQ(local.map_checksum(), 0U);
@@ -146,7 +147,11 @@ void expect_region_matches_whole(const OccupancyMap& map, const core::PlatformLi
     }
   }
   EXPECT_GT(exact, 100);
-  EXPECT_GT(inexact, 100);
+  if (partial) {
+    EXPECT_GT(inexact, 100);
+  } else {
+    EXPECT_EQ(inexact, 0);
+  }
 }
 
 TEST(CollisionChecker, RegionAnswersAsTheWholeMapWhereExact) {
@@ -159,6 +164,36 @@ TEST(CollisionChecker, RegionAnswersAsTheWholeMapWhereExact) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(CollisionChecker(tunnel_map(), ground(), Box{Vec3(nan, 0, 0), Vec3(1, 1, 1)}),
                std::invalid_argument);
+}
+
+// Any finite region is accepted: its grid keeps only the part over the map (beyond OctoMap's
+// addressable range, or the map's known voxels for a huge region, nothing is known), and the
+// answers stay those of the whole map.
+TEST(CollisionChecker, RegionBeyondTheMapIsClippedToIt) {
+  const Box known = *tunnel_map().bounds();
+  const Box huge{Vec3::Constant(-1e9), Vec3::Constant(1e9)};
+  for (const auto& platform : {ground(), aerial()}) {
+    const CollisionChecker local(tunnel_map(), platform, huge);
+    const Box b = local.bounds();
+    EXPECT_TRUE((b.min.array() >= known.min.array() - kRes).all()) << b.min.transpose();
+    EXPECT_TRUE((b.max.array() <= known.max.array() + kRes).all()) << b.max.transpose();
+    EXPECT_TRUE(local.exact_at(Vec3(5.0, 0.0, 1.5)));
+    EXPECT_EQ(local.is_free(Vec3(5.0, 0.0, 1.5)),
+              CollisionChecker(tunnel_map(), platform).is_free(Vec3(5.0, 0.0, 1.5)));
+  }
+  expect_region_matches_whole(tunnel_map(), ground(), huge, false);
+  // Beyond the addressable range on one side only (the agent's old roof margin of 2e9 m): the
+  // grid ends at the range, the region's part over the map answers as the whole map.
+  const double range = kRes * 32768;
+  const Box tall{Vec3(3, -8, -8), Vec3(15, 8, 2e9)};
+  const CollisionChecker local(tunnel_map(), aerial(), tall);
+  EXPECT_LE(local.bounds().max.z(), range + 1e-9);
+  EXPECT_GT(local.bounds().max.z(), known.max.z());
+  expect_region_matches_whole(tunnel_map(), aerial(), tall);
+  // A region beside the map keeps one voxel layer of it: all unknown, nothing free.
+  const CollisionChecker beside(tunnel_map(), aerial(), Box{Vec3(1e6, 0, 0), Vec3(1e6 + 5, 1, 1)});
+  EXPECT_FALSE(beside.is_free(Vec3(1e6 + 2, 0.5, 0.5)));
+  EXPECT_FALSE(beside.is_free(Vec3(5.0, 0.0, 1.5)));  // outside the region: unknown
 }
 
 TEST(CollisionChecker, AerialSphereAndUnknownPolicy) {

@@ -2,6 +2,8 @@
 
 #include "voxel_grid.hpp"
 
+#include <octomap/OcTree.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -153,6 +155,32 @@ bool stands(const VoxelGrid& g, const std::vector<std::uint64_t>& bridged, const
   return true;
 }
 
+// `region` clipped to `within` (both metres), keeping at least one voxel of `within` on each
+// axis: a region beside `within` keeps the voxel layer nearest to it.
+Box clip(const Box& region, const Box& within, double res) {
+  Box out;
+  for (int a = 0; a < 3; ++a) {
+    out.min[a] = std::clamp(region.min[a], within.min[a], within.max[a] - res);
+    out.max[a] = std::clamp(region.max[a], out.min[a] + res, within.max[a]);
+  }
+  return out;
+}
+
+// The part of `region` a region checker's grid must cover. Outside the voxels the map knows
+// everything is unknown, so dropping it changes no answer: the region is clipped to OctoMap's
+// addressable range (cheap; its keys never overflow), and, when it would still span more than
+// VoxelGrid::kMaxCells voxels, to the box of the map's known voxels (one pass over the leaves).
+Box grid_region(const OccupancyMap& map, const Box& region) {
+  const double res = map.resolution();
+  const double range = res * std::ldexp(1.0, static_cast<int>(map.tree().getTreeDepth()) - 1);
+  Box out = clip(region, Box{Vec3::Constant(-range), Vec3::Constant(range)}, res);
+  const Vec3 cells = (out.max - out.min) / res;
+  if (cells.prod() > static_cast<double>(VoxelGrid::kMaxCells)) {
+    if (const auto known = map.bounds()) out = clip(out, *known, res);
+  }
+  return out;
+}
+
 }  // namespace
 
 CollisionChecker::CollisionChecker(const OccupancyMap& map, const core::PlatformLimits& platform,
@@ -173,7 +201,7 @@ CollisionChecker::CollisionChecker(const OccupancyMap& map, const core::Platform
       !(region.min.array() < region.max.array()).all()) {
     throw std::invalid_argument("collision checker region: must be finite with min < max");
   }
-  grid_ = std::make_unique<VoxelGrid>(map.tree(), unknown_is_free, 0, region);
+  grid_ = std::make_unique<VoxelGrid>(map.tree(), unknown_is_free, 0, grid_region(map, region));
   if (platform_.kind == core::PlatformKind::kGround) bridged_ = bridged_floor(*grid_);
 }
 
@@ -210,8 +238,8 @@ int CollisionChecker::body_layers() const {
 }
 
 std::optional<int> CollisionChecker::stand_level(const Vec3& p, double radius) const {
-  const double zr = std::round((p.z() - grid_->corner({0, 0, 0}).z()) / grid_->resolution());
-  const int level = static_cast<int>(std::clamp(zr, -1.0e9, 1.0e9));
+  // The level whose floor is nearest to p (in the key frame: the same for every grid).
+  const int level = grid_->index_of(p + Vec3(0.0, 0.0, grid_->resolution() / 2))[2];
   for (const int iz : {level, level - 1, level + 1}) {
     if (stands(*grid_, bridged_, p, iz, radius, body_layers())) return iz;
   }

@@ -28,8 +28,8 @@ VoxelGrid::VoxelGrid(const octomap::OcTree& tree, bool unknown_is_free, int pad,
     klo[a] = static_cast<int>(std::floor(lo[a] / res_ + 1e-9)) - pad;
     const int khi = static_cast<int>(std::ceil(hi[a] / res_ - 1e-9)) + pad;
     size_[a] = std::max(1, khi - klo[a]);
-    origin_[a] = klo[a] * res_;
   }
+  key_origin_ = klo;
   const std::int64_t cells = static_cast<std::int64_t>(size_[0]) * size_[1] * size_[2];
   if (cells > kMaxCells) {
     throw std::invalid_argument("map: the box spans " + std::to_string(cells) +
@@ -82,22 +82,22 @@ void VoxelGrid::fill(const Index3& lo, int cells, bool value) {
   }
 }
 
-Box VoxelGrid::box() const {
-  return Box{origin_,
-             origin_ + res_ * Vec3(static_cast<double>(size_[0]), static_cast<double>(size_[1]),
-                                   static_cast<double>(size_[2]))};
-}
+Box VoxelGrid::box() const { return Box{corner({0, 0, 0}), corner(size_)}; }
 
 Index3 VoxelGrid::index_of(const Vec3& p) const {
   Index3 i{};
   for (int a = 0; a < 3; ++a) {
-    const double v = std::floor((p[a] - origin_[a]) / res_);
+    const double v = std::floor(p[a] / res_) - key_origin_[a];
     i[a] = static_cast<int>(std::clamp(v, -1.0e9, 1.0e9));
   }
   return i;
 }
 
-Vec3 VoxelGrid::corner(const Index3& i) const { return origin_ + res_ * Vec3(i[0], i[1], i[2]); }
+Vec3 VoxelGrid::corner(const Index3& i) const {
+  Vec3 c;
+  for (int a = 0; a < 3; ++a) c[a] = res_ * (static_cast<double>(key_origin_[a]) + i[a]);
+  return c;
+}
 
 Vec3 VoxelGrid::centre(const Index3& i) const { return corner(i) + Vec3::Constant(res_ / 2); }
 

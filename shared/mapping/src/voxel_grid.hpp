@@ -91,7 +91,10 @@ class VoxelGrid {
   void fill(const Index3& lo, int cells, bool value);
 
   double res_{0.0};
-  Vec3 origin_{Vec3::Zero()};  ///< lower corner of voxel {0, 0, 0}
+  // OctoMap key frame index (voxel k spans [k res, (k + 1) res)) of voxel {0, 0, 0}: positions
+  // are computed from key indices, so that every grid over a map (whole or region) gives a
+  // voxel the same corner and centre, bit for bit.
+  Index3 key_origin_{0, 0, 0};
   Index3 size_{0, 0, 0};
   bool unknown_is_free_{false};
   std::vector<std::uint64_t> bits_;

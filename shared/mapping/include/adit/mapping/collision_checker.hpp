@@ -45,8 +45,11 @@ class CollisionChecker {
                    bool unknown_is_free = false);
   /// A checker over `region` of the map only, metres (outside it counts as unknown): cheaper to
   /// build than the whole map's, and its answers equal the whole map checker's wherever
-  /// exact_at() holds. map_checksum() is 0. Throws std::invalid_argument when `platform` fails
-  /// validate() or `region` is not finite or empty.
+  /// exact_at() holds. Any finite region is accepted: its grid covers only the region's part
+  /// over the map (clipped to OctoMap's addressable range, and to the map's known voxels when
+  /// still over VoxelGrid's size limit; outside them all is unknown), which bounds() returns.
+  /// map_checksum() is 0. Throws std::invalid_argument when `platform` fails validate() or
+  /// `region` is not finite or empty.
   CollisionChecker(const OccupancyMap& map, const core::PlatformLimits& platform, const Box& region,
                    bool unknown_is_free = false);
   ~CollisionChecker();
@@ -61,7 +64,7 @@ class CollisionChecker {
   [[nodiscard]] const core::PlatformLimits& platform() const { return platform_; }
   /// OccupancyMap::checksum() of the map this checker was built from.
   [[nodiscard]] std::uint64_t map_checksum() const { return map_checksum_; }
-  /// Box of the map snapshot, metres.
+  /// Box of the map snapshot (of a region checker: the region's part its grid covers), metres.
   [[nodiscard]] Box bounds() const;
   /// True when every query at `p` (is_free, a segment sample, valid_position or snap of `p`)
   /// answers as over the whole map: always for a whole-map checker; for a region checker when
