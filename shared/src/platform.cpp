@@ -32,10 +32,11 @@ void PlatformLimits::validate() const {
   positive(height, "platform height");
   require_finite(camera_z_min, "platform camera_z_min");
   require_finite(camera_z_max, "platform camera_z_max");
-  if (kind == PlatformKind::kGround && camera_z_min > camera_z_max) {
-    throw std::invalid_argument("platform camera_z_min (" + std::to_string(camera_z_min) +
-                                ") must not exceed camera_z_max (" + std::to_string(camera_z_max) +
-                                ")");
+  if (camera_z_min < 0.0 || camera_z_min > camera_z_max || camera_z_max > kMaxCameraZ) {
+    throw std::invalid_argument(
+        "platform camera heights [camera_z_min, camera_z_max] = [" + std::to_string(camera_z_min) +
+        ", " + std::to_string(camera_z_max) +
+        "] m; accepted: 0 <= camera_z_min <= camera_z_max <= " + std::to_string(kMaxCameraZ));
   }
 }
 
@@ -44,8 +45,8 @@ PlatformLimits PlatformLimits::quadruped() { return PlatformLimits{}; }
 PlatformLimits PlatformLimits::aerial() {
   PlatformLimits p;
   p.kind = PlatformKind::kAerial;
-  p.camera_z_min = -1e9;
-  p.camera_z_max = 1e9;
+  p.camera_z_min = 0.5;
+  p.camera_z_max = 10.0;
   p.max_speed = 1.5;
   p.max_accel = 1.5;
   p.max_yaw_rate = 1.5;

@@ -78,6 +78,15 @@ TEST(PlatformLimits, ValidateNamesTheBadField) {
   p = PlatformLimits::quadruped();
   p.camera_z_min = 2.0;
   expect_invalid([&] { p.validate(); }, "camera_z_min");
+  // A drone's camera band is finite too (the collision checks' regions are built from it).
+  p = PlatformLimits::aerial();
+  EXPECT_NO_THROW(p.validate());
+  EXPECT_LE(p.camera_z_max, PlatformLimits::kMaxCameraZ);
+  p.camera_z_max = 1e9;
+  expect_invalid([&] { p.validate(); }, "camera_z_max <= 100");
+  p = PlatformLimits::aerial();
+  p.camera_z_min = -1e9;
+  expect_invalid([&] { p.validate(); }, "0 <= camera_z_min");
   EXPECT_EQ(platform_kind_from_string("aerial"), PlatformKind::kAerial);
   expect_invalid([] { (void)platform_kind_from_string("boat"); }, "ground, aerial");
 }
