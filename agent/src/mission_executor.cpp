@@ -164,6 +164,18 @@ core::PlatformLimits with_reach(core::PlatformLimits limits, double extra) {
   return limits;
 }
 
+// The region of a checker over M_C that holds `lo`..`hi` with `pad` metres beside, over M_H's
+// height `prior` (and the points') with the platform's body and camera reach above and below:
+// points near the map's floor and roof keep their exact answers (CollisionChecker::exact_at).
+// The checker keeps only the region's part over the map.
+mapping::Box checker_region(const core::Vec3& lo, const core::Vec3& hi, double pad,
+                            const mapping::Box& prior, const core::PlatformLimits& limits) {
+  const double margin = 2.0 * (limits.height + limits.camera_z_max);
+  return mapping::Box{
+      core::Vec3(lo.x() - pad, lo.y() - pad, std::min(lo.z(), prior.min.z()) - margin),
+      core::Vec3(hi.x() + pad, hi.y() + pad, std::max(hi.z(), prior.max.z()) + margin)};
+}
+
 // Inserts points every `spacing` metres so that no piece of the route is longer.
 core::Path segment_route(const core::Path& path, double spacing) {
   core::Path out{path.front()};
@@ -408,14 +420,9 @@ mapping::CollisionChecker MissionExecutor::reach_checker(const core::Path& point
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  // Over M_H's height, as the local checker (update_current_map).
-  const double margin = 2.0 * (robot_.limits().height + robot_.limits().camera_z_max);
-  lo = core::Vec3(lo.x() - kReachPad, lo.y() - kReachPad,
-                  std::min(lo.z(), t.prior_bounds.min.z()) - margin);
-  hi = core::Vec3(hi.x() + kReachPad, hi.y() + kReachPad,
-                  std::max(hi.z(), t.prior_bounds.max.z()) + margin);
-  return mapping::CollisionChecker(t.current, with_reach(robot_.limits(), extra),
-                                   mapping::Box{lo, hi});
+  return mapping::CollisionChecker(
+      t.current, with_reach(robot_.limits(), extra),
+      checker_region(lo, hi, kReachPad, t.prior_bounds, robot_.limits()));
 }
 
 std::optional<std::string> MissionExecutor::plan_route(const core::Vec3& from,
@@ -514,16 +521,11 @@ void MissionExecutor::update_current_map(const Odometry& odom) {
   // The box holds the two route pieces ahead (up to 2 segment lengths), the way driven until
   // the next update, and exact_at's margin (~2 m), over M_H's height; a check outside it falls
   // back to the whole-map checker (a rebuild per map update: slow, never wrong).
-  const mapping::Box& bounds = t.prior_bounds;
   const double reach =
       2.0 * config_.segment_length + config_.navigation_speed / config_.map_update_hz + 2.0;
-  const double margin = 2.0 * (robot_.limits().height + robot_.limits().camera_z_max);
   t.local = std::make_unique<mapping::CollisionChecker>(
       t.current, robot_.limits(),
-      mapping::Box{
-          core::Vec3(odom.position.x() - reach, odom.position.y() - reach, bounds.min.z() - margin),
-          core::Vec3(odom.position.x() + reach, odom.position.y() + reach,
-                     bounds.max.z() + margin)});
+      checker_region(odom.position, odom.position, reach, t.prior_bounds, robot_.limits()));
 }
 
 ExecutorOutput MissionExecutor::tick() {
