@@ -6,6 +6,8 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -139,6 +141,44 @@ std::optional<Vec3> nearest_free(const Vec3& p, const GlobalViewPlan& plan,
   return std::nullopt;
 }
 
+// Views of a plan by position, to find the one an equal pose merges into (cells of
+// kSamePoseM, so that a match lies in the cell of the position or a neighbouring one).
+class ViewIndex {
+ public:
+  // The view of `views` within kSamePoseM of `pose` with its heading, if any.
+  [[nodiscard]] std::optional<std::size_t> find(const std::vector<PlannedView>& views,
+                                                const ViewPose& pose) const {
+    const Cell c = cell(pose.position);
+    for (std::int64_t dx = -1; dx <= 1; ++dx) {
+      for (std::int64_t dy = -1; dy <= 1; ++dy) {
+        for (std::int64_t dz = -1; dz <= 1; ++dz) {
+          const auto it = cells_.find({c[0] + dx, c[1] + dy, c[2] + dz});
+          if (it == cells_.end()) continue;
+          for (const std::size_t i : it->second) {
+            const ViewPose& q = views[i].pose;
+            if ((q.position - pose.position).norm() < kSamePoseM &&
+                std::abs(wrap_angle(q.yaw - pose.yaw)) < kSameYaw) {
+              return i;
+            }
+          }
+        }
+      }
+    }
+    return std::nullopt;
+  }
+  void add(const Vec3& position, std::size_t view) { cells_[cell(position)].push_back(view); }
+
+ private:
+  using Cell = std::array<std::int64_t, 3>;
+  static constexpr double kSameYaw = 1e-6;  // rad
+  static Cell cell(const Vec3& p) {
+    return {static_cast<std::int64_t>(std::floor(p.x() / kSamePoseM)),
+            static_cast<std::int64_t>(std::floor(p.y() / kSamePoseM)),
+            static_cast<std::int64_t>(std::floor(p.z() / kSamePoseM))};
+  }
+  std::map<Cell, std::vector<std::size_t>> cells_;
+};
+
 }  // namespace
 
 PoseSequence GlobalViewPlan::poses() const {
@@ -178,6 +218,8 @@ GlobalViewPlan plan_global_views(const Polygon& roi, const CameraModel& camera,
   const double z_lo = ground ? options.floor_z + platform.camera_z_min : -INFINITY;
   const double z_hi = ground ? options.floor_z + platform.camera_z_max : INFINITY;
   double lost_sum = 0.0;
+  std::size_t posed = 0;  // grid points with a pose, merged ones included
+  ViewIndex index;
   for (const Vec3& g : targets) {
     PlannedView view;
     view.target = g;
@@ -202,9 +244,23 @@ GlobalViewPlan plan_global_views(const Polygon& roi, const CameraModel& camera,
     }
     plan.clamped_count += view.clamped ? 1 : 0;
     lost_sum += view.lost_coverage;
+    ++posed;
+    // A pose clamping or moving made equal to an earlier one is that view: it stands for both
+    // grid points, and their mean lost coverage.
+    if (const auto same = index.find(plan.views, view.pose)) {
+      PlannedView& into = plan.views[*same];
+      const auto points = static_cast<double>(1 + into.merged.size());
+      into.lost_coverage = (into.lost_coverage * points + view.lost_coverage) / (points + 1.0);
+      into.merged.push_back(g);
+      into.clamped = into.clamped || view.clamped;
+      into.moved = into.moved || view.moved;
+      ++plan.merged_count;
+      continue;
+    }
+    index.add(p, plan.views.size());
     plan.views.push_back(view);
   }
-  plan.lost_coverage = plan.views.empty() ? 0.0 : lost_sum / static_cast<double>(plan.views.size());
+  plan.lost_coverage = posed == 0 ? 0.0 : lost_sum / static_cast<double>(posed);
   return plan;
 }
 

@@ -95,29 +95,56 @@ TEST(GlobalViewPlan, FreeSpaceCallbackOrientsTheNormalAgainstTheVertexOrder) {
   EXPECT_TRUE(agree.normal.isApprox(Vec3(0, -1, 0), 1e-12));
 }
 
-TEST(GlobalViewPlan, GroundRobotClampsCameraHeightAndReportsLostCoverage) {
+TEST(GlobalViewPlan, GroundRobotClampsCameraHeightMergesEqualPosesAndReportsLostCoverage) {
   ViewPlanOptions options;
   options.floor_z = 0.0;
   const PlatformLimits quad = PlatformLimits::quadruped();  // camera z in [0.3, 1.2]
   const GlobalViewPlan plan = plan_global_views(kWall, CameraModel(), quad, options);
-  ASSERT_EQ(plan.views.size(), 70u);
+  // 10 columns x 7 rows of grid points; clamped, the rows at z = 0.012 go to 0.3 m, and the
+  // five at z >= 1.337 all to 1.2 m: 3 distinct heights per column, 30 distinct poses.
+  ASSERT_EQ(plan.views.size(), 30u);
+  EXPECT_EQ(plan.merged_count, 40u);
   const double footprint_h = 2.0 * 2.0 * std::tan(22.5 * kPi / 180.0);
+  // Camera shifted along the wall by |dz|: that share of the footprint height is lost.
+  const auto lost = [&](const Vec3& target, double z) {
+    return std::min(1.0, std::abs(target.z() - z) / footprint_h);
+  };
+  std::size_t points = 0;
   std::size_t clamped = 0;
   double lost_sum = 0.0;
   for (const auto& v : plan.views) {
-    const double want_z = v.target.z();
-    const double z = std::clamp(want_z, 0.3, 1.2);
-    EXPECT_NEAR(v.pose.position.z(), z, 1e-12);
-    EXPECT_EQ(v.clamped, want_z < 0.3 || want_z > 1.2);
-    // Camera shifted along the wall by |dz|: that share of the footprint height is lost.
-    EXPECT_NEAR(v.lost_coverage, std::min(1.0, std::abs(want_z - z) / footprint_h), 1e-12);
-    clamped += v.clamped ? 1 : 0;
-    lost_sum += v.lost_coverage;
+    const double z = v.pose.position.z();
+    bool any_clamped = false;
+    double view_lost = 0.0;
+    std::vector<Vec3> targets{v.target};
+    targets.insert(targets.end(), v.merged.begin(), v.merged.end());
+    for (const Vec3& t : targets) {
+      EXPECT_NEAR(z, std::clamp(t.z(), 0.3, 1.2), 1e-12);  // every point's clamped pose
+      EXPECT_NEAR(v.pose.position.x(), t.x(), 1e-12);
+      EXPECT_GE(t.z(), v.target.z());  // the lowest row keeps the view (grid order)
+      const bool was_clamped = t.z() < 0.3 || t.z() > 1.2;
+      any_clamped = any_clamped || was_clamped;
+      clamped += was_clamped ? 1 : 0;
+      view_lost += lost(t, z);
+      lost_sum += lost(t, z);
+    }
+    points += targets.size();
+    EXPECT_EQ(v.clamped, any_clamped);
+    EXPECT_EQ(v.merged.size(), z == 1.2 ? 4u : 0u);
+    EXPECT_NEAR(v.lost_coverage, view_lost / static_cast<double>(targets.size()), 1e-12);
   }
+  EXPECT_EQ(points, 70u) << "every grid point has its view";
   EXPECT_EQ(plan.clamped_count, clamped);
   EXPECT_EQ(clamped, 60u);  // only the row at z = 0.674 m fits [0.3, 1.2]
+  // The lost coverage is still that of all 70 grid points.
   EXPECT_NEAR(plan.lost_coverage, lost_sum / 70.0, 1e-12);
   EXPECT_GT(plan.lost_coverage, 0.3);
+  for (std::size_t i = 0; i < plan.views.size(); ++i) {
+    for (std::size_t j = i + 1; j < plan.views.size(); ++j) {
+      EXPECT_GE((plan.views[i].pose.position - plan.views[j].pose.position).norm(), kSamePoseM)
+          << "views " << i << " and " << j << " coincide";
+    }
+  }
 }
 
 TEST(GlobalViewPlan, LShapedFloorKeepsOnlyGridPointsInsideTheConcavePolygon) {

@@ -24,14 +24,16 @@ struct ViewPlanOptions {
 /// How the plan's surface normal was oriented.
 enum class NormalSource { kFreeSpace, kVertexOrder };
 
-/// One pose of a global view plan.
+/// One pose of a global view plan. Grid points whose poses clamping (or moving) made coincide
+/// share one view: the first in plan order keeps `target`, the others are in `merged`.
 struct PlannedView {
   ViewPose pose;
   Vec3 target{Vec3::Zero()};  ///< grid point on the surface this pose looks at, m
+  std::vector<Vec3> merged;   ///< further grid points this pose stands for, in grid order, m
   bool clamped{false};        ///< moved into the ground robot's camera height range
   bool moved{false};          ///< moved out of collision (METHOD.md §1.7)
-  /// Share of the intended footprint (W x H at d_view) no longer covered, [0, 1]; 0 unless
-  /// clamped or moved.
+  /// Share of the intended footprints (W x H at d_view) of `target` and `merged` that the pose
+  /// no longer covers, their mean, [0, 1]; 0 unless clamped or moved.
   double lost_coverage{0.0};
 };
 
@@ -45,16 +47,22 @@ struct GlobalViewPlan {
   double spacing_u{0.0};           ///< grid spacing along u, m: W (1 - gamma_H)
   double spacing_w{0.0};           ///< grid spacing along w, m: H (1 - gamma_V)
   NormalSource normal_source{NormalSource::kVertexOrder};
-  std::size_t clamped_count{0};  ///< poses clamped to the camera height range
-  double lost_coverage{0.0};     ///< mean lost coverage over all views, [0, 1]
+  std::size_t clamped_count{0};  ///< grid points whose pose was clamped (merged ones included)
+  std::size_t merged_count{0};   ///< grid points merged into an earlier view (sum of `merged`)
+  /// Mean lost coverage over every grid point with a pose (merged ones included), [0, 1].
+  double lost_coverage{0.0};
 
   /// The poses in plan order.
   [[nodiscard]] PoseSequence poses() const;
 };
 
+/// Poses of a plan closer than this are one view (merged), m.
+inline constexpr double kSamePoseM = 1e-3;
+
 /// Plans the view poses of `roi` (METHOD.md §1): Newell normal oriented to free space, overlap
 /// grid centred on the bounding box, even-odd in-polygon filter, poses at `d_view` facing the
-/// surface, ground-robot clamping. Throws std::invalid_argument naming an invalid platform
+/// surface, ground-robot clamping; poses that coincide after clamping or moving (within
+/// kSamePoseM) are merged into the first. Throws std::invalid_argument naming an invalid platform
 /// field, a non-finite `floor_z`, or a grid of more than 10^7 points over the ROI's bounding
 /// box (a tiny d_view or an overlap near 1). Pure function; thread-safe if `is_free` is.
 [[nodiscard]] GlobalViewPlan plan_global_views(const Polygon& roi, const CameraModel& camera,
