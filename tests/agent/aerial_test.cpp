@@ -93,7 +93,8 @@ TEST_P(AerialMission, CompletesAndReturnsHome) {
   EXPECT_EQ(result.views_planned, a.view_plan.size());
   EXPECT_EQ(result.views_visited + result.views_dropped, result.views_planned) << result.reason;
   EXPECT_EQ(result.views_dropped, result.dropped.size());
-  EXPECT_LE(4 * result.views_dropped, result.views_planned) << "over a quarter dropped";
+  // The aerial ROIs are unchanged walls within a drone's reach: hardly any pose is lost.
+  EXPECT_LE(10 * result.views_dropped, result.views_planned) << "over a tenth dropped";
   EXPECT_GT(commanded, 100U);
   EXPECT_EQ(in_collision, 0U) << "commanded poses in collision in the true world";
   EXPECT_EQ(r.robot->contacts(), 0U);
