@@ -6,8 +6,6 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
-#include <cstdint>
-#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -141,43 +139,19 @@ std::optional<Vec3> nearest_free(const Vec3& p, const GlobalViewPlan& plan,
   return std::nullopt;
 }
 
-// Views of a plan by position, to find the one an equal pose merges into (cells of
-// kSamePoseM, so that a match lies in the cell of the position or a neighbouring one).
-class ViewIndex {
- public:
-  // The view of `views` within kSamePoseM of `pose` with its heading, if any.
-  [[nodiscard]] std::optional<std::size_t> find(const std::vector<PlannedView>& views,
-                                                const ViewPose& pose) const {
-    const Cell c = cell(pose.position);
-    for (std::int64_t dx = -1; dx <= 1; ++dx) {
-      for (std::int64_t dy = -1; dy <= 1; ++dy) {
-        for (std::int64_t dz = -1; dz <= 1; ++dz) {
-          const auto it = cells_.find({c[0] + dx, c[1] + dy, c[2] + dz});
-          if (it == cells_.end()) continue;
-          for (const std::size_t i : it->second) {
-            const ViewPose& q = views[i].pose;
-            if ((q.position - pose.position).norm() < kSamePoseM &&
-                std::abs(wrap_angle(q.yaw - pose.yaw)) < kSameYaw) {
-              return i;
-            }
-          }
-        }
-      }
+// The view of `views` within kSamePoseM of `pose` with its heading, if any (a linear scan: a
+// plan has at most a few thousand views and is made once per ROI).
+std::optional<std::size_t> same_view(const std::vector<PlannedView>& views, const ViewPose& pose) {
+  constexpr double kSameYaw = 1e-6;  // rad
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    const ViewPose& q = views[i].pose;
+    if ((q.position - pose.position).norm() < kSamePoseM &&
+        std::abs(wrap_angle(q.yaw - pose.yaw)) < kSameYaw) {
+      return i;
     }
-    return std::nullopt;
   }
-  void add(const Vec3& position, std::size_t view) { cells_[cell(position)].push_back(view); }
-
- private:
-  using Cell = std::array<std::int64_t, 3>;
-  static constexpr double kSameYaw = 1e-6;  // rad
-  static Cell cell(const Vec3& p) {
-    return {static_cast<std::int64_t>(std::floor(p.x() / kSamePoseM)),
-            static_cast<std::int64_t>(std::floor(p.y() / kSamePoseM)),
-            static_cast<std::int64_t>(std::floor(p.z() / kSamePoseM))};
-  }
-  std::map<Cell, std::vector<std::size_t>> cells_;
-};
+  return std::nullopt;
+}
 
 }  // namespace
 
@@ -219,7 +193,6 @@ GlobalViewPlan plan_global_views(const Polygon& roi, const CameraModel& camera,
   const double z_hi = ground ? options.floor_z + platform.camera_z_max : INFINITY;
   double lost_sum = 0.0;
   std::size_t posed = 0;  // grid points with a pose, merged ones included
-  ViewIndex index;
   for (const Vec3& g : targets) {
     PlannedView view;
     view.target = g;
@@ -247,7 +220,7 @@ GlobalViewPlan plan_global_views(const Polygon& roi, const CameraModel& camera,
     ++posed;
     // A pose clamping or moving made equal to an earlier one is that view: it stands for both
     // grid points, and their mean lost coverage.
-    if (const auto same = index.find(plan.views, view.pose)) {
+    if (const auto same = same_view(plan.views, view.pose)) {
       PlannedView& into = plan.views[*same];
       const auto points = static_cast<double>(1 + into.merged.size());
       into.lost_coverage = (into.lost_coverage * points + view.lost_coverage) / (points + 1.0);
@@ -257,7 +230,6 @@ GlobalViewPlan plan_global_views(const Polygon& roi, const CameraModel& camera,
       ++plan.merged_count;
       continue;
     }
-    index.add(p, plan.views.size());
     plan.views.push_back(view);
   }
   plan.lost_coverage = posed == 0 ? 0.0 : lost_sum / static_cast<double>(posed);
