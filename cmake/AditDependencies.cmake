@@ -11,6 +11,7 @@ find_package(SQLite3 REQUIRED)                        # SQLite::SQLite3
 find_package(nanoflann REQUIRED)                      # nanoflann::nanoflann (kd-tree)
 find_package(liblzf REQUIRED)                         # liblzf::liblzf (PCD binary_compressed)
 find_package(nlohmann_json 3 REQUIRED)                # nlohmann_json::nlohmann_json
+find_package(CLI11 2 REQUIRED)                        # CLI11::CLI11 (command lines, header-only)
 find_package(embree 3 REQUIRED)                       # embree (simulator ray casting)
 
 # OMPL: Debian's ${OMPL_LIBRARIES} lists boost libraries no package provides, so build our

@@ -9,7 +9,7 @@ PACKAGES=(
   # middleware and libraries (PLATFORM.md)
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libeigen3-dev libompl-dev liboctomap-dev libdynamicedt3d-dev libsqlite3-dev
-  libnanoflann-dev liblzf-dev nlohmann-json3-dev libembree-dev
+  libnanoflann-dev liblzf-dev nlohmann-json3-dev libembree-dev libcli11-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev iproute2 util-linux sqlite3
 )

@@ -24,3 +24,4 @@ target_link_libraries(adit_core PUBLIC Eigen3::Eigen PUBLIC adit::options PRIVAT
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mapping/CMakeLists.txt)
   add_subdirectory(mapping)
 endif()
+add_subdirectory(cli)
