@@ -8,7 +8,7 @@ add_library(adit_server
 add_library(adit::server ALIAS adit_server)
 target_include_directories(adit_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(adit_server PUBLIC adit::core adit::wire adit::mapping
-                                  PRIVATE adit::sim nlohmann_json::nlohmann_json adit::options)
+                                  PRIVATE adit::sim adit::cli nlohmann_json::nlohmann_json adit::options)
 
 # adit-dispatch: a thin main over run_dispatch_cli.
 add_executable(adit-dispatch main.cpp)

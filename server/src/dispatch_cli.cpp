@@ -1,163 +1,332 @@
 #include "adit/server/dispatch_cli.hpp"
 
+#include "adit/cli/options.hpp"
 #include "adit/mapping/occupancy_map.hpp"
 #include "adit/server/dispatcher.hpp"
 #include "adit/server/run_report.hpp"
 #include "adit/sim/scenario.hpp"
 #include "adit/wire/dds_bus.hpp"
+#include "adit/wire/shutdown_signal.hpp"
 
-#include <algorithm>
+#include <octomap/OcTree.h>
+
+#include <cerrno>
+#include <charconv>
 #include <chrono>
+#include <csignal>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
-#include <map>
 #include <stdexcept>
-#include <thread>
+#include <string>
 #include <vector>
 
 namespace adit::server {
 namespace {
 
-constexpr const char* kUsage =
-    "usage: adit-dispatch run --scenario DIR --out DIR [--label L] [--domain N] [--task K]\n"
-    "                         [--robot NAME] [--robot-id ID] [--timeout S]\n"
-    "       adit-dispatch compare SUMMARY.json...\n";
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
 
-std::vector<std::uint8_t> read_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read " + path.string());
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+/// After this long without the robot's agent, the dispatcher says so (and keeps waiting).
+constexpr auto kAgentNotice = std::chrono::seconds(5);
+/// Slice of every wait: SIGINT / SIGTERM are noticed within it.
+constexpr auto kSlice = std::chrono::milliseconds(200);
+/// Bounded wait for the observed map, which follows the result (it is larger).
+constexpr auto kObservedMapWait = std::chrono::seconds(10);
+
+struct RunOptions {
+  std::string scenario;
+  std::string out;
+  std::string label;
+  int domain{0};
+  std::string task;
+  std::string robot;
+  std::string robot_id;
+  int timeout_s{600};
+};
+
+std::string signal_name(int sig) { return sig == SIGINT ? "SIGINT" : "SIGTERM"; }
+
+// The task named (or numbered) by --task; the first one when empty.
+const sim::ScenarioTask& find_task(const sim::Scenario& s, const std::string& key) {
+  if (key.empty()) return s.tasks.front();  // load_scenario: at least one
+  std::vector<std::string> names;
+  for (const auto& t : s.tasks) {
+    if (t.name == key) return t;
+    names.push_back(t.name);
+  }
+  std::size_t index = 0;
+  const char* end = key.data() + key.size();
+  if (const auto [ptr, ec] = std::from_chars(key.data(), end, index);
+      ec == std::errc{} && ptr == end && index < s.tasks.size()) {
+    return s.tasks[index];
+  }
+  throw cli::UsageError("--task: no task '" + key + "' in scenario '" + s.name +
+                        "'; accepted: " + cli::join(names) + " (or an index 0.." +
+                        std::to_string(s.tasks.size() - 1) + ")");
 }
 
-int run(const std::map<std::string, std::string>& opts, std::ostream& out, std::ostream& err) {
-  for (const char* required : {"scenario", "out"}) {
-    if (!opts.count(required)) {
-      err << "adit-dispatch: --" << required << " is required\n" << kUsage;
-      return 2;
+// The robot named by --robot; when empty, the first robot of the task's platform. A robot
+// of another platform than the task's is refused.
+const sim::ScenarioRobot& find_robot(const sim::Scenario& s, const sim::ScenarioTask& task,
+                                     const std::string& name) {
+  std::vector<std::string> names;
+  std::vector<std::string> fitting;
+  const sim::ScenarioRobot* found = nullptr;
+  for (const auto& r : s.robots) {
+    names.push_back(r.name);
+    if (r.limits.kind == task.platform) fitting.push_back(r.name);
+    if (r.name == name || (name.empty() && found == nullptr && r.limits.kind == task.platform)) {
+      found = &r;
     }
   }
-  const auto get = [&](const char* key, const std::string& fallback) {
-    return opts.count(key) ? opts.at(key) : fallback;
-  };
-  const sim::Scenario scenario = sim::load_scenario(opts.at("scenario"));
-  const std::size_t task_index = std::stoul(get("task", "0"));
-  if (task_index >= scenario.tasks.size()) {
-    throw std::invalid_argument("--task: the scenario has " +
-                                std::to_string(scenario.tasks.size()) + " task(s)");
+  const std::string platform(core::to_string(task.platform));
+  if (found == nullptr && !name.empty()) {
+    throw cli::UsageError("--robot: no robot '" + name + "' in scenario '" + s.name +
+                          "'; accepted: " + cli::join(names));
   }
-  if (scenario.robots.empty()) throw std::invalid_argument("the scenario has no robot");
-  const sim::ScenarioRobot* robot = &scenario.robots.front();
-  for (const auto& r : scenario.robots) {
-    if (r.name == get("robot", robot->name)) robot = &r;
+  const std::string fit = fitting.empty() ? "the scenario has no robot of that platform"
+                                          : "its robots of that platform: " + cli::join(fitting);
+  if (found == nullptr) {
+    throw cli::UsageError("task '" + task.name + "' is for platform '" + platform + "'; " + fit);
   }
-  const sim::ScenarioTask& task = scenario.tasks[task_index];
-  const auto historical = mapping::OccupancyMap::from_bytes(read_file(scenario.historical_map_path),
-                                                            mapping::MapFormat::kBt);
-  const core::MapBlob map = historical.to_blob(scenario.name, 1);
+  if (found->limits.kind != task.platform) {
+    throw cli::UsageError("--robot: task '" + task.name + "' is for platform '" + platform +
+                          "', robot '" + found->name + "' is '" +
+                          std::string(core::to_string(found->limits.kind)) + "'; " + fit);
+  }
+  return *found;
+}
 
-  core::Assignment a = plan_assignment(historical, task.roi, task.camera, robot->limits);
-  a.robot_id = get("robot-id", robot->name);
-  a.assignment_id = scenario.name + "-" + task.name + "-" + a.robot_id;
+// Creates (truncates) every output file now, so that a bad --out or --label fails before
+// the run rather than after it. The folder itself is created when its parent exists.
+void prepare_outputs(const fs::path& dir, const std::vector<fs::path>& files) {
+  std::error_code ec;
+  if (!fs::is_directory(dir)) {
+    fs::create_directory(dir, ec);
+    if (ec) {
+      throw cli::UsageError("--out: cannot create folder " + dir.string() + ": " + ec.message() +
+                            " (its parent folder must exist)");
+    }
+  }
+  for (const auto& f : files) {
+    const std::ofstream probe(f, std::ios::binary | std::ios::trunc);
+    if (!probe) {
+      throw cli::UsageError("--out: cannot write " + f.string() + ": " + std::strerror(errno));
+    }
+  }
+}
+
+int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
+  const sim::Scenario scenario = sim::load_scenario(o.scenario);
+  const sim::ScenarioTask& task = find_task(scenario, o.task);
+  const sim::ScenarioRobot& robot = find_robot(scenario, task, o.robot);
+  const std::size_t task_index = static_cast<std::size_t>(&task - scenario.tasks.data());
+  const std::string robot_id = o.robot_id.empty() ? robot.name : o.robot_id;
+  const std::string assignment_id = scenario.name + "-" + task.name + "-" + robot_id;
+  const std::string label = o.label.empty() ? assignment_id : o.label;
+  const fs::path dir = o.out;
+  const fs::path csv = dir / (label + ".csv");
+  const fs::path json = dir / (label + ".json");
+  const fs::path observed_bt = dir / (label + "-observed.bt");
+
+  const mapping::OccupancyMap historical(sim::read_historical_map(scenario.historical_map_path));
+  const core::MapBlob map = historical.to_blob(scenario.name, 1);
+  core::Assignment a = plan_assignment(historical, task.roi, task.camera, robot.limits);
+  a.robot_id = robot_id;
+  a.assignment_id = assignment_id;
   a.epoch = 1;
   a.task_id = static_cast<std::int64_t>(task_index) + 1;
   a.task_name = task.name;
   a.map_id = map.map_id;
   a.map_version = map.version;
+  prepare_outputs(dir, {csv, json, observed_bt});
 
   wire::ParticipantConfig participant;
-  participant.domain_id = std::stoi(get("domain", "0"));
+  participant.domain_id = o.domain;
   participant.name = "adit-dispatch";
   wire::BusOptions bus_options;
   bus_options.name = participant.name;
+  const wire::ShutdownSignal shutdown;  // before the bus: SIGINT / SIGTERM end the waits
   wire::DdsBus bus(participant, bus_options);
   Dispatcher dispatcher(bus);
   dispatcher.publish_map(map);
-  dispatcher.assign(a);
-  out << "adit-dispatch: assigned '" << a.assignment_id << "' (" << a.view_plan.size()
-      << " view poses) to " << a.robot_id << " on domain " << participant.domain_id << std::endl;
 
-  const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::seconds(std::stoi(get("timeout", "600")));
-  bool done = false;
-  while (!done && std::chrono::steady_clock::now() < deadline) {
-    done = dispatcher.wait_for_all_progress(a.assignment_id, std::chrono::seconds(1));
-    if (!done) dispatcher.refresh();  // the agent's link lease, about once a second
+  const auto start = Clock::now();
+  const auto deadline = start + std::chrono::seconds(o.timeout_s);
+  const auto running = [&] { return !shutdown.requested() && Clock::now() < deadline; };
+
+  // The robot's agent first (its latched RobotInfo): its platform must be the task's.
+  std::optional<core::RobotInfo> info;
+  bool noticed = false;
+  while (!info && running()) {
+    info = dispatcher.wait_for_robot(robot_id, kSlice);
+    if (!info && !noticed && Clock::now() - start >= kAgentNotice) {
+      noticed = true;
+      out << "adit-dispatch: no agent for robot '" << robot_id << "' seen on domain " << o.domain
+          << " after " << kAgentNotice.count() << " s; start it with the same domain: adit-agent"
+          << " --scenario " << o.scenario << " --robot " << robot.name
+          << (robot_id != robot.name ? " --robot-id " + robot_id : std::string{}) << " --domain "
+          << o.domain << " (waiting up to " << o.timeout_s << " s)" << std::endl;
+    }
   }
-  // The observed map follows the result (it is larger); bounded wait.
-  if (done) (void)dispatcher.wait_for_observed_map(a.assignment_id, std::chrono::seconds(10));
-  const AssignmentRecord record = dispatcher.record(a.assignment_id);
-  const SequenceCheck check = dispatcher.check(a.assignment_id);
-  const std::string label = get("label", a.assignment_id);
-  const std::filesystem::path dir = opts.at("out");
-  std::filesystem::create_directories(dir);
-  if (record.observed_map) {
+  bool assigned = false;
+  bool done = false;
+  std::string refused;  // why the agent got no assignment
+  if (info && info->limits.kind != task.platform) {
+    refused = "the agent of robot '" + robot_id + "' announces platform '" +
+              std::string(core::to_string(info->limits.kind)) + "'; task '" + task.name +
+              "' is for platform '" + std::string(core::to_string(task.platform)) +
+              "': not assigned";
+    err << "adit-dispatch: " << refused << "\n";
+  } else if (info) {
+    out << "adit-dispatch: agent of " << robot_id << " is here ("
+        << core::to_string(info->limits.kind) << ", " << info->software_version << ")" << std::endl;
+    dispatcher.assign(a);
+    assigned = true;
+    out << "adit-dispatch: assigned '" << a.assignment_id << "' (" << a.view_plan.size()
+        << " view poses) to " << a.robot_id << " on domain " << participant.domain_id << std::endl;
+    auto last_refresh = Clock::now();
+    bool progressing = false;
+    while (!done && running()) {
+      done = dispatcher.wait_for_all_progress(a.assignment_id, kSlice);
+      if (!progressing && dispatcher.check(a.assignment_id).received > 0) {
+        progressing = true;
+        out << "adit-dispatch: progress from " << robot_id << " arriving" << std::endl;
+      }
+      if (!done && Clock::now() - last_refresh >= std::chrono::seconds(1)) {
+        dispatcher.refresh();  // the agent's link lease, about once a second
+        last_refresh = Clock::now();
+      }
+    }
+    const auto map_deadline = Clock::now() + kObservedMapWait;
+    while (done && !shutdown.requested() && Clock::now() < map_deadline &&
+           !dispatcher.wait_for_observed_map(a.assignment_id, kSlice)) {
+    }
+  } else if (!shutdown.requested()) {
+    err << "adit-dispatch: no agent for robot '" << robot_id << "' on domain " << o.domain
+        << " within " << o.timeout_s << " s\n";
+  }
+
+  AssignmentRecord record;
+  record.assignment = a;
+  if (assigned) record = dispatcher.record(a.assignment_id);
+  const SequenceCheck check = assigned ? dispatcher.check(a.assignment_id) : SequenceCheck{};
+  if (record.observed_map && record.observed_map->format == "bt") {
     const core::MapBlob& m = *record.observed_map;
-    const std::filesystem::path file = dir / (label + "-observed." + m.format);
-    std::ofstream bt(file, std::ios::binary);
+    std::ofstream bt(observed_bt, std::ios::binary);
     bt.write(reinterpret_cast<const char*>(m.bytes.data()),
              static_cast<std::streamsize>(m.bytes.size()));
     bt.flush();
-    if (!bt) throw std::runtime_error("cannot write " + file.string());
+    if (!bt) throw std::runtime_error("cannot write " + observed_bt.string());
     out << "observed map: " << m.map_id << " v" << m.version << ", " << m.bytes.size()
-        << " bytes -> " << file.string() << "\n";
+        << " bytes -> " << observed_bt.string() << "\n";
   } else {
-    out << "observed map: not received\n";
+    fs::remove(observed_bt);  // created empty by prepare_outputs
+    if (record.observed_map) {
+      out << "observed map: in format '" << record.observed_map->format
+          << "', not saved (accepted: bt)\n";
+    } else {
+      out << "observed map: not received\n";
+    }
   }
-  write_progress_csv(dir / (label + ".csv"), record);
-  const RunSummary summary = summarize(label, record);
-  write_summary_json(dir / (label + ".json"), summary);
+  write_progress_csv(csv, record);
+  RunSummary summary = summarize(label, record);
+  if (shutdown.requested() && !record.result) {
+    summary.status = "interrupted";
+    summary.reason =
+        "interrupted by " + signal_name(shutdown.signal_number()) + " before the result";
+  }
+  if (!refused.empty()) summary.reason = refused;
+  write_summary_json(json, summary);
   out << comparison_table({summary});
   out << "progress: " << check.received << " samples, " << check.missing.size() << " missing, "
       << check.duplicates << " duplicates, final sample "
       << (check.final_received ? "received" : "MISSING") << "\n";
+  out << "wrote " << csv.string() << " and " << json.string() << "\n";
+  if (record.result && !record.result->reason.empty()) {
+    out << "reason: " << record.result->reason << "\n";
+  }
+  if (shutdown.requested()) {
+    err << "adit-dispatch: interrupted by " << signal_name(shutdown.signal_number())
+        << "; the report holds what arrived until then\n";
+    return 128 + shutdown.signal_number();
+  }
+  if (!info || !refused.empty()) return cli::kRunError;
   if (!record.result) {
     err << "adit-dispatch: no result within the timeout\n";
-    return 1;
+    return cli::kRunError;
   }
-  if (!record.result->reason.empty()) out << "reason: " << record.result->reason << "\n";
-  return check.complete() ? 0 : 1;
+  return check.complete() ? 0 : cli::kRunError;
 }
 
 }  // namespace
 
 int run_dispatch_cli(std::span<const std::string> args, std::ostream& out, std::ostream& err) {
-  if (args.empty()) {
-    err << kUsage;
-    return 2;
-  }
+  RunOptions o;
+  std::vector<std::string> summaries;
   try {
-    if (args[0] == "compare") {
+    const auto app = cli::make_app(
+        "The stand-in for adit-server over Fast DDS (localhost-only profile).", "adit-dispatch");
+    app->require_subcommand(1);
+    CLI::App* run_cmd = app->add_subcommand(
+        "run", "Assign one task of a scenario to a robot's agent and report the run.");
+    run_cmd->footer(
+        "Publishes the scenario's historical map, waits for the robot's agent (its platform must "
+        "be the task's), assigns the task (its global view plan) and waits for the result and "
+        "every progress sample; then writes <out>/<label>.csv (per-tick measures), "
+        "<out>/<label>.json (summary) and <out>/<label>-observed.bt (the map the robot observed) "
+        "and prints the summary. SIGINT / SIGTERM end the wait: the report then holds what "
+        "arrived until then.\nExit status: 0 when the result arrived and no progress sample is "
+        "missing, 1 otherwise, 2 for a usage error, 128 + the signal number after SIGINT / "
+        "SIGTERM.");
+    run_cmd->add_option("--scenario", o.scenario, "scenario folder (adit-scenario generate)")
+        ->required()
+        ->type_name("DIR");
+    run_cmd->add_option("--out", o.out, "output folder (created if its parent exists)")
+        ->required()
+        ->type_name("DIR");
+    run_cmd->add_option("--label", o.label, "output file name stem; default: the assignment id")
+        ->type_name("L");
+    run_cmd->add_option("--domain", o.domain, "DDS domain id (the agent's)")
+        ->check(cli::integer_in(0, wire::ParticipantConfig::kMaxDomainId))
+        ->type_name("N");
+    run_cmd
+        ->add_option("--task", o.task,
+                     "the scenario's task, by name or index; default: its first task")
+        ->type_name("NAME|K");
+    run_cmd
+        ->add_option("--robot", o.robot,
+                     "the scenario's robot to assign it to (its platform must be the task's); "
+                     "default: the first robot of the task's platform")
+        ->type_name("NAME");
+    run_cmd->add_option("--robot-id", o.robot_id, "robot id on the wire; default: the robot's name")
+        ->type_name("ID");
+    run_cmd
+        ->add_option("--timeout", o.timeout_s, "host seconds to wait for the agent and the result")
+        ->check(cli::integer_in(1, 86400))
+        ->type_name("S");
+    CLI::App* compare_cmd = app->add_subcommand(
+        "compare", "Print run summaries (adit-dispatch run's JSON) side by side.");
+    compare_cmd->add_option("summaries", summaries, "summary files")
+        ->required()
+        ->type_name("SUMMARY.json");
+    if (const auto rc = cli::parse(*app, args, out, err)) return *rc;
+
+    if (compare_cmd->parsed()) {
       std::vector<RunSummary> runs;
-      for (std::size_t i = 1; i < args.size(); ++i) runs.push_back(read_summary_json(args[i]));
-      if (runs.empty()) {
-        err << "adit-dispatch compare: no summary given\n" << kUsage;
-        return 2;
-      }
+      for (const auto& file : summaries) runs.push_back(read_summary_json(file));
       out << comparison_table(runs);
       return 0;
     }
-    if (args[0] != "run") {
-      err << "adit-dispatch: unknown command '" << args[0] << "'\n" << kUsage;
-      return 2;
-    }
-    std::map<std::string, std::string> opts;
-    static const char* const kKnown[] = {"scenario", "out",   "label",    "domain",
-                                         "task",     "robot", "robot-id", "timeout"};
-    for (std::size_t i = 1; i < args.size(); i += 2) {
-      const std::string key = args[i].rfind("--", 0) == 0 ? args[i].substr(2) : std::string{};
-      if (key.empty() || i + 1 >= args.size() ||
-          std::find(std::begin(kKnown), std::end(kKnown), key) == std::end(kKnown)) {
-        err << "adit-dispatch: bad argument '" << args[i] << "'\n" << kUsage;
-        return 2;
-      }
-      opts[key] = args[i + 1];
-    }
-    return run(opts, out, err);
+    return run(o, out, err);
+  } catch (const cli::UsageError& e) {
+    err << "adit-dispatch: " << e.what() << '\n';
+    return cli::kUsageError;
   } catch (const std::exception& e) {
     err << "adit-dispatch: " << e.what() << '\n';
-    return 1;
+    return cli::kRunError;
   }
 }
 

@@ -75,6 +75,13 @@ Dispatcher::Dispatcher(wire::Bus& bus) : bus_(bus) {
     if (!observed) return;
     with_record(observed->assignment_id, [&](AssignmentRecord& r) { r.observed_map = m; });
   }));
+  subscriptions_.push_back(bus_.subscribe_robot_info([this](const core::RobotInfo& info) {
+    {
+      const std::lock_guard lock(mutex_);
+      robots_[info.robot_id] = info;
+    }
+    changed_.notify_all();
+  }));
 }
 
 Dispatcher::~Dispatcher() {
@@ -166,6 +173,15 @@ bool Dispatcher::wait_for_observed_map(const std::string& assignment_id,
     const auto it = records_.find(assignment_id);
     return it != records_.end() && it->second.observed_map.has_value();
   });
+}
+
+std::optional<core::RobotInfo> Dispatcher::wait_for_robot(const std::string& robot_id,
+                                                          std::chrono::milliseconds timeout) const {
+  std::unique_lock lock(mutex_);
+  if (!changed_.wait_for(lock, timeout, [&] { return robots_.count(robot_id) > 0; })) {
+    return std::nullopt;
+  }
+  return robots_.at(robot_id);
 }
 
 std::optional<core::CommandAck> Dispatcher::wait_for_ack(const std::string& assignment_id,

@@ -85,6 +85,14 @@ RunSummary summarize(const std::string& label, const AssignmentRecord& record,
     s.duration_s = r.duration_s;
     s.views_dropped = r.views_dropped;
     s.dropped = r.dropped;
+  } else if (!record.progress.empty()) {
+    // No result (timeout, interruption): what the last sample says so far.
+    s.status = "none";
+    const core::ProgressSample& last = record.progress.rbegin()->second;
+    s.views_visited = last.views_visited;
+    s.views_planned = last.views_planned;
+    s.views_dropped = last.views_dropped;
+    s.duration_s = last.stamp_s - record.progress.begin()->second.stamp_s;
   } else {
     s.status = "none";
   }

@@ -53,7 +53,8 @@ struct SequenceCheck {
 
 /// Stands in for adit-server (until it exists; then a test tool): publishes maps and
 /// assignments over the Bus, keeps each active assignment's lease fresh, sends commands and
-/// records progress (de-duplicated by seq), acknowledgements, results and observed maps.
+/// records progress (de-duplicated by seq), acknowledgements, results, observed maps and
+/// the robots that announced themselves (RobotInfo).
 ///
 /// Thread-safe: Bus handlers record under a mutex; the waiting functions block the caller
 /// (host time, bounded by their timeout).
@@ -88,6 +89,9 @@ class Dispatcher {
   /// Waits until the map the robot observed during the assignment arrived; false on timeout.
   [[nodiscard]] bool wait_for_observed_map(const std::string& assignment_id,
                                            std::chrono::milliseconds timeout) const;
+  /// Waits until an agent announced `robot_id` (its latched RobotInfo); nullopt on timeout.
+  [[nodiscard]] std::optional<core::RobotInfo> wait_for_robot(
+      const std::string& robot_id, std::chrono::milliseconds timeout) const;
   /// Waits until an acknowledgement of `command_id` arrived; nullopt on timeout.
   [[nodiscard]] std::optional<core::CommandAck> wait_for_ack(
       const std::string& assignment_id, std::uint64_t command_id,
@@ -104,6 +108,7 @@ class Dispatcher {
   mutable std::mutex mutex_;
   mutable std::condition_variable changed_;
   std::map<std::string, AssignmentRecord> records_;
+  std::map<std::string, core::RobotInfo> robots_;  // by robot_id, as last announced
   std::uint64_t next_command_id_{1};
   std::vector<wire::Subscription> subscriptions_;  // last: reset first on destruction
 };

@@ -28,8 +28,10 @@ struct RunSummary {
   std::vector<core::DroppedView> dropped;  ///< the result's dropped views, in the order dropped
 };
 
-/// Summary of `record`: the result's measures plus the settle time computed from the
-/// progress samples for `error_threshold` (m, > 0; throws std::invalid_argument otherwise).
+/// Summary of `record`: the result's measures (without a result: status "none", the views
+/// of the last progress sample and the time it covers) plus the settle time computed from
+/// the progress samples for `error_threshold` (m, > 0; throws std::invalid_argument
+/// otherwise).
 [[nodiscard]] RunSummary summarize(const std::string& label, const AssignmentRecord& record,
                                    double error_threshold = 0.25);
 
