@@ -15,7 +15,7 @@ add_library(adit::agent ALIAS adit_agent)
 target_include_directories(adit_agent PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(adit_agent PUBLIC adit::core adit::robot_backend adit::wire
-                                 PRIVATE adit::mapping adit::sim adit::options)
+                                 PRIVATE adit::mapping adit::sim adit::cli adit::options)
 
 # adit-agent: a thin main over run_agent_cli.
 add_executable(adit-agent main.cpp)
