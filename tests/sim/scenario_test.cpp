@@ -9,6 +9,7 @@
 
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <map>
 #include <set>
 #include <sstream>
@@ -338,11 +339,81 @@ TEST(ScenarioCli, ListGenerateCheckAndUsageErrors) {
   EXPECT_EQ(load_scenario(dir).seed, 3U);
   EXPECT_EQ(run({"check", dir}, &text), 0) << text;
   EXPECT_NE(text.find("rockfall_dead_end: 1 task(s)"), std::string::npos) << text;
-  EXPECT_EQ(run({"generate", "volcano", dir}, &text), 1);
-  EXPECT_NE(text.find("unknown scenario 'volcano'"), std::string::npos) << text;
-  EXPECT_EQ(run({"generate", "nominal", dir, "--seed", "-1"}), 2);
+  EXPECT_EQ(run({"generate", "volcano", dir}, &text), 2);
+  EXPECT_NE(text.find("name: 'volcano' is not one of nominal, receding"), std::string::npos)
+      << text;
+  EXPECT_EQ(run({"generate", "nominal", dir, "--seed", "-1"}, &text), 2);
+  EXPECT_NE(text.find("--seed: '-1' is not an integer in 0..4294967295"), std::string::npos)
+      << text;
+  EXPECT_EQ(run({"generate", "nominal", dir, "--seed", "3x"}, &text), 2);
+  EXPECT_NE(text.find("--seed: '3x'"), std::string::npos) << text;
+  EXPECT_EQ(run({"generate", "nominal", dir, "--bogus"}, &text), 2);
+  EXPECT_NE(text.find("unknown option '--bogus'"), std::string::npos) << text;
   EXPECT_EQ(run({"check", (tmp / "none").string()}), 1);
+  EXPECT_EQ(run({"check"}), 2);
   EXPECT_EQ(run({}), 2);
+}
+
+TEST(ScenarioCli, HelpListsEveryCommandAndOption) {
+  std::ostringstream out;
+  std::ostringstream err;
+  ASSERT_EQ(run_scenario_cli(std::vector<std::string>{"--help"}, out, err), 0) << err.str();
+  for (const char* word : {"list", "generate", "check", "--seed", "out-dir", "default: 1",
+                           "accepted: one of nominal, receding, rockfall, rockfall_dead_end"}) {
+    EXPECT_NE(out.str().find(word), std::string::npos) << word << "\n" << out.str();
+  }
+}
+
+// `check` reads the historical map whole: a truncated or corrupt .bt fails naming the file.
+TEST(ScenarioCli, CheckFailsOnATruncatedOrCorruptMap) {
+  const test::TempDir tmp;
+  Scenario s = generate_scenario("nominal", 1);
+  write_scenario(s, tmp / "ok");
+  const auto check = [](const std::filesystem::path& dir, std::string* text) {
+    std::ostringstream out;
+    std::ostringstream err;
+    const int rc = run_scenario_cli(std::vector<std::string>{"check", dir.string()}, out, err);
+    *text = out.str() + err.str();
+    return rc;
+  };
+  std::string text;
+  ASSERT_EQ(check(tmp / "ok", &text), 0) << text;
+  EXPECT_NE(text.find("nodes, read whole"), std::string::npos) << text;
+  const std::filesystem::path map = tmp / "ok" / "historical.bt";
+  const auto size = std::filesystem::file_size(map);
+  const auto mutated = [&](const std::string& name, const std::function<void(std::string&)>& f) {
+    std::filesystem::copy(tmp / "ok", tmp / name);
+    std::ifstream in(map, std::ios::binary);
+    std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    f(bytes);
+    std::ofstream(tmp / name / "historical.bt", std::ios::binary | std::ios::trunc) << bytes;
+    return tmp / name;
+  };
+  const auto half = mutated("half", [&](std::string& b) { b.resize(size / 2); });
+  EXPECT_EQ(check(half, &text), 1);
+  EXPECT_NE(text.find((half / "historical.bt").string() + ": truncated tree data"),
+            std::string::npos)
+      << text;
+  // Cut one byte short of the end: still refused (OctoMap alone would read past the end).
+  const auto short_by_one = mutated("short", [&](std::string& b) { b.resize(size - 1); });
+  EXPECT_EQ(check(short_by_one, &text), 1);
+  EXPECT_NE(text.find("truncated tree data"), std::string::npos) << text;
+  // The header only: no tree data at all.
+  const auto header_only =
+      mutated("header", [&](std::string& b) { b.resize(b.find("data\n") + 5); });
+  EXPECT_EQ(check(header_only, &text), 1);
+  EXPECT_NE(text.find("truncated tree data"), std::string::npos) << text;
+  // A header that announces more nodes than the data holds.
+  const auto wrong_size = mutated("size", [&](std::string& b) {
+    const auto at = b.find("size ");
+    b = b.substr(0, at + 5) + "1" + b.substr(at + 5);
+  });
+  EXPECT_EQ(check(wrong_size, &text), 1);
+  EXPECT_NE(text.find("corrupt tree data"), std::string::npos) << text;
+  EXPECT_NE(text.find("the header says 1"), std::string::npos) << text;
+  // read_historical_map gives OctoMap's full tree for the intact file.
+  EXPECT_GT(read_historical_map(map)->size(), 1000U);
+  test::expect_invalid([&] { (void)read_historical_map(half / "historical.bt"); }, "historical.bt");
 }
 
 }  // namespace

@@ -1,18 +1,18 @@
 #include "adit/sim/scenario_cli.hpp"
 
+#include "adit/cli/options.hpp"
 #include "adit/sim/scenario.hpp"
 
+#include <octomap/OcTree.h>
+
+#include <cstdint>
 #include <exception>
+#include <limits>
 #include <stdexcept>
 
 namespace adit::sim {
 namespace internal {
 namespace {
-
-constexpr const char* kUsage =
-    "usage: adit-scenario list\n"
-    "       adit-scenario generate <name> <out-dir> [--seed N]\n"
-    "       adit-scenario check <dir>\n";
 
 void summarise(const Scenario& s, std::ostream& out) {
   out << s.name << ": " << s.tasks.size() << " task(s), " << s.robots.size() << " robot(s), "
@@ -25,39 +25,47 @@ void summarise(const Scenario& s, std::ostream& out) {
 }  // namespace internal
 
 int run_scenario_cli(std::span<const std::string> args, std::ostream& out, std::ostream& err) {
+  std::string name;
+  std::string dir;
+  std::uint64_t seed = 1;
   try {
-    if (args.size() == 1 && args[0] == "list") {
-      for (const auto& name : scenario_names()) out << name << '\n';
-      return 0;
-    }
-    if (args.size() == 2 && args[0] == "check") {
-      internal::summarise(load_scenario(args[1]), out);
-      return 0;
-    }
-    if ((args.size() == 3 || (args.size() == 5 && args[3] == "--seed")) && args[0] == "generate") {
-      std::uint64_t seed = 1;
-      if (args.size() == 5) {
-        std::size_t used = 0;
-        try {
-          seed = std::stoull(args[4], &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used == 0 || used != args[4].size() || args[4][0] == '-') {
-          err << "--seed '" << args[4] << "': expected a non-negative integer\n";
-          return 2;
-        }
-      }
-      Scenario s = generate_scenario(args[1], seed);
-      write_scenario(s, args[2]);
+    const auto app = cli::make_app("Generates, lists and checks the simulator's scenario worlds.",
+                                   "adit-scenario");
+    app->require_subcommand(1);
+    CLI::App* list = app->add_subcommand("list", "Print the names generate accepts.");
+    CLI::App* generate =
+        app->add_subcommand("generate", "Generate a scenario deterministically into a folder.");
+    generate->add_option("name", name, "scenario name")
+        ->required()
+        ->check(cli::one_of(scenario_names()))
+        ->type_name("NAME");
+    generate->add_option("out-dir", dir, "folder to write (created if needed)")
+        ->required()
+        ->type_name("DIR");
+    generate->add_option("--seed", seed, "seeds the wall roughness and rock shapes")
+        ->check(cli::integer_in(0, std::numeric_limits<std::uint32_t>::max()))
+        ->type_name("N");
+    CLI::App* check = app->add_subcommand(
+        "check", "Load a scenario folder and read its historical map whole; print its summary.");
+    check->add_option("dir", dir, "scenario folder")->required()->type_name("DIR");
+    if (const auto rc = cli::parse(*app, args, out, err)) return *rc;
+
+    if (list->parsed()) {
+      for (const auto& n : scenario_names()) out << n << '\n';
+    } else if (generate->parsed()) {
+      Scenario s = generate_scenario(name, seed);
+      write_scenario(s, dir);
       internal::summarise(s, out);
-      return 0;
+    } else {
+      const Scenario s = load_scenario(dir);
+      const auto tree = read_historical_map(s.historical_map_path);
+      internal::summarise(s, out);
+      out << "historical map: " << tree->size() << " nodes, read whole\n";
     }
-    err << internal::kUsage;
-    return 2;
+    return 0;
   } catch (const std::exception& e) {
     err << "adit-scenario: " << e.what() << '\n';
-    return 1;
+    return cli::kRunError;
   }
 }
 
