@@ -1,5 +1,6 @@
 adit_add_test(test_agent
   SOURCES
+    cli_test.cpp
     mission_harness.cpp
     process_test.cpp
     robustness_test.cpp

@@ -98,4 +98,70 @@ TEST(Process, AgentOverDdsCompletesTheTaskForTheDispatcher) {
   EXPECT_GT(expected, 100U);
 }
 
+// Waits (host time, bounded) until the file holds `text`; whether it does.
+bool wait_for_text(const std::filesystem::path& file, const std::string& text,
+                   std::chrono::seconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (slurp(file).find(text) != std::string::npos) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
+// Ctrl-C of adit-dispatch mid-task: the wait ends, the report, CSV and JSON of what arrived
+// until then are written, saying so, and the exit status is 130. Ctrl-C of adit-agent then
+// stops it cleanly (status 0) with its closing line.
+TEST(Process, InterruptedDispatcherWritesWhatArrivedAndExits130) {
+  adit::test::TempDir dir;
+  adit::test::DdsDomain domain;
+  auto scenario = adit::sim::generate_scenario("nominal", 1);
+  adit::sim::write_scenario(scenario, dir / "nominal");
+  const std::string dom = std::to_string(domain.id());
+  // Real time: the task takes minutes, far longer than the test needs to interrupt it.
+  const pid_t agent = spawn(
+      {ADIT_AGENT_EXE, "--scenario", (dir / "nominal").string(), "--domain", dom, "--speed", "1"},
+      dir / "agent.log");
+  ASSERT_GT(agent, 0);
+  const pid_t dispatch =
+      spawn({ADIT_DISPATCH_EXE, "run", "--scenario", (dir / "nominal").string(), "--domain", dom,
+             "--out", (dir / "out").string(), "--label", "part", "--timeout", "600"},
+            dir / "dispatch.log");
+  ASSERT_GT(dispatch, 0);
+  const bool progressing = wait_for_text(dir / "dispatch.log", "progress from quadruped-1 arriving",
+                                         std::chrono::seconds(120));
+  EXPECT_TRUE(progressing) << slurp(dir / "dispatch.log") << slurp(dir / "agent.log");
+  ASSERT_EQ(kill(dispatch, SIGINT), 0);
+  int dispatch_status = wait_exit(dispatch, std::chrono::seconds(60));
+  if (dispatch_status < 0) {
+    kill(dispatch, SIGKILL), (void)wait_exit(dispatch, std::chrono::seconds(5));
+  }
+  ASSERT_EQ(kill(agent, SIGINT), 0);
+  const int agent_status = wait_exit(agent, std::chrono::seconds(20));
+  if (agent_status < 0) kill(agent, SIGKILL), (void)wait_exit(agent, std::chrono::seconds(5));
+  const std::string log = slurp(dir / "dispatch.log");
+  EXPECT_EQ(dispatch_status, 130) << log;
+  EXPECT_NE(log.find("interrupted by SIGINT; the report holds what arrived until then"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("| interrupted"), std::string::npos) << log;
+  EXPECT_NE(log.find("final sample MISSING"), std::string::npos) << log;
+  // The CSV holds the samples that arrived: a header and at least one line.
+  std::ifstream csv(dir / "out" / "part.csv");
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line.rfind("seq,stamp_s,phase", 0), 0U) << line;
+  std::size_t samples = 0;
+  while (std::getline(csv, line)) ++samples;
+  EXPECT_GE(samples, 1U);
+  const std::string json = slurp(dir / "out" / "part.json");
+  EXPECT_NE(json.find("\"status\": \"interrupted\""), std::string::npos) << json;
+  EXPECT_NE(json.find("interrupted by SIGINT before the result"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"samples\": " + std::to_string(samples)), std::string::npos) << json;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out" / "part-observed.bt"));
+  EXPECT_EQ(agent_status, 0) << slurp(dir / "agent.log");
+  EXPECT_NE(slurp(dir / "agent.log").find("quadruped-1: stopped at t = "), std::string::npos);
+  EXPECT_NE(slurp(dir / "agent.log").find("(SIGINT)"), std::string::npos);
+}
+
 }  // namespace
