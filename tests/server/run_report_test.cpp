@@ -53,6 +53,27 @@ std::string read_file(const std::filesystem::path& path) {
   return s.str();
 }
 
+// A run cut short (timeout, Ctrl-C): no result, so the views and the time come from the
+// last progress sample that arrived.
+TEST(RunReport, SummaryWithoutAResultTakesTheLastSample) {
+  AssignmentRecord r = dropping_run();
+  r.result.reset();
+  r.progress[2].views_visited = 5;
+  r.progress[2].views_planned = 12;
+  const RunSummary s = summarize("cut", r);
+  EXPECT_EQ(s.status, "none");
+  EXPECT_EQ(s.samples, 3U);
+  EXPECT_EQ(s.views_visited, 5U);
+  EXPECT_EQ(s.views_planned, 12U);
+  EXPECT_EQ(s.views_dropped, 3U);
+  EXPECT_DOUBLE_EQ(s.duration_s, 2.0);
+  EXPECT_TRUE(s.dropped.empty());
+  const RunSummary empty = summarize("empty", AssignmentRecord{});
+  EXPECT_EQ(empty.status, "none");
+  EXPECT_EQ(empty.views_planned, 0U);
+  EXPECT_EQ(empty.duration_s, 0.0);
+}
+
 TEST(RunReport, SummaryCarriesTheDroppedViewsThroughJson) {
   const RunSummary s = summarize("adaptive", dropping_run());
   EXPECT_EQ(s.views_dropped, 3U);
