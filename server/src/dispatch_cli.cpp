@@ -160,9 +160,10 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   // The robot's agent first (its latched RobotInfo): its platform must be the task's.
   std::optional<core::RobotInfo> info;
   bool noticed = false;
-  while (!info && running()) {
+  while (!info) {
     info = dispatcher.wait_for_robot(robot_id, kSlice);
-    if (!info && !noticed && Clock::now() - start >= kAgentNotice) {
+    if (info) break;
+    if (!noticed && Clock::now() - start >= kAgentNotice) {  // before giving up, whatever the load
       noticed = true;
       out << "adit-dispatch: no agent for robot '" << robot_id << "' seen on domain " << o.domain
           << " after " << kAgentNotice.count() << " s; start it with the same domain: adit-agent"
@@ -170,6 +171,7 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
           << (robot_id != robot.name ? " --robot-id " + robot_id : std::string{}) << " --domain "
           << o.domain << " (waiting up to " << o.timeout_s << " s)" << std::endl;
     }
+    if (!running()) break;
   }
   bool assigned = false;
   bool done = false;
