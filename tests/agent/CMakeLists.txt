@@ -1,6 +1,7 @@
 adit_add_test(test_agent
   SOURCES
     aerial_test.cpp
+    cli_test.cpp
     mission_harness.cpp
     process_test.cpp
     robustness_test.cpp
