@@ -1,5 +1,6 @@
 #include "adit/core/mission.hpp"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -62,6 +63,107 @@ std::string_view to_string(DropReason v) {
     case DropReason::kOther: return "other";
   }
   return "unknown";
+}
+
+namespace {
+
+[[noreturn]] void fail(const std::string& field, const std::string& accepted, double got) {
+  throw std::invalid_argument(field + " must be " + accepted + " (got " + std::to_string(got) +
+                              ")");
+}
+
+void non_empty(const std::string& v, const char* field) {
+  if (v.empty()) throw std::invalid_argument(std::string(field) + " must not be empty");
+}
+
+void counter(std::uint64_t v, const char* field) {
+  if (v > kMaxCounter) {
+    throw std::invalid_argument(std::string(field) + " is " + std::to_string(v) + "; at most " +
+                                std::to_string(kMaxCounter) + " (2^63 - 1) is accepted");
+  }
+}
+
+// Finite and >= 0; with `nan_allowed`, NaN too ("not measured").
+void non_negative(double v, const char* field, bool nan_allowed = false) {
+  if (nan_allowed && std::isnan(v)) return;
+  if (!(std::isfinite(v) && v >= 0.0)) {
+    fail(field, nan_allowed ? "finite and >= 0, or NaN" : "finite and >= 0", v);
+  }
+}
+
+// In [0, 1]; with `nan_allowed`, NaN too.
+void unit(double v, const char* field, bool nan_allowed = false) {
+  if (nan_allowed && std::isnan(v)) return;
+  if (!(v >= 0.0 && v <= 1.0)) fail(field, nan_allowed ? "in [0, 1] or NaN" : "in [0, 1]", v);
+}
+
+void finite(const ViewPose& p, const char* field) {
+  if (!p.position.allFinite()) {
+    throw std::invalid_argument(std::string(field) +
+                                ".position must have finite coordinates (no NaN or infinity)");
+  }
+  if (!std::isfinite(p.yaw)) fail(std::string(field) + ".yaw", "finite", p.yaw);
+}
+
+}  // namespace
+
+void RobotInfo::validate() const {
+  non_empty(robot_id, "RobotInfo.robot_id");
+  limits.validate();
+}
+
+void RobotState::validate() const {
+  non_empty(robot_id, "RobotState.robot_id");
+  non_negative(stamp_s, "RobotState.stamp_s");
+  finite(pose, "RobotState.pose");
+  unit(battery, "RobotState.battery");
+  counter(epoch, "RobotState.epoch");
+}
+
+void Assignment::validate() const {
+  non_empty(robot_id, "Assignment.robot_id");
+  non_empty(assignment_id, "Assignment.assignment_id");
+  counter(epoch, "Assignment.epoch");
+}
+
+void ProgressSample::validate() const {
+  non_empty(robot_id, "ProgressSample.robot_id");
+  non_empty(assignment_id, "ProgressSample.assignment_id");
+  counter(epoch, "ProgressSample.epoch");
+  counter(seq, "ProgressSample.seq");
+  non_negative(stamp_s, "ProgressSample.stamp_s");
+  finite(pose, "ProgressSample.pose");
+  if (!(gamma_s >= 0.0 && gamma_s < 1.0)) fail("ProgressSample.gamma_s", "in [0, 1)", gamma_s);
+  non_negative(viewing_distance, "ProgressSample.viewing_distance", true);
+  non_negative(viewing_distance_error, "ProgressSample.viewing_distance_error", true);
+  unit(utility, "ProgressSample.utility", true);
+  non_negative(rmse_before, "ProgressSample.rmse_before");
+  non_negative(rmse_after, "ProgressSample.rmse_after");
+  non_negative(path_length, "ProgressSample.path_length");
+}
+
+void TaskResult::validate() const {
+  non_empty(robot_id, "TaskResult.robot_id");
+  non_empty(assignment_id, "TaskResult.assignment_id");
+  counter(epoch, "TaskResult.epoch");
+  non_negative(duration_s, "TaskResult.duration_s");
+  non_negative(path_length, "TaskResult.path_length");
+  unit(mean_utility, "TaskResult.mean_utility", true);
+  unit(min_utility, "TaskResult.min_utility", true);
+  non_negative(rms_distance_error, "TaskResult.rms_distance_error", true);
+  unit(adaptive_share, "TaskResult.adaptive_share");
+  check_dropped_views(*this);
+}
+
+void Command::validate() const {
+  non_empty(robot_id, "Command.robot_id");
+  counter(command_id, "Command.command_id");
+  counter(epoch, "Command.epoch");
+}
+
+void CommandAck::validate() const {
+  non_empty(robot_id, "CommandAck.robot_id");
+  counter(command_id, "CommandAck.command_id");
 }
 
 void check_dropped_views(const TaskResult& r) {

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
@@ -106,6 +107,160 @@ TEST(DroppedViews, CountReasonAndPlanIndexAreChecked) {
   r.dropped[1].plan_index = 9;
   r.dropped[0].reason = static_cast<core::DropReason>(9);
   expect_invalid([&] { core::check_dropped_views(r); }, "DropReason");
+}
+
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Valid records of each kind: validate() accepts them as they are.
+core::ProgressSample valid_progress() {
+  core::ProgressSample s;
+  s.robot_id = "r1";
+  s.assignment_id = "a-1";
+  s.epoch = 3;
+  s.seq = 7;
+  s.stamp_s = 12.5;
+  s.gamma_s = 0.25;
+  s.viewing_distance = 2.0;
+  s.viewing_distance_error = 0.5;
+  s.utility = 0.7;
+  s.rmse_before = 0.3;
+  s.rmse_after = 0.1;
+  s.path_length = 4.0;
+  return s;
+}
+
+core::TaskResult valid_result() {
+  core::TaskResult r;
+  r.robot_id = "r1";
+  r.assignment_id = "a-1";
+  r.epoch = 3;
+  r.duration_s = 30.0;
+  r.path_length = 40.0;
+  r.views_planned = 10;
+  r.mean_utility = 0.6;
+  r.min_utility = 0.2;
+  r.rms_distance_error = 0.1;
+  r.adaptive_share = 0.5;
+  return r;
+}
+
+TEST(RecordValidate, ProgressRejectsEachBadFieldNamingItAndTheAcceptedRange) {
+  EXPECT_NO_THROW(valid_progress().validate());
+  auto p = valid_progress();
+  p.viewing_distance = kNan;  // no surface in view
+  p.viewing_distance_error = kNan;
+  p.utility = kNan;  // no valid pixel
+  p.gamma_s = 0.0;
+  EXPECT_NO_THROW(p.validate());
+
+  const auto bad = [](const std::function<void(core::ProgressSample&)>& change,
+                      const std::string& needle) {
+    auto s = valid_progress();
+    change(s);
+    expect_invalid([&] { s.validate(); }, needle);
+  };
+  bad([](auto& s) { s.robot_id.clear(); }, "ProgressSample.robot_id must not be empty");
+  bad([](auto& s) { s.assignment_id.clear(); }, "ProgressSample.assignment_id");
+  bad([](auto& s) { s.seq = kMaxCounter + 1; }, "ProgressSample.seq is 9223372036854775808");
+  bad([](auto& s) { s.epoch = std::uint64_t{1} << 63; }, "at most 9223372036854775807");
+  bad([](auto& s) { s.stamp_s = kNan; }, "ProgressSample.stamp_s must be finite and >= 0");
+  bad([](auto& s) { s.stamp_s = -1.0; }, "ProgressSample.stamp_s");
+  bad([](auto& s) { s.pose.position.x() = kNan; }, "ProgressSample.pose.position");
+  bad([](auto& s) { s.pose.yaw = kInf; }, "ProgressSample.pose.yaw must be finite");
+  bad([](auto& s) { s.gamma_s = 1.0; }, "ProgressSample.gamma_s must be in [0, 1)");
+  bad([](auto& s) { s.gamma_s = kNan; }, "ProgressSample.gamma_s");
+  bad([](auto& s) { s.utility = 1.5; }, "ProgressSample.utility must be in [0, 1] or NaN");
+  bad([](auto& s) { s.viewing_distance = -2.0; }, "ProgressSample.viewing_distance must be");
+  bad([](auto& s) { s.viewing_distance_error = kInf; }, "viewing_distance_error");
+  bad([](auto& s) { s.rmse_before = kNan; }, "ProgressSample.rmse_before must be finite");
+  bad([](auto& s) { s.rmse_after = -0.1; }, "ProgressSample.rmse_after");
+  bad([](auto& s) { s.path_length = kInf; }, "ProgressSample.path_length");
+}
+
+TEST(RecordValidate, StateInfoAssignmentCommandAckRejectEachBadField) {
+  core::RobotState st;
+  st.robot_id = "r1";
+  st.stamp_s = 1.0;
+  st.battery = 0.5;
+  EXPECT_NO_THROW(st.validate());
+  st.battery = 1.5;
+  expect_invalid([&] { st.validate(); }, "RobotState.battery must be in [0, 1]");
+  st.battery = kNan;
+  expect_invalid([&] { st.validate(); }, "RobotState.battery");
+  st.battery = 1.0;
+  st.pose.yaw = kNan;
+  expect_invalid([&] { st.validate(); }, "RobotState.pose.yaw");
+  st.pose.yaw = 0.0;
+  st.stamp_s = -kInf;
+  expect_invalid([&] { st.validate(); }, "RobotState.stamp_s");
+  st.stamp_s = 0.0;
+  st.epoch = kMaxCounter + 1;
+  expect_invalid([&] { st.validate(); }, "RobotState.epoch");
+  st.epoch = kMaxCounter;
+  EXPECT_NO_THROW(st.validate());
+
+  core::RobotInfo info;
+  info.robot_id = "r1";
+  EXPECT_NO_THROW(info.validate());
+  info.limits.max_speed = kNan;
+  expect_invalid([&] { info.validate(); }, "max_speed");
+  info.limits.max_speed = 1.0;
+  info.robot_id.clear();
+  expect_invalid([&] { info.validate(); }, "RobotInfo.robot_id must not be empty");
+
+  core::Assignment a;
+  a.robot_id = "r1";
+  a.assignment_id = "a-1";
+  a.epoch = 1;
+  EXPECT_NO_THROW(a.validate()) << "the plan is the agent's to refuse, not the record's";
+  a.epoch = std::uint64_t{1} << 63;
+  expect_invalid([&] { a.validate(); }, "Assignment.epoch is 9223372036854775808");
+  a.epoch = 1;
+  a.assignment_id.clear();
+  expect_invalid([&] { a.validate(); }, "Assignment.assignment_id must not be empty");
+
+  core::Command c;
+  c.robot_id = "r1";
+  EXPECT_NO_THROW(c.validate());
+  c.epoch = kMaxCounter + 1;
+  expect_invalid([&] { c.validate(); }, "Command.epoch");
+  c.epoch = 0;
+  c.command_id = kMaxCounter + 1;
+  expect_invalid([&] { c.validate(); }, "Command.command_id");
+
+  core::CommandAck ack;
+  expect_invalid([&] { ack.validate(); }, "CommandAck.robot_id must not be empty");
+  ack.robot_id = "r1";
+  EXPECT_NO_THROW(ack.validate());
+  ack.command_id = kMaxCounter + 1;
+  expect_invalid([&] { ack.validate(); }, "CommandAck.command_id");
+}
+
+TEST(RecordValidate, ResultRejectsEachBadFieldAndChecksItsDroppedViews) {
+  EXPECT_NO_THROW(valid_result().validate());
+  auto nan = valid_result();
+  nan.mean_utility = kNan;  // no inspection tick
+  nan.min_utility = kNan;
+  nan.rms_distance_error = kNan;
+  EXPECT_NO_THROW(nan.validate());
+
+  const auto bad = [](const std::function<void(core::TaskResult&)>& change,
+                      const std::string& needle) {
+    auto r = valid_result();
+    change(r);
+    expect_invalid([&] { r.validate(); }, needle);
+  };
+  bad([](auto& r) { r.robot_id.clear(); }, "TaskResult.robot_id");
+  bad([](auto& r) { r.assignment_id.clear(); }, "TaskResult.assignment_id");
+  bad([](auto& r) { r.epoch = kMaxCounter + 1; }, "TaskResult.epoch");
+  bad([](auto& r) { r.duration_s = kNan; }, "TaskResult.duration_s must be finite and >= 0");
+  bad([](auto& r) { r.path_length = -1.0; }, "TaskResult.path_length");
+  bad([](auto& r) { r.mean_utility = 2.0; }, "TaskResult.mean_utility must be in [0, 1] or NaN");
+  bad([](auto& r) { r.min_utility = -0.5; }, "TaskResult.min_utility");
+  bad([](auto& r) { r.rms_distance_error = kInf; }, "TaskResult.rms_distance_error");
+  bad([](auto& r) { r.adaptive_share = kNan; }, "TaskResult.adaptive_share must be in [0, 1]");
+  bad([](auto& r) { r.views_dropped = 1; }, "views_dropped is 1");
 }
 
 TEST(ObservedMapId, RoundTripsAndRejectsOtherIds) {

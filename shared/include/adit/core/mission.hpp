@@ -45,12 +45,24 @@ enum class DropReason {
 [[nodiscard]] std::string_view to_string(ErrorCode v);
 [[nodiscard]] std::string_view to_string(DropReason v);
 
+/// Largest epoch, sequence number or command id a record may carry: what a signed 64-bit
+/// integer holds (SQLite's INTEGER, where storage keeps them).
+inline constexpr std::uint64_t kMaxCounter = 0x7fff'ffff'ffff'ffffULL;
+
+// Each record's validate() throws std::invalid_argument naming the first bad field and what
+// is accepted. The wire calls it on every record it receives (a failing one is rejected,
+// never handed to a handler) and before publishing. String and sequence bounds are the
+// wire's (idl/wire/src/wire_limits.hpp), not part of these rules.
+
 /// What a robot announces about itself (agent -> server, latched).
 struct RobotInfo {
   std::string robot_id;
   PlatformLimits limits;
   std::string sensors;           ///< free text, e.g. "lidar:32x512 depth:80x50"
   std::string software_version;  ///< adit-agent version
+
+  /// robot_id non-empty; limits valid (PlatformLimits::validate).
+  void validate() const;
 };
 
 /// A robot's periodic state (agent -> server, ~5-10 Hz).
@@ -63,6 +75,10 @@ struct RobotState {
   double battery{1.0};  ///< state of charge, [0, 1]
   std::string assignment_id;
   std::uint64_t epoch{0};
+
+  /// robot_id non-empty; stamp_s finite and >= 0; pose finite; battery in [0, 1]; epoch at
+  /// most kMaxCounter.
+  void validate() const;
 };
 
 /// A task given to one robot (server -> agent, latched per robot).
@@ -83,6 +99,11 @@ struct Assignment {
   double deviation_threshold{0.5};  ///< Gamma_t
   int horizon{8};                   ///< N
   bool revoked{false};              ///< true: stop working on this assignment
+
+  /// robot_id and assignment_id non-empty; epoch at most kMaxCounter. The view plan, ROI,
+  /// threshold, horizon and map are not checked here: the agent refuses an assignment it
+  /// cannot run with a reason the server sees (MissionExecutor::validate).
+  void validate() const;
 };
 
 /// One progress sample (agent -> server, per tick or decimated); METHOD.md §6 measures.
@@ -105,6 +126,11 @@ struct ProgressSample {
   std::uint32_t views_planned{0};
   double path_length{0.0};         ///< travelled so far in this assignment, m
   std::uint32_t views_dropped{0};  ///< view poses dropped so far (not visited, given up)
+
+  /// robot_id and assignment_id non-empty; epoch and seq at most kMaxCounter; stamp_s finite
+  /// and >= 0; pose finite; gamma_s in [0, 1); viewing_distance and its error >= 0 or NaN;
+  /// utility in [0, 1] or NaN; rmse_before, rmse_after and path_length finite and >= 0.
+  void validate() const;
 };
 
 /// One view pose the agent gave up on (in TaskResult::dropped).
@@ -132,6 +158,12 @@ struct TaskResult {
   double adaptive_share{0.0};        ///< share of ticks in adaptive mode, [0, 1]
   std::uint32_t views_dropped{0};    ///< view poses dropped (== dropped.size())
   std::vector<DroppedView> dropped;  ///< each dropped view pose, in the order dropped
+
+  /// robot_id and assignment_id non-empty; epoch at most kMaxCounter; duration_s
+  /// and path_length finite and >= 0; mean_utility and min_utility in [0, 1] or
+  /// NaN; rms_distance_error >= 0 or NaN; adaptive_share in [0, 1]; the dropped views as
+  /// check_dropped_views.
+  void validate() const;
 };
 
 /// A control command (server -> agent).
@@ -140,6 +172,9 @@ struct Command {
   std::uint64_t command_id{0};
   CommandKind kind{CommandKind::kPause};
   std::uint64_t epoch{0};
+
+  /// robot_id non-empty; command_id and epoch at most kMaxCounter.
+  void validate() const;
 };
 
 /// Acknowledgement of a command or a refusal of an assignment (agent -> server).
@@ -149,6 +184,9 @@ struct CommandAck {
   std::string assignment_id;
   ErrorCode code{ErrorCode::kOk};
   std::string message;
+
+  /// robot_id non-empty; command_id at most kMaxCounter.
+  void validate() const;
 };
 
 /// A whole serialised map version (bytes of an OctoMap `.bt`/`.ot`).
