@@ -1,5 +1,6 @@
 # adit::wire: the DDS layer (participants, QoS, typed publish/subscribe, conversions).
 add_library(adit_wire
+  src/bus_stats.cpp
   src/convert.cpp
   src/dds_bus.cpp
   src/in_memory_bus.cpp

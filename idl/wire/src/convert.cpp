@@ -100,6 +100,7 @@ core::RobotInfo from_idl(const msg::RobotInfo& m) {
   v.limits = limits(m.limits());
   v.sensors = m.sensors();
   v.software_version = m.software_version();
+  v.validate();
   return v;
 }
 
@@ -127,6 +128,7 @@ core::RobotState from_idl(const msg::RobotState& m) {
   v.battery = m.battery();
   v.assignment_id = m.assignment_id();
   v.epoch = m.epoch();
+  v.validate();
   return v;
 }
 
@@ -175,6 +177,7 @@ core::Assignment from_idl(const msg::Assignment& m) {
   v.deviation_threshold = m.deviation_threshold();
   v.horizon = m.horizon();
   v.revoked = m.revoked();
+  v.validate();
   return v;
 }
 
@@ -222,6 +225,7 @@ core::ProgressSample from_idl(const msg::Progress& m) {
   v.views_planned = m.views_planned();
   v.path_length = m.path_length();
   v.views_dropped = m.views_dropped();
+  v.validate();
   return v;
 }
 
@@ -280,7 +284,7 @@ core::TaskResult from_idl(const msg::TaskResult& m) {
         w.plan_index(), enum_from(w.reason(), core::DropReason::kOther, field.c_str()),
         w.detail().to_string()});
   }
-  core::check_dropped_views(v);
+  v.validate();
   return v;
 }
 
@@ -300,6 +304,7 @@ core::Command from_idl(const msg::Command& m) {
   v.command_id = m.command_id();
   v.kind = enum_from(m.kind(), core::CommandKind::kReturnHome, "Command.kind");
   v.epoch = m.epoch();
+  v.validate();
   return v;
 }
 
@@ -321,6 +326,7 @@ core::CommandAck from_idl(const msg::CommandAck& m) {
   v.assignment_id = m.assignment_id();
   v.code = enum_from(m.code(), core::ErrorCode::kInternal, "CommandAck.code");
   v.message = m.message();
+  v.validate();
   return v;
 }
 

@@ -3,7 +3,9 @@
 // The one place converting between IDL types (adit::msg, generated) and core types.
 // to_idl() throws std::invalid_argument when a record does not fit the wire (check_fits);
 // from_idl() throws std::invalid_argument for a sample no valid record produces (an unknown
-// enum value, a camera model out of range): the bus counts it as rejected.
+// enum value, a camera model out of range, a record failing its core validate(): a NaN
+// stamp, an epoch over core::kMaxCounter, ...): the bus counts it as rejected and no handler
+// sees it.
 
 #include "adit/core/mission.hpp"
 #include "adit/wire/bus.hpp"

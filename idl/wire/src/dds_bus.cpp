@@ -21,10 +21,14 @@
 
 #include <array>
 #include <condition_variable>
+#include <algorithm>
 #include <map>
+#include <optional>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <tuple>
 
 namespace adit::wire {
 namespace internal {
@@ -111,14 +115,18 @@ struct Wire<MapRequest> {
 
 std::size_t slot_of(Topic t) { return static_cast<std::size_t>(t); }
 
-// Takes every sample, converts it and passes it on; conversion failures are counted, never
-// thrown into Fast DDS.
+// A rejected sample is logged the first time and then once per kRejectLogEvery on its topic,
+// with the running count: a peer flooding bad samples cannot flood the log.
+constexpr std::uint64_t kRejectLogEvery = 100;
+
+// Takes every sample, converts (and so validates) it and passes it on; rejections are
+// counted per topic and logged rate-limited, never thrown into Fast DDS.
 template <class Core>
 class ReaderListener : public fdds::DataReaderListener {
  public:
   using OnSample = std::function<void(const Core&, const fdds::SampleInfo&)>;
-  ReaderListener(OnSample on_sample, std::atomic<std::uint64_t>& rejected)
-      : on_sample_(std::move(on_sample)), rejected_(rejected) {}
+  ReaderListener(OnSample on_sample, Topic topic, std::atomic<std::uint64_t>& rejected)
+      : on_sample_(std::move(on_sample)), topic_(topic), rejected_(rejected) {}
 
   void on_data_available(fdds::DataReader* reader) override {
     typename Wire<Core>::Idl sample;
@@ -137,28 +145,38 @@ class ReaderListener : public fdds::DataReaderListener {
 
  private:
   void reject(const std::string& why) noexcept {
-    if (rejected_.fetch_add(1) == 0) {
-      log_warning("rejected a received " + std::string(dds::topic_name(Wire<Core>::kTopic)) +
-                  " sample: " + why + " (later rejections are only counted)");
+    const std::uint64_t n = rejected_.fetch_add(1) + 1;
+    if (n == 1 || n % kRejectLogEvery == 0) {
+      log_warning("rejected a received " + std::string(dds::topic_name(topic_)) + " sample: " +
+                  why + " (" + std::to_string(n) + " rejected on this topic so far; one line per " +
+                  std::to_string(kRejectLogEvery) + ")");
     }
   }
 
   OnSample on_sample_;
+  Topic topic_;
   std::atomic<std::uint64_t>& rejected_;
 };
 
-// Liveliness evidence from the robot-state topic: which robots each writer carries, and
-// what DDS says about that writer.
+std::string writer_name(const fdds::InstanceHandle_t& writer) {
+  std::ostringstream out;
+  out << eprosima::fastrtps::rtps::iHandle2GUID(writer);
+  return out.str();
+}
+
+// Liveliness evidence from the robot-state topic: which robots each writer carries, what DDS
+// says about that writer, and robot ids two writers keep announcing at once.
 class LivelinessListener : public ReaderListener<core::RobotState> {
  public:
   LivelinessListener(std::shared_ptr<HandlerSlot<LivelinessEvent>> slot,
-                     std::atomic<std::uint64_t>& rejected)
+                     std::atomic<std::uint64_t>& rejected, std::atomic<std::uint64_t>& duplicates)
       : ReaderListener<core::RobotState>(
             [this](const core::RobotState& s, const fdds::SampleInfo& i) {
               seen(s.robot_id, i.publication_handle);
             },
-            rejected),
-        slot_(std::move(slot)) {}
+            Topic::kRobotState, rejected),
+        slot_(std::move(slot)),
+        duplicates_(duplicates) {}
 
   void on_liveliness_changed(fdds::DataReader*,
                              const fdds::LivelinessChangedStatus& status) override {
@@ -171,13 +189,39 @@ class LivelinessListener : public ReaderListener<core::RobotState> {
   }
 
  private:
+  // Arrival numbers of a writer's first and latest state of one robot.
+  struct Seen {
+    std::uint64_t first{0};
+    std::uint64_t last{0};
+  };
+
+  // Two writers claim one robot when each sent a state of it after the other's first one:
+  // both are sending. A restarted agent's new writer is not flagged against its dead
+  // predecessor, whose last state came before the new writer's first.
   void seen(const std::string& robot, const fdds::InstanceHandle_t& writer) {
     bool first = false;
+    std::optional<fdds::InstanceHandle_t> rival;
     {
       std::lock_guard lock(mutex_);
+      const std::uint64_t now = ++arrivals_;
       first = robots_[writer].insert(robot).second;
+      auto& writers = writers_of_[robot];
+      Seen& mine = writers.try_emplace(writer, Seen{now, now}).first->second;
+      mine.last = now;
+      for (const auto& [other, theirs] : writers) {
+        if (other == writer || theirs.last < mine.first || mine.last < theirs.first) continue;
+        const auto pair = std::minmax(other, writer);
+        if (reported_.insert({robot, pair.first, pair.second}).second) rival = other;
+      }
     }
-    if (first) slot_->call({robot, true});
+    if (first) slot_->call({robot, true, false});
+    if (rival) {
+      duplicates_.fetch_add(1);
+      log_error("robot id '" + robot +
+                "' is announced by two live state writers: " + writer_name(*rival) + " and " +
+                writer_name(writer) + " (two agents claim one robot id)");
+      slot_->call({robot, true, true});
+    }
   }
   void emit(const fdds::InstanceHandle_t& writer, bool alive, bool forget) {
     std::set<std::string> robots;
@@ -186,14 +230,21 @@ class LivelinessListener : public ReaderListener<core::RobotState> {
       const auto it = robots_.find(writer);
       if (it == robots_.end()) return;
       robots = it->second;
-      if (forget) robots_.erase(it);
+      if (forget) {
+        robots_.erase(it);
+        for (const auto& r : robots) writers_of_[r].erase(writer);
+      }
     }
-    for (const auto& r : robots) slot_->call({r, alive});
+    for (const auto& r : robots) slot_->call({r, alive, false});
   }
 
   std::shared_ptr<HandlerSlot<LivelinessEvent>> slot_;
+  std::atomic<std::uint64_t>& duplicates_;
   std::mutex mutex_;
   std::map<fdds::InstanceHandle_t, std::set<std::string>> robots_;
+  std::map<std::string, std::map<fdds::InstanceHandle_t, Seen>> writers_of_;
+  std::set<std::tuple<std::string, fdds::InstanceHandle_t, fdds::InstanceHandle_t>> reported_;
+  std::uint64_t arrivals_{0};
 };
 
 // Fast DDS delivers to a reader of the same process inside write() unless intra-process
@@ -269,7 +320,8 @@ class DdsCore : public std::enable_shared_from_this<DdsCore> {
   Subscription subscribe(Handler<Core> h, const char* what) {
     auto slot = std::make_shared<HandlerSlot<Core>>(std::move(h), what, handler_errors_);
     auto listener = std::make_shared<ReaderListener<Core>>(
-        [slot](const Core& v, const fdds::SampleInfo&) { slot->call(v); }, rejected_);
+        [slot](const Core& v, const fdds::SampleInfo&) { slot->call(v); }, Wire<Core>::kTopic,
+        rejected(Wire<Core>::kTopic));
     return add_reader(
         Wire<Core>::kTopic, listener, fdds::StatusMask::data_available(), [slot] { slot->close(); },
         nullptr);
@@ -278,7 +330,8 @@ class DdsCore : public std::enable_shared_from_this<DdsCore> {
   Subscription subscribe_liveliness(Handler<LivelinessEvent> h) {
     auto slot =
         std::make_shared<HandlerSlot<LivelinessEvent>>(std::move(h), "liveliness", handler_errors_);
-    auto listener = std::make_shared<LivelinessListener>(slot, rejected_);
+    auto listener =
+        std::make_shared<LivelinessListener>(slot, rejected(Topic::kRobotState), duplicates_);
     const auto mask = fdds::StatusMask::data_available()
                       << fdds::StatusMask::liveliness_changed()
                       << fdds::StatusMask::subscription_matched();
@@ -301,7 +354,7 @@ class DdsCore : public std::enable_shared_from_this<DdsCore> {
         [assembler](const MapChunk& c, const fdds::SampleInfo&) {
           assembler->on_chunk(c, MapAssembler::Clock::now());
         },
-        rejected_);
+        topic, rejected(topic));
     return add_reader(
         topic, listener, fdds::StatusMask::data_available(), [slot] { slot->close(); }, assembler);
   }
@@ -313,7 +366,17 @@ class DdsCore : public std::enable_shared_from_this<DdsCore> {
       if (entry.assembler) add_map_stats(s, entry.assembler->stats());
     }
     s.handler_errors = handler_errors_.load();
-    s.rejected_samples = rejected_.load();
+    s.rejected.robot_info = rejected_[slot_of(Topic::kRobotInfo)].load();
+    s.rejected.robot_state = rejected_[slot_of(Topic::kRobotState)].load();
+    s.rejected.assignment = rejected_[slot_of(Topic::kAssignment)].load();
+    s.rejected.progress = rejected_[slot_of(Topic::kProgress)].load();
+    s.rejected.task_result = rejected_[slot_of(Topic::kTaskResult)].load();
+    s.rejected.command = rejected_[slot_of(Topic::kCommand)].load();
+    s.rejected.command_ack = rejected_[slot_of(Topic::kCommandAck)].load();
+    s.rejected.map_chunk = rejected_[slot_of(Topic::kMapChunk)].load();
+    s.rejected.map_request = rejected_[slot_of(Topic::kMapRequest)].load();
+    s.rejected.observed_map_chunk = rejected_[slot_of(Topic::kObservedMapChunk)].load();
+    s.duplicate_robot_ids = duplicates_.load();
     s.map_requests_served = requests_served_.load();
     return s;
   }
@@ -329,6 +392,8 @@ class DdsCore : public std::enable_shared_from_this<DdsCore> {
   }
 
  private:
+  std::atomic<std::uint64_t>& rejected(Topic t) { return rejected_[slot_of(t)]; }
+
   struct ReaderEntry {
     std::shared_ptr<fdds::DataReaderListener> listener;
     std::function<void()> close;
@@ -380,7 +445,7 @@ class DdsCore : public std::enable_shared_from_this<DdsCore> {
             log_warning(std::string("map request not answered: ") + e.what());
           }
         },
-        rejected_);
+        Topic::kMapRequest, rejected(Topic::kMapRequest));
     request_reader_ =
         require(subscriber_->create_datareader(
                     topics_[slot_of(Topic::kMapRequest)], dds::reader_qos(Topic::kMapRequest),
@@ -485,7 +550,8 @@ class DdsCore : public std::enable_shared_from_this<DdsCore> {
   std::map<fdds::DataReader*, ReaderEntry> readers_;
   BusStats retired_;
   std::atomic<std::uint64_t> handler_errors_{0};
-  std::atomic<std::uint64_t> rejected_{0};
+  std::array<std::atomic<std::uint64_t>, kTopicCount> rejected_{};  // per topic
+  std::atomic<std::uint64_t> duplicates_{0};
   std::atomic<std::uint64_t> requests_served_{0};
 
   std::mutex poll_mutex_;

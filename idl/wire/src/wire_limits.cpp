@@ -1,6 +1,5 @@
 #include "wire_limits.hpp"
 
-#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -15,38 +14,25 @@ void bounded(const std::string& s, std::size_t bound, const char* field) {
   }
 }
 
-void id(const std::string& s, const char* field) {
-  if (s.empty()) throw std::invalid_argument(std::string(field) + " must not be empty");
-  bounded(s, kIdBound, field);
-}
-
-void finite(const core::Vec3& v, const char* field) {
-  if (!v.allFinite()) throw std::invalid_argument(std::string(field) + " must be finite");
-}
-
-void finite(const core::ViewPose& p, const char* field) {
-  finite(p.position, field);
-  if (!std::isfinite(p.yaw))
-    throw std::invalid_argument(std::string(field) + ".yaw must be finite");
-}
-
 }  // namespace
 
 void check_fits(const core::RobotInfo& v) {
-  id(v.robot_id, "RobotInfo.robot_id");
+  v.validate();
+  bounded(v.robot_id, kIdBound, "RobotInfo.robot_id");
   bounded(v.sensors, kTextBound, "RobotInfo.sensors");
   bounded(v.software_version, kIdBound, "RobotInfo.software_version");
 }
 
 void check_fits(const core::RobotState& v) {
-  id(v.robot_id, "RobotState.robot_id");
+  v.validate();
+  bounded(v.robot_id, kIdBound, "RobotState.robot_id");
   bounded(v.assignment_id, kIdBound, "RobotState.assignment_id");
-  finite(v.pose, "RobotState.pose");
 }
 
 void check_fits(const core::Assignment& v) {
-  id(v.robot_id, "Assignment.robot_id");
-  id(v.assignment_id, "Assignment.assignment_id");
+  v.validate();
+  bounded(v.robot_id, kIdBound, "Assignment.robot_id");
+  bounded(v.assignment_id, kIdBound, "Assignment.assignment_id");
   bounded(v.task_name, kTextBound, "Assignment.task_name");
   bounded(v.map_id, kIdBound, "Assignment.map_id");
   if (v.roi.size() > kMaxRoiVertices) {
@@ -60,17 +46,18 @@ void check_fits(const core::Assignment& v) {
 }
 
 void check_fits(const core::ProgressSample& v) {
-  id(v.robot_id, "ProgressSample.robot_id");
+  v.validate();
+  bounded(v.robot_id, kIdBound, "ProgressSample.robot_id");
   bounded(v.assignment_id, kIdBound, "ProgressSample.assignment_id");
 }
 
 void check_fits(const core::TaskResult& v) {
-  id(v.robot_id, "TaskResult.robot_id");
-  id(v.assignment_id, "TaskResult.assignment_id");
+  bounded(v.robot_id, kIdBound, "TaskResult.robot_id");
+  bounded(v.assignment_id, kIdBound, "TaskResult.assignment_id");
   bounded(v.reason, kTextBound, "TaskResult.reason");
   check_dropped_views_fit(v.dropped.size());
   for (const auto& d : v.dropped) bounded(d.detail, kDetailBound, "TaskResult.dropped.detail");
-  core::check_dropped_views(v);
+  v.validate();
 }
 
 void check_dropped_views_fit(std::size_t entries) {
@@ -80,10 +67,14 @@ void check_dropped_views_fit(std::size_t entries) {
   }
 }
 
-void check_fits(const core::Command& v) { id(v.robot_id, "Command.robot_id"); }
+void check_fits(const core::Command& v) {
+  v.validate();
+  bounded(v.robot_id, kIdBound, "Command.robot_id");
+}
 
 void check_fits(const core::CommandAck& v) {
-  id(v.robot_id, "CommandAck.robot_id");
+  v.validate();
+  bounded(v.robot_id, kIdBound, "CommandAck.robot_id");
   bounded(v.assignment_id, kIdBound, "CommandAck.assignment_id");
   bounded(v.message, kTextBound, "CommandAck.message");
 }

@@ -37,6 +37,10 @@ using Handler = std::function<void(const T&)>;
 struct LivelinessEvent {
   std::string robot_id;
   bool alive{true};  ///< false: the writer lost liveliness or its participant went away
+  /// True (once per pair of writers; DdsBus only): a second state writer announces
+  /// `robot_id` while the first still does, i.e. both keep sending states for it: two live
+  /// agents claim one id.
+  bool duplicate{false};
 };
 
 /// Keeps a subscription active; destroying it (or reset()) ends it. Movable, not copyable.
@@ -77,11 +81,33 @@ class Subscription {
   std::function<void()> cancel_;
 };
 
+/// Received samples rejected per topic: they failed conversion or their record's validate()
+/// and no handler saw them. Each reader counts what it rejects (two subscriptions of a topic
+/// count one bad sample twice). InMemoryBus validates on publish, so it rejects none.
+struct RejectedSamples {
+  std::uint64_t robot_info{0};
+  std::uint64_t robot_state{0};
+  std::uint64_t assignment{0};
+  std::uint64_t progress{0};
+  std::uint64_t task_result{0};
+  std::uint64_t command{0};
+  std::uint64_t command_ack{0};
+  std::uint64_t map_chunk{0};
+  std::uint64_t map_request{0};
+  std::uint64_t observed_map_chunk{0};
+
+  /// Sum over the topics.
+  [[nodiscard]] std::uint64_t total() const;
+};
+
 /// Counters of one bus since construction (monotonic).
 struct BusStats {
-  std::uint64_t handler_errors{0};    ///< exceptions caught from handlers
-  std::uint64_t rejected_samples{0};  ///< received samples that failed conversion/validation
-  std::uint64_t maps_delivered{0};    ///< complete, verified maps handed to handlers
+  std::uint64_t handler_errors{0};  ///< exceptions caught from handlers
+  RejectedSamples rejected;         ///< received samples rejected, per topic
+  /// Robot ids announced by two live state writers at once (LivelinessEvent::duplicate;
+  /// counted by liveliness subscriptions).
+  std::uint64_t duplicate_robot_ids{0};
+  std::uint64_t maps_delivered{0};  ///< complete, verified maps handed to handlers
   std::uint64_t map_chunks_received{0};
   std::uint64_t map_chunks_duplicate{0};     ///< chunks already held (or of a delivered version)
   std::uint64_t map_chunks_invalid{0};       ///< inconsistent chunks dropped
@@ -90,6 +116,10 @@ struct BusStats {
   std::uint64_t map_requests_served{0};      ///< retries answered by this bus's sender
   std::uint64_t map_transfers_abandoned{0};  ///< transfers given up after the last retry
 };
+
+/// One line for a log at exit, e.g. "rejected received samples: 3 (progress 2, assignment
+/// 1); duplicate robot ids: 0".
+[[nodiscard]] std::string describe_rejections(const BusStats& stats);
 
 /// Injected faults on outgoing map chunks (tests only; all off by default).
 struct ChunkFaults {
