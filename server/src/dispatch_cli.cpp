@@ -109,9 +109,10 @@ int run(const std::map<std::string, std::string>& opts, std::ostream& out, std::
   const RunSummary summary = summarize(label, record);
   write_summary_json(dir / (label + ".json"), summary);
   out << comparison_table({summary});
-  out << "progress: " << check.received << " samples, " << check.missing.size() << " missing, "
-      << check.duplicates << " duplicates, final sample "
+  out << "progress: " << check.received << " samples, " << check.missing << " missing, "
+      << check.duplicates << " duplicates, " << check.seq_jumps << " seq jumps, final sample "
       << (check.final_received ? "received" : "MISSING") << "\n";
+  out << "wire: " << wire::describe_rejections(bus.stats()) << "\n";
   if (!record.result) {
     err << "adit-dispatch: no result within the timeout\n";
     return 1;

@@ -59,6 +59,18 @@ Dispatcher::Dispatcher(wire::Bus& bus) : bus_(bus) {
   subscriptions_.push_back(bus_.subscribe_progress([=](const core::ProgressSample& s) {
     with_record(s.assignment_id, [&](AssignmentRecord& r) {
       if (!current_epoch(r, s.epoch)) return;  // fencing: an older epoch is ignored
+      const std::uint64_t highest = r.progress.empty() ? 0 : r.progress.rbegin()->first;
+      if (s.seq > highest && s.seq - highest > kMaxSeqJump) {
+        if (r.seq_jumps++ == 0) {
+          std::fprintf(stderr,
+                       "adit-dispatch: dropped progress of '%s' with seq %llu: more than %llu "
+                       "past the highest seq %llu (later ones are only counted)\n",
+                       s.assignment_id.c_str(), static_cast<unsigned long long>(s.seq),
+                       static_cast<unsigned long long>(kMaxSeqJump),
+                       static_cast<unsigned long long>(highest));
+        }
+        return;
+      }
       if (!r.progress.emplace(s.seq, s).second) ++r.duplicates;
     });
   }));
@@ -206,9 +218,15 @@ SequenceCheck Dispatcher::check_locked(const AssignmentRecord& r) {
   SequenceCheck c;
   c.received = r.progress.size();
   c.duplicates = r.duplicates;
+  c.seq_jumps = r.seq_jumps;
   std::uint64_t expected = 0;
   for (const auto& [seq, sample] : r.progress) {
-    for (; expected < seq; ++expected) c.missing.push_back(expected);
+    if (seq > expected) {
+      c.missing += seq - expected;
+      if (c.missing_ranges.size() < SequenceCheck::kMaxListedRanges) {
+        c.missing_ranges.push_back({expected, seq - 1});
+      }
+    }
     expected = seq + 1;
     if (sample.phase == core::TaskPhase::kDone) c.final_received = true;
   }

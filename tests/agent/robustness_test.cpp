@@ -226,7 +226,7 @@ TEST_P(LinkLoss, ProgressIsBufferedAndResentOnReconnect) {
   EXPECT_TRUE(agent.link_up());
   ASSERT_TRUE(h.wait_for_reports());
   const auto check = h.dispatcher().check(h.assignment(0).assignment_id);
-  EXPECT_TRUE(check.complete()) << check.missing.size() << " missing";
+  EXPECT_TRUE(check.complete()) << check.missing << " missing";
   EXPECT_GT(check.duplicates, 0U);  // re-sent samples that had arrived before the loss
   EXPECT_EQ(h.dispatcher().record(h.assignment(0).assignment_id).result->status,
             ResultStatus::kCompleted);

@@ -40,7 +40,7 @@ AssignmentRecord run_mission(const std::string& scenario, AgentMode mode,
   });
   EXPECT_TRUE(h.wait_for_reports()) << "a result or progress sample never arrived";
   const auto check = h.dispatcher().check(h.assignment(0).assignment_id);
-  EXPECT_TRUE(check.complete()) << check.missing.size() << " progress samples missing";
+  EXPECT_TRUE(check.complete()) << check.missing << " progress samples missing";
   return h.dispatcher().record(h.assignment(0).assignment_id);
 }
 

@@ -21,25 +21,45 @@ class OccupancyMap;
 
 namespace adit::server {
 
+/// Farthest a progress sample's seq may lie beyond the highest one recorded for its
+/// assignment (or beyond 0 before the first). The agent numbers samples from 0 without gaps
+/// and re-sends all of them after a link loss, so a real gap is only what DDS dropped: at
+/// most the progress writer's history (1000 samples, topic_qos.cpp) plus what was sent
+/// during an undetected link loss. 2^20 samples is over a day of 10 Hz ticks; a seq beyond
+/// it is a corrupt or hostile sample (it would make the assignment look incomplete forever).
+inline constexpr std::uint64_t kMaxSeqJump = std::uint64_t{1} << 20;
+
 /// Everything the dispatcher heard about one assignment.
 struct AssignmentRecord {
   core::Assignment assignment;                             ///< as last published
   std::map<std::uint64_t, core::ProgressSample> progress;  ///< by seq, duplicates dropped
   std::uint64_t duplicates{0};                             ///< progress samples received again
+  std::uint64_t seq_jumps{0};  ///< samples dropped: seq over kMaxSeqJump past the highest
   std::optional<core::TaskResult> result;
   std::vector<core::CommandAck> acks;
   std::optional<core::MapBlob> observed_map;
 };
 
-/// Whether every progress sample of an assignment arrived.
+/// Seqs first..last (inclusive).
+struct SeqRange {
+  std::uint64_t first{0};
+  std::uint64_t last{0};
+};
+
+/// Whether every progress sample of an assignment arrived. Its size is bounded whatever seqs
+/// arrived: missing seqs are counted, and listed as at most kMaxListedRanges ranges.
 struct SequenceCheck {
+  static constexpr std::size_t kMaxListedRanges = 64;
+
   std::size_t received{0};  ///< distinct seqs
   std::uint64_t duplicates{0};
-  std::vector<std::uint64_t> missing;  ///< seqs below the highest one that never arrived
-  bool final_received{false};          ///< the sample with phase kDone is here
+  std::uint64_t seq_jumps{0};            ///< samples dropped for a seq too far ahead (kMaxSeqJump)
+  std::uint64_t missing{0};              ///< seqs below the highest one that never arrived
+  std::vector<SeqRange> missing_ranges;  ///< the first kMaxListedRanges runs of them, in order
+  bool final_received{false};            ///< the sample with phase kDone is here
 
   /// Final sample here and nothing missing.
-  [[nodiscard]] bool complete() const { return final_received && missing.empty(); }
+  [[nodiscard]] bool complete() const { return final_received && missing == 0; }
 };
 
 /// The global view plan of an ROI for one platform over M_H, as an assignment (the
