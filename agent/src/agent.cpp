@@ -34,6 +34,14 @@ Agent::Agent(wire::Bus& bus, RobotBackend& robot, AgentConfig config, LinkClock 
       bus_.subscribe_assignment([this](const core::Assignment& a) { receive(a); }));
   subscriptions_.push_back(bus_.subscribe_command([this](const core::Command& c) { receive(c); }));
   subscriptions_.push_back(bus_.subscribe_map([this](const core::MapBlob& m) { receive(m); }));
+  subscriptions_.push_back(bus_.subscribe_liveliness([this](const wire::LivelinessEvent& e) {
+    if (!e.duplicate || e.robot_id != config_.robot_id) return;
+    {
+      const std::lock_guard lock(inbox_mutex_);
+      duplicate_id_ = true;
+    }
+    inbox_cv_.notify_all();
+  }));
   core::RobotInfo info;
   info.robot_id = config_.robot_id;
   info.limits = robot_.limits();
@@ -66,13 +74,18 @@ void Agent::receive(Inbound record) {
 
 bool Agent::wait_for_input(std::chrono::milliseconds timeout) {
   std::unique_lock lock(inbox_mutex_);
-  return inbox_cv_.wait_for(lock, timeout, [&] { return !inbox_.empty(); });
+  return inbox_cv_.wait_for(lock, timeout, [&] { return !inbox_.empty() || duplicate_id_; });
 }
 
 void Agent::step() {
   std::deque<Inbound> inbox;
   {
     const std::lock_guard lock(inbox_mutex_);
+    if (duplicate_id_) {
+      robot_.stop();
+      throw std::runtime_error("another live agent announces robot id '" + config_.robot_id +
+                               "' on this domain; one robot id is one agent: stopped");
+    }
     inbox.swap(inbox_);
   }
   const double now = link_clock_();
@@ -182,6 +195,8 @@ void Agent::run(const std::function<bool()>& stop) {
     next = std::max(next, robot_.now());
   }
   robot_.stop();
+  std::fprintf(stderr, "adit-agent %s: %s\n", config_.robot_id.c_str(),
+               wire::describe_rejections(bus_.stats()).c_str());
 }
 
 }  // namespace adit::agent

@@ -305,20 +305,22 @@ ExecutorOutput MissionExecutor::handle(const core::Assignment& a) {
   if (a.robot_id != config_.robot_id || a.epoch < highest_epoch_) return {};
   const bool current = assignment_ && assignment_->assignment_id == a.assignment_id;
   if (a.revoked) {
+    // Only a revoke of the assignment this agent holds raises the epoch: one of an assignment
+    // it never had changes nothing here.
+    if (!current) return {};
     highest_epoch_ = std::max(highest_epoch_, a.epoch);
-    if (current && busy()) return finish(core::ResultStatus::kAborted, "revoked by the server");
+    if (busy()) return finish(core::ResultStatus::kAborted, "revoked by the server");
     return {};
   }
   if (current && a.epoch == assignment_->epoch) return {};  // a refresh of the current one
+  // Validated first: a refused assignment leaves the epoch and the current task as they are,
+  // so a bogus one with a huge epoch cannot fence out the real one that follows.
+  if (const auto problem = validate(a)) return refuse(a, problem->first, problem->second);
   highest_epoch_ = a.epoch;
   ExecutorOutput out;
   if (busy()) {
     out =
         finish(core::ResultStatus::kAborted, "superseded by assignment '" + a.assignment_id + "'");
-  }
-  if (const auto problem = validate(a)) {
-    out.append(refuse(a, problem->first, problem->second));
-    return out;
   }
   out.append(start(a));
   return out;

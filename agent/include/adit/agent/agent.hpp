@@ -39,6 +39,8 @@ using LinkClock = std::function<double()>;
 ///   de-duplicates by (assignment, seq), so none is missing whatever was lost in flight.
 /// - An assignment whose map version has not arrived waits `map_wait_s` for it, then is
 ///   refused (kUnknownMap).
+/// - Another live agent announcing this robot id (LivelinessEvent::duplicate) stops this
+///   one: `step` (and so `run`) throws std::runtime_error saying so, the robot stopped.
 ///
 /// Threading: Bus handlers only queue what arrives (thread-safe); one thread calls `step`
 /// or `run` and everything else. Lifetime: `bus` and `robot` outlive the agent.
@@ -55,7 +57,8 @@ class Agent {
   /// One period at the robot's current time: handles what arrived, supervises the link, runs
   /// one executor tick and sends (or buffers) its output. Does not advance the robot clock.
   void step();
-  /// Repeats `step` and `RobotBackend::wait_until(next period)` until `stop()` is true.
+  /// Repeats `step` and `RobotBackend::wait_until(next period)` until `stop()` is true, then
+  /// prints the bus's rejected-sample counts to stderr (wire::describe_rejections).
   void run(const std::function<bool()>& stop);
   /// Waits (host time, at most `timeout`) until a received record is queued; true if one is.
   [[nodiscard]] bool wait_for_input(std::chrono::milliseconds timeout);
@@ -84,6 +87,7 @@ class Agent {
   std::mutex inbox_mutex_;
   std::condition_variable inbox_cv_;
   std::deque<Inbound> inbox_;
+  bool duplicate_id_{false};  // another live agent announces this robot id
 
   // With the link-clock time since when each waits (its arrival, or the last map chunk the
   // bus received while it waited).
