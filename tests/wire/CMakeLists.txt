@@ -20,3 +20,12 @@ adit_add_test(test_wire_multiprocess OWN_MAIN
 adit_add_bench(bench_wire
   SOURCES ../bench/bench_wire.cpp
   LIBS adit::wire)
+
+# A raw Fast DDS participant sends bad samples to a DdsBus, the Dispatcher, and the real
+# adit-dispatch and adit-agent processes.
+adit_add_test(test_wire_bad_peer
+  SOURCES bad_peer_test.cpp
+  LIBS adit::server adit::sim adit::wire adit::idl fastrtps)
+target_compile_definitions(test_wire_bad_peer PRIVATE ADIT_AGENT_EXE="$<TARGET_FILE:adit-agent>"
+                                                      ADIT_DISPATCH_EXE="$<TARGET_FILE:adit-dispatch>")
+add_dependencies(test_wire_bad_peer adit-agent adit-dispatch)
