@@ -243,9 +243,10 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   if (!refused.empty()) summary.reason = refused;
   write_summary_json(json, summary);
   out << comparison_table({summary});
-  out << "progress: " << check.received << " samples, " << check.missing.size() << " missing, "
-      << check.duplicates << " duplicates, final sample "
+  out << "progress: " << check.received << " samples, " << check.missing << " missing, "
+      << check.duplicates << " duplicates, " << check.seq_jumps << " seq jumps, final sample "
       << (check.final_received ? "received" : "MISSING") << "\n";
+  out << "wire: " << wire::describe_rejections(bus.stats()) << "\n";
   out << "wrote " << csv.string() << " and " << json.string() << "\n";
   if (record.result && !record.result->reason.empty()) {
     out << "reason: " << record.result->reason << "\n";
