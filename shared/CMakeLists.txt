@@ -1,9 +1,9 @@
 # adit::core: the inspection method as a pure library (Eigen only).
 add_library(adit_core
   src/adaptive_planner.cpp
-  src/allocation.cpp
   src/alignment.cpp
   src/allocation.cpp
+  src/allocation_exact.cpp
   src/camera.cpp
   src/checksum.cpp
   src/frechet.cpp

@@ -4,9 +4,11 @@
 // Tour: each TSPLIB instance (closed tour, TSPLIB EUC_2D metric) solved with the default
 // options, one seed per iteration; counters give the mean and worst gap to the published
 // optimum. Baseline: a nearest-neighbour tour, in the same run.
-// Allocation: 50 robots x 2,000 tasks with a precomputed cost matrix; counters give the
-// makespan. Baselines: the construction alone, and "the robot free first takes its nearest
-// unassigned task" (greedy dispatch).
+// Allocation (open routes, makespan): 50 robots x 2,000 tasks with a precomputed cost matrix,
+// counters give the makespan and its ratio to a lower bound; small missions against the exact
+// optimum; 6 x 30 against the best of 20 long runs. Baselines in the same run: the heuristic
+// before issue 16 (construction + relocate / swap moves), the construction alone, and "the
+// robot free first takes its nearest unassigned task" (greedy dispatch).
 #include "adit/core/allocation.hpp"
 #include "adit/core/tour.hpp"
 
@@ -16,6 +18,9 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
+#include <ctime>
+#include <initializer_list>
 #include <limits>
 #include <optional>
 #include <random>
@@ -105,7 +110,7 @@ const char* const kInstances[] = {"eil51", "berlin52", "st70", "kroA100", "ch150
 
 // ---------------------------------------------------------------------------------------------
 
-// 50 robots and 2,000 tasks in a 1 km square; costs in seconds at 1 m/s, tasks of 1-10 min.
+// Random Euclidean fleets: robots and tasks uniform in a `side` square, costs = distances.
 struct Fleet {
   std::vector<adit::core::AllocationRobot> robots;
   std::vector<adit::core::AllocationTask> tasks;
@@ -113,59 +118,108 @@ struct Fleet {
   Eigen::MatrixXd between;
 };
 
-const Fleet& fleet() {
-  static const Fleet f = [] {
-    constexpr int kRobots = 50;
-    constexpr int kTasks = 2000;
-    std::mt19937 rng(2024);
-    std::uniform_real_distribution<double> u(0.0, 1000.0);
-    std::uniform_real_distribution<double> minutes(60.0, 600.0);
-    Fleet out;
-    std::vector<Eigen::Vector2d> robot_at;
-    std::vector<Eigen::Vector2d> task_at;
-    for (int r = 0; r < kRobots; ++r) {
-      std::string id = "robot-";
-      id += std::to_string(r);
-      out.robots.push_back({id});
-      robot_at.emplace_back(u(rng), u(rng));
-    }
-    for (int t = 0; t < kTasks; ++t) {
-      adit::core::AllocationTask task;
-      task.id = t;
-      task.duration = minutes(rng);
-      out.tasks.push_back(task);
-      task_at.emplace_back(u(rng), u(rng));
-    }
-    out.entry.resize(kRobots, kTasks);
-    out.between.resize(kTasks, kTasks);
-    for (int r = 0; r < kRobots; ++r) {
-      for (int t = 0; t < kTasks; ++t) out.entry(r, t) = (robot_at[r] - task_at[t]).norm();
-    }
-    for (int a = 0; a < kTasks; ++a) {
-      for (int b = 0; b < kTasks; ++b) out.between(a, b) = (task_at[a] - task_at[b]).norm();
-    }
-    return out;
-  }();
-  return f;
+Fleet make_fleet(std::uint32_t seed, int n_robots, int n_tasks, double side, double min_duration,
+                 double max_duration) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, side);
+  std::uniform_real_distribution<double> duration(min_duration, max_duration);
+  Fleet out;
+  std::vector<Eigen::Vector2d> robot_at;
+  std::vector<Eigen::Vector2d> task_at;
+  for (int r = 0; r < n_robots; ++r) {
+    std::string id = "robot-";
+    id += std::to_string(r);
+    out.robots.push_back({id});
+    robot_at.emplace_back(u(rng), u(rng));
+  }
+  for (int t = 0; t < n_tasks; ++t) {
+    adit::core::AllocationTask task;
+    task.id = t;
+    task.duration = duration(rng);
+    out.tasks.push_back(task);
+    task_at.emplace_back(u(rng), u(rng));
+  }
+  out.entry.resize(n_robots, n_tasks);
+  out.between.resize(n_tasks, n_tasks);
+  for (int r = 0; r < n_robots; ++r) {
+    for (int t = 0; t < n_tasks; ++t) out.entry(r, t) = (robot_at[r] - task_at[t]).norm();
+  }
+  for (int a = 0; a < n_tasks; ++a) {
+    for (int b = 0; b < n_tasks; ++b) out.between(a, b) = (task_at[a] - task_at[b]).norm();
+  }
+  return out;
 }
 
-void BM_Allocate50x2000(benchmark::State& state, std::size_t improvement_moves) {
-  const Fleet& f = fleet();
+// 50 robots and 2,000 tasks in a 1 km square; costs in seconds at 1 m/s. "long": tasks of
+// 1-10 min (durations dominate: balancing is what counts); "short": tasks of 0-30 s (travel
+// dominates).
+const Fleet& large_fleet(bool long_tasks) {
+  static const Fleet long_fleet = make_fleet(2024, 50, 2000, 1000.0, 60.0, 600.0);
+  static const Fleet short_fleet = make_fleet(2025, 50, 2000, 1000.0, 0.0, 30.0);
+  return long_tasks ? long_fleet : short_fleet;
+}
+
+// A lower bound on the open-route makespan: the routes with a root joined to every robot start
+// span the tasks, so (minimum spanning tree over root + tasks + durations) / robots; and no
+// route is shorter than its farthest single task.
+double makespan_lower_bound(const Fleet& f) {
+  const auto n = static_cast<std::size_t>(f.entry.cols());
+  const double robots = static_cast<double>(f.entry.rows());
+  std::vector<double> link(n);  // Prim: cheapest edge into the tree, the root first
+  std::vector<bool> in(n, false);
+  double single = 0.0;
+  double durations = 0.0;
+  for (std::size_t t = 0; t < n; ++t) {
+    link[t] = f.entry.col(static_cast<Eigen::Index>(t)).minCoeff();
+    single = std::max(single, link[t] + f.tasks[t].duration);
+    durations += f.tasks[t].duration;
+  }
+  double tree = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    std::size_t next = n;
+    for (std::size_t t = 0; t < n; ++t) {
+      if (!in[t] && (next == n || link[t] < link[next])) next = t;
+    }
+    in[next] = true;
+    tree += link[next];
+    for (std::size_t t = 0; t < n; ++t) {
+      const double d = f.between(static_cast<Eigen::Index>(next), static_cast<Eigen::Index>(t));
+      if (!in[t] && d < link[t]) link[t] = d;
+    }
+  }
+  return std::max(single, (tree + durations) / robots);
+}
+
+// Today's heuristic before issue 16: construction + relocate / swap moves, no search.
+adit::core::AllocationOptions heuristic_before() {
+  adit::core::AllocationOptions options;
+  options.search_iterations = 0;
+  options.exact_work_limit = 0;
+  return options;
+}
+
+// variant: 0 the default options, 1 construction + moves (before), 2 construction alone.
+void BM_Allocate50x2000(benchmark::State& state, bool long_tasks, int variant) {
+  const Fleet& f = large_fleet(long_tasks);
   const adit::core::MatrixTravelCost costs(f.entry, f.between);
   adit::core::AllocationOptions options;
-  options.max_improvement_moves = improvement_moves;
+  if (variant >= 1) options = heuristic_before();
+  if (variant == 2) options.max_improvement_moves = 0;
   double makespan = 0.0;
   for (auto _ : state) {
     const auto a = adit::core::allocate(f.robots, f.tasks, costs, options);
     benchmark::DoNotOptimize(a);
     makespan = a.makespan;
   }
+  const double bound = makespan_lower_bound(f);
   state.counters["makespan_s"] = makespan;
+  state.counters["lower_bound_s"] = bound;
+  state.counters["ratio_to_bound"] = makespan / bound;
 }
 
 // Baseline: whenever a robot is free (earliest first), it takes its nearest unassigned task.
-void BM_GreedyDispatch50x2000(benchmark::State& state) {
-  const Fleet& f = fleet();
+void BM_GreedyDispatch50x2000(benchmark::State& state, bool long_tasks) {
+  const Fleet& f = large_fleet(long_tasks);
   const auto n_robots = static_cast<std::size_t>(f.entry.rows());
   const auto n_tasks = static_cast<std::size_t>(f.entry.cols());
   double makespan = 0.0;
@@ -195,7 +249,103 @@ void BM_GreedyDispatch50x2000(benchmark::State& state) {
     benchmark::DoNotOptimize(free_at);
     makespan = *std::max_element(free_at.begin(), free_at.end());
   }
+  const double bound = makespan_lower_bound(f);
   state.counters["makespan_s"] = makespan;
+  state.counters["ratio_to_bound"] = makespan / bound;
+}
+
+// Small missions (robots x tasks in a 100 m square, tasks of 0-10): every iteration allocates
+// kSmallInstances instances; counters give the mean and worst gap to the exact optimum (the
+// default options use the exact solver here) and the time per call. Baseline: the heuristic
+// before issue 16 (and, with `exact = false`, today's search), in the same run.
+constexpr int kSmallInstances = 50;
+
+void BM_AllocateSmall(benchmark::State& state, int robots, int tasks, int variant) {
+  std::vector<Fleet> fleets;
+  std::vector<double> optimum;
+  adit::core::AllocationOptions exact;
+  exact.exact_work_limit = std::numeric_limits<std::size_t>::max();
+  for (int i = 0; i < kSmallInstances; ++i) {
+    fleets.push_back(make_fleet(static_cast<std::uint32_t>(1000 * robots + 10 * tasks + i), robots,
+                                tasks, 100.0, 0.0, 10.0));
+    const Fleet& f = fleets.back();
+    optimum.push_back(adit::core::allocate(f.robots, f.tasks,
+                                           adit::core::MatrixTravelCost(f.entry, f.between), exact)
+                          .makespan);
+  }
+  adit::core::AllocationOptions options;           // variant 0: the defaults
+  if (variant == 1) options.exact_work_limit = 0;  // the search alone
+  if (variant == 2) options = heuristic_before();
+  std::vector<double> gaps;
+  double seconds = 0.0;
+  std::clock_t cpu = 0;
+  for (auto _ : state) {
+    gaps.clear();
+    const auto start = std::chrono::steady_clock::now();
+    const std::clock_t cpu_start = std::clock();
+    for (int i = 0; i < kSmallInstances; ++i) {
+      const Fleet& f = fleets[static_cast<std::size_t>(i)];
+      const auto a = adit::core::allocate(
+          f.robots, f.tasks, adit::core::MatrixTravelCost(f.entry, f.between), options);
+      benchmark::DoNotOptimize(a);
+      gaps.push_back(100.0 * (a.makespan - optimum[static_cast<std::size_t>(i)]) /
+                     optimum[static_cast<std::size_t>(i)]);
+    }
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    cpu += std::clock() - cpu_start;
+  }
+  report_gaps(state, gaps);
+  const auto calls = static_cast<double>(state.iterations() * kSmallInstances);
+  state.counters["ms_per_call"] = 1e3 * seconds / calls;
+  state.counters["cpu_ms_per_call"] =
+      1e3 * static_cast<double>(cpu) / static_cast<double>(CLOCKS_PER_SEC) / calls;
+}
+
+// Medium missions (6 x 30, out of the exact solver's reach): gap of one default call to the
+// best of 20 long seeded runs (4x the default iterations), over 10 instances; baseline the
+// heuristic before issue 16.
+void BM_AllocateMedium(benchmark::State& state, int variant) {
+  constexpr int kInstances = 10;
+  constexpr int kLongRuns = 20;
+  std::vector<Fleet> fleets;
+  std::vector<double> best;
+  for (int i = 0; i < kInstances; ++i) {
+    fleets.push_back(make_fleet(static_cast<std::uint32_t>(7000 + i), 6, 30, 100.0, 0.0, 10.0));
+    const Fleet& f = fleets.back();
+    double b = std::numeric_limits<double>::infinity();
+    for (int seed = 1; seed <= kLongRuns; ++seed) {
+      adit::core::AllocationOptions options;
+      options.search_iterations *= 4;
+      options.seed = static_cast<std::uint64_t>(1000 + seed);
+      b = std::min(b,
+                   adit::core::allocate(f.robots, f.tasks,
+                                        adit::core::MatrixTravelCost(f.entry, f.between), options)
+                       .makespan);
+    }
+    best.push_back(b);
+  }
+  const adit::core::AllocationOptions options =
+      variant == 0 ? adit::core::AllocationOptions{} : heuristic_before();
+  std::vector<double> gaps;
+  for (auto _ : state) {
+    gaps.clear();
+    for (int i = 0; i < kInstances; ++i) {
+      const Fleet& f = fleets[static_cast<std::size_t>(i)];
+      const auto a = adit::core::allocate(
+          f.robots, f.tasks, adit::core::MatrixTravelCost(f.entry, f.between), options);
+      benchmark::DoNotOptimize(a);
+      gaps.push_back(100.0 * (a.makespan - best[static_cast<std::size_t>(i)]) /
+                     best[static_cast<std::size_t>(i)]);
+    }
+  }
+  report_gaps(state, gaps);
+}
+
+// Concatenation by appending (GCC 12 warns falsely on "literal" + std::string).
+std::string join(std::initializer_list<std::string> parts) {
+  std::string out;
+  for (const auto& p : parts) out += p;
+  return out;
 }
 
 void register_all() {
@@ -208,17 +358,37 @@ void register_all() {
                                  BM_TspNearestNeighbour, std::string(name))
         ->Unit(benchmark::kMillisecond);
   }
-  benchmark::RegisterBenchmark("BM_Allocate50x2000/improved", BM_Allocate50x2000,
-                               adit::core::AllocationOptions{}.max_improvement_moves)
+  for (const bool long_tasks : {true, false}) {
+    const std::string tag = long_tasks ? "/long_tasks" : "/short_tasks";
+    const char* const names[] = {"/default", "/before_issue16", "/construction_only"};
+    for (int variant = 0; variant < 3; ++variant) {
+      benchmark::RegisterBenchmark(join({"BM_Allocate50x2000", tag, names[variant]}).c_str(),
+                                   BM_Allocate50x2000, long_tasks, variant)
+          ->Unit(benchmark::kMillisecond)
+          ->Iterations(3);
+    }
+    benchmark::RegisterBenchmark(join({"BM_GreedyDispatch50x2000", tag}).c_str(),
+                                 BM_GreedyDispatch50x2000, long_tasks)
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(3);
+  }
+  const std::pair<int, int> small[] = {{2, 6}, {3, 8}, {3, 10}, {4, 12}};
+  for (const auto& [robots, tasks] : small) {
+    const std::string size = join({"/", std::to_string(robots), "x", std::to_string(tasks)});
+    const char* const names[] = {"/default", "/search_only", "/before_issue16"};
+    for (int variant = 0; variant < 3; ++variant) {
+      benchmark::RegisterBenchmark(join({"BM_AllocateSmall", size, names[variant]}).c_str(),
+                                   BM_AllocateSmall, robots, tasks, variant)
+          ->Unit(benchmark::kMillisecond)
+          ->Iterations(3);
+    }
+  }
+  benchmark::RegisterBenchmark("BM_AllocateMedium/6x30/default", BM_AllocateMedium, 0)
       ->Unit(benchmark::kMillisecond)
-      ->Iterations(3);
-  benchmark::RegisterBenchmark("BM_Allocate50x2000/construction_only", BM_Allocate50x2000,
-                               std::size_t{0})
+      ->Iterations(1);
+  benchmark::RegisterBenchmark("BM_AllocateMedium/6x30/before_issue16", BM_AllocateMedium, 1)
       ->Unit(benchmark::kMillisecond)
-      ->Iterations(3);
-  benchmark::RegisterBenchmark("BM_GreedyDispatch50x2000", BM_GreedyDispatch50x2000)
-      ->Unit(benchmark::kMillisecond)
-      ->Iterations(3);
+      ->Iterations(1);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -14,6 +15,7 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace adit::core {
@@ -90,9 +92,28 @@ PlaneWorld line_world(const std::vector<double>& robots, const std::vector<doubl
 
 using Ids = std::vector<std::int64_t>;
 
+// The ranked construction alone: no moves, no search, no exact solver.
+AllocationOptions construction_only() {
+  AllocationOptions options;
+  options.max_improvement_moves = 0;
+  options.search_iterations = 0;
+  options.exact_work_limit = 0;
+  return options;
+}
+
+// The heuristic alone (construction, moves, search), with this many search iterations.
+AllocationOptions heuristic(std::size_t iterations, std::uint64_t seed = 1) {
+  AllocationOptions options;
+  options.exact_work_limit = 0;
+  options.search_iterations = iterations;
+  options.seed = seed;
+  return options;
+}
+
 // Every task appears at most once; assigned + unassigned = all; finish matches the costs.
 void expect_consistent(const Allocation& a, const std::vector<AllocationTask>& tasks,
-                       const PlaneWorld& world) {
+                       const PlaneWorld& world, RouteEnd end = RouteEnd::kOpen,
+                       const std::vector<AllocationRobot>* robots = nullptr) {
   std::map<std::int64_t, std::size_t> index;
   for (std::size_t t = 0; t < tasks.size(); ++t) index[tasks[t].id] = t;
   std::multiset<std::int64_t> seen;
@@ -107,7 +128,15 @@ void expect_consistent(const Allocation& a, const std::vector<AllocationTask>& t
       ASSERT_TRUE(leg.has_value()) << "route of " << a.routes[r].robot_id << " uses a blocked leg";
       cost += *leg + tasks[t].duration;
       at = t;
+      if (robots != nullptr) {
+        const AllocationRobot& robot = (*robots)[r];
+        EXPECT_TRUE(!tasks[t].platform || *tasks[t].platform == robot.platform) << "task " << id;
+        EXPECT_EQ(robot.capabilities & tasks[t].required_capabilities,
+                  tasks[t].required_capabilities)
+            << "task " << id;
+      }
     }
+    if (at && end == RouteEnd::kClosed) cost += *world.task_to_home(r, *at);
     EXPECT_NEAR(a.routes[r].finish, cost, 1e-9);
     makespan = std::max(makespan, cost);
   }
@@ -158,9 +187,7 @@ TEST(Allocation, ImprovementSwapsTasksToLowerTheMakespan) {
   // them gives 11 and 11.5.
   const auto world = line_world({0.0, 0.5}, {1.0, 2.0});
   const auto tasks = plain_tasks(2, 10.0);
-  AllocationOptions construction_only;
-  construction_only.max_improvement_moves = 0;
-  const Allocation greedy = allocate(ground_robots(2), tasks, world, construction_only);
+  const Allocation greedy = allocate(ground_robots(2), tasks, world, construction_only());
   EXPECT_EQ(greedy.routes[0].task_ids, (Ids{2}));
   EXPECT_EQ(greedy.routes[1].task_ids, (Ids{1}));
   EXPECT_DOUBLE_EQ(greedy.makespan, 12.0);
@@ -198,13 +225,11 @@ TEST(Allocation, PriorityBreaksTiesAndWeightsTheRanking) {
   // Task 3 at +5 with priority 10: with a weight of 1 cost unit per priority unit it is
   // ranked first (5 - 10 < 2 - 1); by plain arrival it is last.
   tasks[2].priority = 10.0;
-  AllocationOptions weighted;
+  AllocationOptions weighted = construction_only();
   weighted.ranking = priority_weighted_ranking(1.0);
-  weighted.max_improvement_moves = 0;
   EXPECT_EQ(allocate(ground_robots(1), tasks, world, weighted).routes[0].task_ids, (Ids{3, 2, 1}));
-  AllocationOptions plain;
-  plain.max_improvement_moves = 0;
-  EXPECT_EQ(allocate(ground_robots(1), tasks, world, plain).routes[0].task_ids, (Ids{2, 3, 1}));
+  EXPECT_EQ(allocate(ground_robots(1), tasks, world, construction_only()).routes[0].task_ids,
+            (Ids{2, 3, 1}));
 }
 
 TEST(Allocation, UnreachableAndMismatchedTasksAreReportedWithTheirReason) {
@@ -300,9 +325,10 @@ RandomCase random_case(unsigned seed, std::size_t n_robots, std::size_t n_tasks)
 TEST(Allocation, MatrixAndCallbackPathsAgreeAndStayConsistent) {
   for (unsigned seed = 1; seed <= 4; ++seed) {
     const RandomCase c = random_case(seed, 6, 60);
-    const Allocation by_callback = allocate(c.robots, c.tasks, c.world);
-    const Allocation by_matrix = allocate(c.robots, c.tasks, c.world.matrix());
-    expect_consistent(by_callback, c.tasks, c.world);
+    const Allocation by_callback = allocate(c.robots, c.tasks, c.world, heuristic(1000, seed));
+    const Allocation by_matrix =
+        allocate(c.robots, c.tasks, c.world.matrix(), heuristic(1000, seed));
+    expect_consistent(by_callback, c.tasks, c.world, RouteEnd::kOpen, &c.robots);
     ASSERT_EQ(by_callback.routes.size(), by_matrix.routes.size());
     for (std::size_t r = 0; r < by_callback.routes.size(); ++r) {
       EXPECT_EQ(by_callback.routes[r].task_ids, by_matrix.routes[r].task_ids);
@@ -310,69 +336,211 @@ TEST(Allocation, MatrixAndCallbackPathsAgreeAndStayConsistent) {
     EXPECT_EQ(by_callback.makespan, by_matrix.makespan);
     ASSERT_EQ(by_callback.unassigned.size(), by_matrix.unassigned.size());
     // Improvement never makes the construction worse.
-    AllocationOptions construction_only;
-    construction_only.max_improvement_moves = 0;
     EXPECT_LE(by_matrix.makespan,
-              allocate(c.robots, c.tasks, c.world.matrix(), construction_only).makespan);
+              allocate(c.robots, c.tasks, c.world.matrix(), construction_only()).makespan);
   }
 }
 
-// Exact minimum makespan by enumerating every assignment and every order.
-double brute_force_makespan(const PlaneWorld& w, const std::vector<AllocationTask>& tasks,
-                            std::size_t n_robots) {
+// The exact optimum by enumerating every assignment and every order: route value = cost
+// (closed: home included) + weight x sum of max(priority, 0) x arrival time.
+double brute_force(const PlaneWorld& w, const std::vector<AllocationTask>& tasks,
+                   std::size_t n_robots, const AllocationOptions& options) {
   const std::size_t n = tasks.size();
   std::size_t combos = 1;
   for (std::size_t t = 0; t < n; ++t) combos *= n_robots;
   double best = kInf;
   for (std::size_t code = 0; code < combos; ++code) {
-    double makespan = 0.0;
+    double objective = 0.0;
     std::size_t c = code;
     std::vector<std::vector<std::size_t>> own(n_robots);
     for (std::size_t t = 0; t < n; ++t, c /= n_robots) own[c % n_robots].push_back(t);
-    for (std::size_t r = 0; r < n_robots && makespan < best; ++r) {
+    for (std::size_t r = 0; r < n_robots; ++r) {
       double fastest = own[r].empty() ? 0.0 : kInf;
-      std::sort(own[r].begin(), own[r].end());
       do {
         if (own[r].empty()) break;
-        double cost = *w.robot_to_task(r, own[r][0]) + tasks[own[r][0]].duration;
-        for (std::size_t k = 1; k < own[r].size(); ++k) {
-          cost += *w.task_to_task(r, own[r][k - 1], own[r][k]) + tasks[own[r][k]].duration;
+        double time = 0.0;
+        double weighted = 0.0;
+        for (std::size_t k = 0; k < own[r].size(); ++k) {
+          const std::size_t t = own[r][k];
+          time += k == 0 ? *w.robot_to_task(r, t) : *w.task_to_task(r, own[r][k - 1], t);
+          weighted += options.priority_weight * std::max(tasks[t].priority, 0.0) * time;
+          time += tasks[t].duration;
         }
-        fastest = std::min(fastest, cost);
+        if (options.route_end == RouteEnd::kClosed) time += *w.task_to_home(r, own[r].back());
+        fastest = std::min(fastest, time + weighted);
       } while (std::next_permutation(own[r].begin(), own[r].end()));
-      makespan = std::max(makespan, fastest);
+      objective = options.objective == AllocationObjective::kMakespan ? std::max(objective, fastest)
+                                                                      : objective + fastest;
     }
-    best = std::min(best, makespan);
+    best = std::min(best, objective);
   }
   return best;
 }
 
-TEST(Allocation, MakespanIsCloseToTheOptimumOnSmallInstances) {
-  // 3 robots, 6 tasks: the construction alone is up to 30% above the optimum on these seeds,
-  // the improvement moves bring every one within 5% (most to the optimum).
-  AllocationOptions construction_only;
-  construction_only.max_improvement_moves = 0;
-  int improved_by_moves = 0;
-  for (unsigned seed = 1; seed <= 6; ++seed) {
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> u(0.0, 20.0);
-    PlaneWorld w;
-    for (int r = 0; r < 3; ++r) w.robot_at.emplace_back(u(rng), u(rng));
-    auto tasks = plain_tasks(6);
-    for (auto& t : tasks) {
-      w.task_at.emplace_back(u(rng), u(rng));
-      t.duration = u(rng) / 2.0;
-    }
-    const double optimum = brute_force_makespan(w, tasks, 3);
-    const Allocation a = allocate(ground_robots(3), tasks, w);
-    expect_consistent(a, tasks, w);
-    EXPECT_GE(a.makespan, optimum - 1e-9);
-    EXPECT_LE(a.makespan, 1.05 * optimum) << "seed " << seed;
-    const double greedy = allocate(ground_robots(3), tasks, w, construction_only).makespan;
-    EXPECT_LE(a.makespan, greedy);
-    improved_by_moves += a.makespan < greedy - 1e-9 ? 1 : 0;
+// Robots and tasks uniform in a 20 x 20 square, tasks of 0-10 with priorities 0-2.
+RandomCase euclidean_case(unsigned seed, std::size_t n_robots, std::size_t n_tasks) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 20.0);
+  RandomCase c;
+  for (std::size_t r = 0; r < n_robots; ++r) c.world.robot_at.emplace_back(u(rng), u(rng));
+  c.robots = ground_robots(n_robots);
+  c.tasks = plain_tasks(n_tasks);
+  for (auto& t : c.tasks) {
+    c.world.task_at.emplace_back(u(rng), u(rng));
+    t.duration = u(rng) / 2.0;
+    t.priority = static_cast<double>(rng() % 3);
   }
-  EXPECT_GE(improved_by_moves, 3);
+  return c;
+}
+
+TEST(Allocation, TheExactSolverMatchesBruteForceForEachObjective) {
+  // Every objective, route end and a priority weight, on tiny instances: the exact path's
+  // objective is the enumerated optimum, and it reports it optimal.
+  int cases = 0;
+  for (const auto objective : {AllocationObjective::kMakespan, AllocationObjective::kTotal}) {
+    for (const auto end : {RouteEnd::kOpen, RouteEnd::kClosed}) {
+      for (const double weight : {0.0, 0.5}) {
+        for (unsigned seed = 1; seed <= 6; ++seed) {
+          const std::size_t robots = 2 + seed % 2;
+          const RandomCase c = euclidean_case(seed, robots, 5);
+          AllocationOptions options;
+          options.objective = objective;
+          options.route_end = end;
+          options.priority_weight = weight;
+          const Allocation a = allocate(c.robots, c.tasks, c.world.matrix(), options);
+          ASSERT_TRUE(a.optimal);
+          expect_consistent(a, c.tasks, c.world, end);
+          EXPECT_NEAR(a.objective, brute_force(c.world, c.tasks, robots, options), 1e-9)
+              << "seed " << seed << " weight " << weight;
+          ++cases;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(cases, 48);
+}
+
+TEST(Allocation, TheHeuristicIsCloseToTheExactOptimum) {
+  // 240 random instances of four sizes; the exact solver is the oracle. Before issue 16 the
+  // heuristic (construction + relocate / swap) was 2-8% off on average and up to 44% at worst
+  // on such instances; the search with a small budget (1,000 iterations) is checked here, the
+  // default budget in bench_tour_allocation.
+  const std::pair<std::size_t, std::size_t> sizes[] = {{2, 6}, {3, 8}, {3, 10}, {4, 12}};
+  double sum = 0.0;
+  double worst = 0.0;
+  int optimal = 0;
+  int n = 0;
+  for (const auto& [robots, tasks] : sizes) {
+    for (unsigned seed = 1; seed <= 60; ++seed) {
+      RandomCase c = euclidean_case(seed * 7919U + static_cast<unsigned>(tasks), robots, tasks);
+      for (auto& t : c.tasks) t.priority = 0.0;
+      const MatrixTravelCost costs = c.world.matrix();
+      const Allocation exact = allocate(c.robots, c.tasks, costs);
+      ASSERT_TRUE(exact.optimal);
+      const Allocation found = allocate(c.robots, c.tasks, costs, heuristic(1000));
+      EXPECT_FALSE(found.optimal);
+      expect_consistent(found, c.tasks, c.world);
+      EXPECT_GE(found.makespan, exact.makespan - 1e-9);
+      const double gap = (found.makespan - exact.makespan) / exact.makespan;
+      sum += gap;
+      worst = std::max(worst, gap);
+      optimal += gap < 1e-9 ? 1 : 0;
+      ++n;
+    }
+  }
+  EXPECT_EQ(n, 240);
+  EXPECT_LE(sum / n, 0.01) << "mean gap";
+  EXPECT_LE(worst, 0.08) << "worst gap";
+  EXPECT_GE(optimal, 190);
+}
+
+TEST(Allocation, TheSearchIsDeterministicUnderLoad) {
+  // Same seed, same answer, also while every core is kept busy: the budget is work, not time.
+  const RandomCase c = random_case(3, 6, 40);
+  const MatrixTravelCost costs = c.world.matrix();
+  const Allocation quiet = allocate(c.robots, c.tasks, costs, heuristic(2000, 7));
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> hogs;
+  const unsigned n_hogs = std::max(2U, std::thread::hardware_concurrency());
+  for (unsigned i = 0; i < n_hogs; ++i) {
+    hogs.emplace_back([&stop] {
+      volatile std::uint64_t x = 0;
+      while (!stop.load(std::memory_order_relaxed)) x = x + 1;
+    });
+  }
+  const Allocation loaded = allocate(c.robots, c.tasks, costs, heuristic(2000, 7));
+  stop = true;
+  for (auto& h : hogs) h.join();
+  ASSERT_EQ(quiet.routes.size(), loaded.routes.size());
+  for (std::size_t r = 0; r < quiet.routes.size(); ++r) {
+    EXPECT_EQ(quiet.routes[r].task_ids, loaded.routes[r].task_ids);
+  }
+  EXPECT_EQ(quiet.makespan, loaded.makespan);
+  expect_consistent(loaded, c.tasks, c.world, RouteEnd::kOpen, &c.robots);
+  // The search does better than the moves alone here.
+  EXPECT_LT(quiet.makespan, allocate(c.robots, c.tasks, costs, heuristic(0)).makespan);
+}
+
+TEST(Allocation, ClosedRoutesCountTheWayHome) {
+  // Task 1 is 1 from robot 0 but 100 back; robot 1 is 2 away both ways.
+  Eigen::MatrixXd entry(2, 1);
+  entry << 1.0, 2.0;
+  Eigen::MatrixXd home(2, 1);
+  home << 100.0, 2.0;
+  const MatrixTravelCost costs(entry, Eigen::MatrixXd::Zero(1, 1), home);
+  const auto tasks = plain_tasks(1, 1.0);
+  const Allocation open = allocate(ground_robots(2), tasks, costs);
+  EXPECT_EQ(open.routes[0].task_ids, (Ids{1}));
+  EXPECT_DOUBLE_EQ(open.makespan, 2.0);
+  AllocationOptions closed;
+  closed.route_end = RouteEnd::kClosed;
+  const Allocation back = allocate(ground_robots(2), tasks, costs, closed);
+  EXPECT_EQ(back.routes[1].task_ids, (Ids{1}));
+  EXPECT_DOUBLE_EQ(back.makespan, 5.0);
+  EXPECT_TRUE(back.optimal);
+  // The default cost home is the entry cost (paths the same both ways).
+  const auto world = line_world({0.0}, {2.0, 3.0});
+  const Allocation tour = allocate(ground_robots(1), plain_tasks(2), world, closed);
+  EXPECT_DOUBLE_EQ(tour.makespan, 6.0);
+  expect_consistent(tour, plain_tasks(2), world, RouteEnd::kClosed);
+}
+
+TEST(Allocation, TotalTravelAndMakespanChooseDifferently) {
+  // Robots at 0 and 5, tasks of 10 at 1 and 2. Makespan: one each (11 and 13); total: robot 0
+  // does both (22 against 24).
+  const auto world = line_world({0.0, 5.0}, {1.0, 2.0});
+  const auto tasks = plain_tasks(2, 10.0);
+  const Allocation minmax = allocate(ground_robots(2), tasks, world);
+  EXPECT_DOUBLE_EQ(minmax.makespan, 13.0);
+  EXPECT_DOUBLE_EQ(minmax.total_cost, 24.0);
+  AllocationOptions total;
+  total.objective = AllocationObjective::kTotal;
+  for (const std::size_t limit : {std::size_t{5'000'000}, std::size_t{0}}) {  // exact, heuristic
+    total.exact_work_limit = limit;
+    const Allocation sum = allocate(ground_robots(2), tasks, world, total);
+    EXPECT_EQ(sum.routes[0].task_ids, (Ids{1, 2}));
+    EXPECT_DOUBLE_EQ(sum.total_cost, 22.0);
+    EXPECT_DOUBLE_EQ(sum.objective, 22.0);
+  }
+}
+
+TEST(Allocation, PriorityWeightPullsUrgentTasksEarlier) {
+  // One robot at 0; task 1 at -1 (priority 0), task 2 at +2 (priority 10). Unweighted: -1
+  // first (cost 4). Weight 1: 2 first, cost 5 + 10 x arrival 2 = 25 (the other order: 4 +
+  // 10 x 4 = 44).
+  const auto world = line_world({0.0}, {-1.0, 2.0});
+  auto tasks = plain_tasks(2);
+  tasks[1].priority = 10.0;
+  EXPECT_EQ(allocate(ground_robots(1), tasks, world).routes[0].task_ids, (Ids{1, 2}));
+  AllocationOptions weighted;
+  weighted.priority_weight = 1.0;
+  for (const std::size_t limit : {std::size_t{5'000'000}, std::size_t{0}}) {  // exact, heuristic
+    weighted.exact_work_limit = limit;
+    const Allocation a = allocate(ground_robots(1), tasks, world, weighted);
+    EXPECT_EQ(a.routes[0].task_ids, (Ids{2, 1}));
+    EXPECT_DOUBLE_EQ(a.makespan, 5.0);
+    EXPECT_DOUBLE_EQ(a.objective, 25.0);
+  }
 }
 
 TEST(Allocation, RejectsInvalidInputNamingTheField) {
@@ -393,6 +561,10 @@ TEST(Allocation, RejectsInvalidInputNamingTheField) {
   no_ranking.ranking = nullptr;
   expect_invalid([&] { (void)allocate(ground_robots(2), tasks, world, no_ranking); }, "ranking");
   expect_invalid([] { (void)priority_weighted_ranking(-1.0); }, "weight");
+  AllocationOptions negative_weight;
+  negative_weight.priority_weight = -1.0;
+  expect_invalid([&] { (void)allocate(ground_robots(2), tasks, world, negative_weight); },
+                 "priority_weight must be >= 0");
 
   struct NegativeCost final : TravelCost {
     std::optional<double> robot_to_task(std::size_t, std::size_t) const override { return -1.0; }
@@ -414,6 +586,12 @@ TEST(Allocation, RejectsInvalidInputNamingTheField) {
                        MatrixTravelCost(Eigen::MatrixXd::Ones(2, 2), Eigen::MatrixXd::Ones(2, 2)));
       },
       "robots x tasks");
+  expect_invalid(
+      [] {
+        MatrixTravelCost(Eigen::MatrixXd::Ones(2, 2), Eigen::MatrixXd::Ones(2, 2),
+                         Eigen::MatrixXd::Ones(1, 2));
+      },
+      "task_to_home must be the shape of robot_to_task");
 }
 
 }  // namespace
