@@ -466,6 +466,7 @@ class Search {
     double sum = 0.0;
     for (const auto& route : current_.routes) sum += route.value;
     const double scale = sum / static_cast<double>(pool_.size());
+    if (!(scale > 0.0)) return best_routes;  // nothing costs anything: any allocation is optimal
     const double t0 = kStartTemperature * scale;
     const double t1 = kEndTemperature * scale;
     const std::size_t iterations = options_.search_iterations;
@@ -505,8 +506,8 @@ class Search {
   // sum steering idle capacity where it is cheapest.
   static constexpr double kSumWeight = 0.1;
   // Annealing temperatures, as shares of the mean route value per task.
-  static constexpr double kStartTemperature = 0.05;
-  static constexpr double kEndTemperature = 0.0005;
+  static constexpr double kStartTemperature = 0.2;
+  static constexpr double kEndTemperature = 0.002;
   static constexpr std::size_t kNeighbours = 64;
   // Up to this many positions in all, every one is tried for a reinsertion; above, only those
   // next to the kInsertNeighbours nearest tasks and at either end of each route.

@@ -137,17 +137,17 @@ struct AllocationOptions {
   AllocationObjective objective{AllocationObjective::kMakespan};  ///< what is minimised
   RouteEnd route_end{RouteEnd::kOpen};                            ///< open or closed routes
   double priority_weight{0.0};  ///< cost units per priority unit per arrival-time unit; >= 0
-  /// Relocate / swap moves with the last-finishing robot after the construction (makespan
-  /// objective without priority weight only).
-  std::size_t max_improvement_moves{100'000};
   /// Ruin-and-recreate iterations (slack-induced string removals, Christiaens and Vanden
-  /// Berghe 2020) after those moves; each removes about 10 nearby tasks and reinserts them.
-  /// 0: none. Not used when the exact solver runs.
+  /// Berghe 2020) from the construction; each removes about 10 nearby tasks and reinserts them
+  /// at their best places. 0: none. Not used when the exact solver runs.
   std::size_t search_iterations{8'000};
+  /// Relocate / swap moves with the last-finishing robot after the search (or the
+  /// construction); makespan objective without priority weight only.
+  std::size_t max_improvement_moves{100'000};
   std::uint64_t seed{1};  ///< random seed of the ruin-and-recreate search
   /// The exact solver runs when robots x (3^n + n^2 x 2^n) <= this, n being the number of
-  /// tasks some robot can do (default: up to 4 robots x 12 tasks, 11 x 11, 30 x 10); it takes
-  /// about 1-2 ns per unit. 0: never (heuristic only; with both budgets 0: construction only).
+  /// tasks that can be allocated (default: up to 4 robots x 12 tasks, 11 x 11, 30 x 10; 4 x 12
+  /// takes about 1 ms). 0: never (heuristic only; with both budgets 0: construction only).
   std::size_t exact_work_limit{5'000'000};
 };
 
