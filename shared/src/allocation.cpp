@@ -3,6 +3,7 @@
 #include "adit/core/geometry.hpp"
 
 #include "allocation_exact.hpp"
+#include "split_mix.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -94,26 +95,6 @@ struct CallbackLegs {
     require_travel(*v, "task_to_task", robot, from, to);
     return *v;
   }
-};
-
-// SplitMix64 (Steele, Lea and Flood 2014): output fixed by the seed on every platform.
-class SplitMix64 {
- public:
-  explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30U)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27U)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31U);
-  }
-  // Uniform in [0, k), k < 2^32 (Lemire's multiply-shift on the top 32 bits).
-  std::size_t below(std::size_t k) {
-    return static_cast<std::size_t>(((next() >> 32U) * k) >> 32U);
-  }
-  double unit() { return static_cast<double>(next() >> 11U) * 0x1.0p-53; }  // [0, 1)
-
- private:
-  std::uint64_t state_;
 };
 
 // A route's cost (travel + durations, the way home included for closed routes) and value (the

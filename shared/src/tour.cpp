@@ -1,5 +1,7 @@
 #include "adit/core/tour.hpp"
 
+#include "split_mix.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -30,22 +32,6 @@ constexpr std::size_t kKickWindow = 50;
 constexpr double kRelativeEpsilon = 1e-12;
 
 using Clock = std::chrono::steady_clock;
-
-// SplitMix64 (Steele, Lea and Flood 2014): a small, fast generator whose output is fixed by
-// its seed on every platform.
-class SplitMix64 {
- public:
-  explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30U)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27U)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31U);
-  }
-
- private:
-  std::uint64_t state_;
-};
 
 // Maps 32 random bits onto [0, k) (Lemire's multiply-shift), for k < 2^32.
 [[nodiscard]] std::size_t below(std::uint64_t bits32, std::size_t k) {
@@ -89,9 +75,7 @@ class CycleSolver {
   [[nodiscard]] double cost(std::size_t a, std::size_t b) const { return c_(a, b); }
   [[nodiscard]] std::size_t succ(std::size_t a) const { return tour_[(pos_[a] + 1) % n_]; }
   [[nodiscard]] std::size_t pred(std::size_t a) const { return tour_[(pos_[a] + n_ - 1) % n_]; }
-  [[nodiscard]] double random_unit() {
-    return static_cast<double>(rng_.next() >> 11U) * 0x1.0p-53;  // [0, 1)
-  }
+  [[nodiscard]] double random_unit() { return rng_.unit(); }
 
   void build_neighbours() {
     const std::size_t k = std::min(kNeighbours, n_ - 1);
