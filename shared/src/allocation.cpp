@@ -837,8 +837,12 @@ Allocation run(const std::vector<AllocationRobot>& robots, const std::vector<All
       }
     }
   } else {
-    if (options.search_iterations > 0) allocator.adopt(Search<Legs>(p, options, routes).run());
+    // The moves first, so that the search (which keeps the best it saw) never ends above them.
     if (moves) allocator.improve();
+    if (options.search_iterations > 0) {
+      allocator.adopt(Search<Legs>(p, options, allocator.routes()).run());
+      if (moves) allocator.improve();
+    }
     routes = allocator.routes();
   }
 
