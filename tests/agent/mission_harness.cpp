@@ -186,7 +186,8 @@ double MissionHarness::run(double max_sim_s, const std::function<void()>& per_ti
 
 bool MissionHarness::wait_for_reports() const {
   for (const auto& r : robots_) {
-    if (!dispatcher_->wait_for_all_progress(r.assignment.assignment_id, std::chrono::seconds(10))) {
+    if (!dispatcher_->wait_for_all_progress(r.assignment.assignment_id, std::chrono::seconds(10)) ||
+        !dispatcher_->wait_for_observed_map(r.assignment.assignment_id, std::chrono::seconds(10))) {
       return false;
     }
   }

@@ -95,7 +95,7 @@ class MissionHarness {
   /// Steps until every agent is idle again or `max_sim_s` passed; `per_tick` runs after each
   /// step. Returns the simulated time reached.
   double run(double max_sim_s, const std::function<void()>& per_tick = {});
-  /// Waits (host time, bounded) until every result and progress sample arrived.
+  /// Waits (host time, bounded) until every result, progress sample and observed map arrived.
   [[nodiscard]] bool wait_for_reports() const;
 
   void set_refreshing(bool on) { refreshing_ = on; }

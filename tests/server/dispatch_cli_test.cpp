@@ -29,10 +29,7 @@ struct Outcome {
   std::string err;
 };
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+using adit::test::slurp;
 
 Outcome dispatch(const std::vector<std::string>& args) {
   std::ostringstream out;

@@ -5,7 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/types.h>
+
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
@@ -81,6 +84,25 @@ class CpuHog {
 
 /// Path of the running test executable (to re-launch it as a child process).
 [[nodiscard]] std::filesystem::path self_executable();
+
+/// Starts the executable `args[0]` with `args`, stdout and stderr into `log`; its pid, or -1
+/// when it could not be started. Stop it by this pid (wait_exit, stop_process).
+[[nodiscard]] pid_t spawn(const std::vector<std::string>& args, const std::filesystem::path& log);
+
+/// Waits (host time, bounded) for `pid` to exit: its exit status (128 when a signal ended it),
+/// or -1 when it still runs after `timeout`.
+[[nodiscard]] int wait_exit(pid_t pid, std::chrono::milliseconds timeout);
+
+/// Stops `pid` with SIGTERM (SIGKILL when it has not exited after 20 s): its exit status, or
+/// -1 when it had to be killed.
+int stop_process(pid_t pid);
+
+/// The whole file as text ("" when it cannot be read).
+[[nodiscard]] std::string slurp(const std::filesystem::path& file);
+
+/// Waits (host time, bounded) until `file` holds `text`; whether it does.
+[[nodiscard]] bool wait_for_text(const std::filesystem::path& file, const std::string& text,
+                                 std::chrono::milliseconds timeout);
 
 }  // namespace adit::test
 

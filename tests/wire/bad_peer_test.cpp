@@ -25,11 +25,9 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -435,45 +433,10 @@ TEST_F(BadPeer, TwoLiveWritersOfOneRobotIdAreReportedOnceARestartIsNot) {
 
 // --- the real adit-dispatch and adit-agent processes ------------------------------------
 
-pid_t spawn(const std::vector<std::string>& args, const std::filesystem::path& log) {
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  return rc == 0 ? pid : -1;
-}
-
-// Waits for `pid` to exit (host time, bounded); its exit status, or -1 on timeout.
-int wait_exit(pid_t pid, std::chrono::seconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    int status = 0;
-    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-    std::this_thread::sleep_for(50ms);
-  }
-  return -1;
-}
-
-// Stops `pid` (SIGTERM, then SIGKILL if it does not exit); its exit status.
-int stop(pid_t pid) {
-  if (kill(pid, SIGTERM) != 0) return wait_exit(pid, 5s);
-  const int status = wait_exit(pid, 20s);
-  if (status >= 0) return status;
-  kill(pid, SIGKILL);
-  (void)wait_exit(pid, 5s);
-  return -1;
-}
-
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+using adit::test::slurp;
+using adit::test::spawn;
+using adit::test::stop_process;
+using adit::test::wait_exit;
 
 // The tester's run: before the server assigns, a bad peer sends the agent an assignment
 // with epoch 2^63 (rejected by the wire) and one the agent refuses (no view pose) with epoch
@@ -544,7 +507,7 @@ TEST_F(BadPeer, TheRealAgentAndDispatcherSurviveBadSamplesAndCompleteTheRealTask
 
   const int dispatch_status = wait_exit(dispatch, 120s);
   if (dispatch_status < 0) kill(dispatch, SIGKILL), (void)wait_exit(dispatch, 5s);
-  const int agent_status = stop(agent);
+  const int agent_status = stop_process(agent);
   const std::string log = slurp(dir / "dispatch.log");
   const std::string agent_log = slurp(dir / "agent.log");
   EXPECT_EQ(dispatch_status, 0) << log << agent_log;
@@ -568,7 +531,11 @@ TEST_F(BadPeer, TheRealAgentAndDispatcherSurviveBadSamplesAndCompleteTheRealTask
   EXPECT_GT(expected, 100U);
 }
 
-TEST_F(BadPeer, TwoAgentsWithOneRobotIdBothStopWithAClearError) {
+// Two agents started with one robot id: the one that sees the other's states while sending its
+// own stops with a clear error (exit 1). Once it is gone the other may already hold the id
+// alone (it saw both writers live only if the first one sent again after its own first
+// state), so it either stops the same way or keeps running, the id's only holder.
+TEST_F(BadPeer, TwoAgentsWithOneRobotIdAreDetectedAndOneStopsWithAClearError) {
   adit::test::TempDir dir;
   auto scenario = sim::generate_scenario("nominal", 1);
   sim::write_scenario(scenario, dir / "nominal");
@@ -576,19 +543,30 @@ TEST_F(BadPeer, TwoAgentsWithOneRobotIdBothStopWithAClearError) {
   const std::vector<std::string> args{ADIT_AGENT_EXE, "--scenario", (dir / "nominal").string(),
                                       "--domain",     dom,          "--robot-id",
                                       "twin"};
-  const pid_t one = spawn(args, dir / "one.log");
-  ASSERT_GT(one, 0);
-  const pid_t two = spawn(args, dir / "two.log");
-  ASSERT_GT(two, 0);
-  int one_status = wait_exit(one, 60s);
-  int two_status = wait_exit(two, 60s);
-  if (one_status < 0) one_status = stop(one);
-  if (two_status < 0) two_status = stop(two);
-  for (const auto& [status, log] : {std::pair{one_status, slurp(dir / "one.log")},
-                                    std::pair{two_status, slurp(dir / "two.log")}}) {
-    EXPECT_EQ(status, 1) << log;
-    EXPECT_NE(log.find("another live agent announces robot id 'twin'"), std::string::npos) << log;
+  const std::array<pid_t, 2> pids{spawn(args, dir / "one.log"), spawn(args, dir / "two.log")};
+  ASSERT_GT(pids[0], 0);
+  ASSERT_GT(pids[1], 0);
+  std::array<int, 2> status{-1, -1};
+  // Until one stops (bounded), then a while for the other to notice too.
+  for (int waited = 0; waited < 120 && status[0] < 0 && status[1] < 0; ++waited) {
+    for (std::size_t i = 0; i < 2; ++i) status[i] = wait_exit(pids[i], 250ms);
   }
+  for (std::size_t i = 0; i < 2; ++i) {
+    if (status[i] < 0) status[i] = wait_exit(pids[i], 10s);
+    if (status[i] < 0) status[i] = stop_process(pids[i]);
+  }
+  const std::array<std::string, 2> logs{slurp(dir / "one.log"), slurp(dir / "two.log")};
+  const std::string error = "another live agent announces robot id 'twin'";
+  int stopped = 0;
+  for (std::size_t i = 0; i < 2; ++i) {
+    if (status[i] == 1) {
+      ++stopped;
+      EXPECT_NE(logs[i].find(error), std::string::npos) << logs[i];
+    } else {
+      EXPECT_EQ(status[i], 0) << logs[i];  // the one left: stopped by the test's SIGTERM
+    }
+  }
+  EXPECT_GE(stopped, 1) << logs[0] << logs[1];
 }
 
 }  // namespace
