@@ -277,6 +277,12 @@ void MissionExecutor::set_hold(bool hold) { hold_ = hold; }
 std::optional<std::pair<core::ErrorCode, std::string>> MissionExecutor::validate(
     const core::Assignment& a) const {
   using core::ErrorCode;
+  if (highest_epoch_ > 0 && a.epoch - highest_epoch_ > core::kMaxEpochJump) {
+    return std::pair{ErrorCode::kStaleEpoch,
+                     "epoch " + std::to_string(a.epoch) + " jumps more than " +
+                         std::to_string(core::kMaxEpochJump) + " past the highest accepted (" +
+                         std::to_string(highest_epoch_) + ")"};
+  }
   if (a.view_plan.empty()) return std::pair{ErrorCode::kInvalidArgument, "view_plan is empty"};
   for (std::size_t i = 0; i < a.view_plan.size(); ++i) {
     const auto& pose = a.view_plan[i];
@@ -327,7 +333,7 @@ ExecutorOutput MissionExecutor::handle(const core::Assignment& a) {
   if (a.revoked) {
     // Only a revoke of the assignment this agent holds raises the epoch: one of an assignment
     // it never had changes nothing here.
-    if (!current) return {};
+    if (!current || a.epoch - highest_epoch_ > core::kMaxEpochJump) return {};
     highest_epoch_ = std::max(highest_epoch_, a.epoch);
     if (busy()) return finish(core::ResultStatus::kAborted, "revoked by the server");
     return {};

@@ -170,6 +170,42 @@ TEST(Agent, RevokeStopsTheTaskAndAnOlderEpochIsIgnored) {
   EXPECT_EQ(h.robot(0).agent->executor().assignment()->assignment_id, id);
 }
 
+// An assignment (or a revoke) whose epoch jumps implausibly far past the highest accepted is
+// refused and raises nothing: the task keeps running, and the real re-issue one epoch up that
+// follows is taken.
+TEST(Agent, AnEpochFarAheadOfTheHighestAcceptedIsRefusedAndFencesNothing) {
+  MissionHarness h(scenario_data("nominal"), {});
+  ASSERT_TRUE(h.start());
+  run_for(h, 2.0);
+  const adit::core::Assignment a = h.assignment(0);
+  ASSERT_GT(a.epoch, 0U);
+  adit::core::Assignment far = a;
+  far.assignment_id = "far";
+  far.epoch = a.epoch + adit::core::kMaxEpochJump + 1;
+  h.dispatcher().assign(far);
+  ASSERT_TRUE(step_until(
+      h, [&] { return h.dispatcher().wait_for_result("far", std::chrono::milliseconds(5)); }));
+  const auto refused = h.dispatcher().record("far");
+  EXPECT_EQ(refused.result->status, ResultStatus::kRefused);
+  EXPECT_NE(refused.result->reason.find("jumps more than"), std::string::npos)
+      << refused.result->reason;
+  ASSERT_FALSE(refused.acks.empty());
+  EXPECT_EQ(refused.acks.front().code, ErrorCode::kStaleEpoch);
+  ASSERT_TRUE(h.robot(0).agent->executor().assignment());
+  EXPECT_EQ(h.robot(0).agent->executor().assignment()->assignment_id, a.assignment_id);
+  EXPECT_TRUE(h.robot(0).agent->executor().busy());
+
+  adit::core::Assignment next = a;
+  next.assignment_id = "next";
+  next.epoch = a.epoch + 1;
+  h.dispatcher().assign(next);
+  ASSERT_TRUE(step_until(h, [&] {
+    const auto current = h.robot(0).agent->executor().assignment();
+    return current && current->assignment_id == "next";
+  }));
+  EXPECT_TRUE(h.robot(0).agent->executor().busy());
+}
+
 TEST(Agent, PauseResumeAbortAreAcknowledged) {
   MissionHarness h(scenario_data("nominal"), {});
   ASSERT_TRUE(h.start());

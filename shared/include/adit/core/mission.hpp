@@ -49,6 +49,11 @@ enum class DropReason {
 /// integer holds (SQLite's INTEGER, where storage keeps them).
 inline constexpr std::uint64_t kMaxCounter = 0x7fff'ffff'ffff'ffffULL;
 
+/// Largest rise of an assignment's epoch over the highest one a robot has accepted. The
+/// server raises an epoch by one each time it re-issues a task or takes it away, so a larger
+/// jump is no real server's; accepted, it would fence out every real assignment after it.
+inline constexpr std::uint64_t kMaxEpochJump = 1ULL << 20;
+
 // Each record's validate() throws std::invalid_argument naming the first bad field and what
 // is accepted. The wire calls it on every record it receives (a failing one is rejected,
 // never handed to a handler) and before publishing. String and sequence bounds are the
