@@ -23,7 +23,7 @@ add_library(adit_sim
 )
 add_library(adit::sim ALIAS adit_sim)
 target_include_directories(adit_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(adit_sim PUBLIC adit::robot_backend adit::core adit::octomap adit::options
+target_link_libraries(adit_sim PUBLIC adit::robot_backend adit::core adit::mapping adit::octomap adit::options
                                PRIVATE embree nanoflann::nanoflann nlohmann_json::nlohmann_json adit::cli)
 
 # adit-scenario: a thin main over run_scenario_cli.

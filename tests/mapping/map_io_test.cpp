@@ -159,6 +159,23 @@ TEST(OccupancyMap, MalformedTreesAreRejected) {
   const Bytes cut_ot(ot.begin(), ot.begin() + static_cast<std::ptrdiff_t>(ot.size() - 20));
   expect_invalid([&] { static_cast<void>(OccupancyMap::from_bytes(cut_ot, MapFormat::kOt)); },
                  "truncated");
+  // Cut by one byte: the walk over the tree data notices before OctoMap reads past the end.
+  for (const auto& [bytes, format] :
+       {std::pair{bt, MapFormat::kBt}, std::pair{ot, MapFormat::kOt}}) {
+    const Bytes short_by_one(bytes.begin(), bytes.end() - 1);
+    expect_invalid([&] { static_cast<void>(OccupancyMap::from_bytes(short_by_one, format)); },
+                   "truncated tree data");
+    // A header announcing another node count than the data holds; `source` names the input.
+    std::string edited(bytes.begin(), bytes.end());
+    const std::size_t at = edited.find("size ");
+    ASSERT_NE(at, std::string::npos);
+    edited.insert(at + 5, "1");
+    expect_invalid(
+        [&] {
+          static_cast<void>(OccupancyMap::from_bytes(text(edited), format, "peer map m1 v2"));
+        },
+        "peer map m1 v2: corrupt tree data");
+  }
   const Bytes no_data = text("# Octomap OcTree binary file\nid OcTree\nsize 3\nres 0.1\n");
   expect_invalid([&] { static_cast<void>(OccupancyMap::from_bytes(no_data, MapFormat::kBt)); },
                  "truncated header");

@@ -412,7 +412,7 @@ TEST(ScenarioCli, CheckFailsOnATruncatedOrCorruptMap) {
   EXPECT_NE(text.find("corrupt tree data"), std::string::npos) << text;
   EXPECT_NE(text.find("the header says 1"), std::string::npos) << text;
   // read_historical_map gives OctoMap's full tree for the intact file.
-  EXPECT_GT(read_historical_map(map)->size(), 1000U);
+  EXPECT_GT(read_historical_map(map).tree().size(), 1000U);
   test::expect_invalid([&] { (void)read_historical_map(half / "historical.bt"); }, "historical.bt");
 }
 

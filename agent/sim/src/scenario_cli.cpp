@@ -58,9 +58,9 @@ int run_scenario_cli(std::span<const std::string> args, std::ostream& out, std::
       internal::summarise(s, out);
     } else {
       const Scenario s = load_scenario(dir);
-      const auto tree = read_historical_map(s.historical_map_path);
+      const mapping::OccupancyMap map = read_historical_map(s.historical_map_path);
       internal::summarise(s, out);
-      out << "historical map: " << tree->size() << " nodes, read whole\n";
+      out << "historical map: " << map.tree().size() << " nodes, read whole\n";
     }
     return 0;
   } catch (const std::exception& e) {

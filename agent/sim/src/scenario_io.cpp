@@ -177,111 +177,17 @@ TriangleMesh load_mesh(const Reader& r, const std::filesystem::path& dir, const 
   return mesh;
 }
 
-// The .bt header up to and including its "data" line: the node count it announces and
-// where the tree data starts. Throws std::invalid_argument naming `file`.
-struct BtHeader {
-  std::size_t size{0};
-  std::size_t data_offset{0};
-};
-
-BtHeader read_bt_header(const std::string& bytes, const std::string& file) {
-  constexpr std::string_view kFirst = "# Octomap OcTree binary file";
-  if (bytes.rfind(kFirst, 0) != 0) {
-    throw std::invalid_argument(file + ": not an OctoMap binary (.bt) file (no '" +
-                                std::string(kFirst) + "' line)");
-  }
-  BtHeader h;
-  bool have_size = false;
-  bool have_res = false;
-  std::size_t pos = 0;
-  while (pos < bytes.size()) {
-    const std::size_t end = bytes.find('\n', pos);
-    if (end == std::string::npos) break;
-    std::istringstream line(bytes.substr(pos, end - pos));
-    pos = end + 1;
-    std::string key;
-    line >> key;
-    if (key == "data") {
-      if (!have_size || !have_res) {
-        throw std::invalid_argument(file + ": .bt header lacks its 'size' or 'res' line");
-      }
-      h.data_offset = pos;
-      return h;
-    }
-    if (key == "size") {
-      long long n = -1;
-      if (!(line >> n) || n < 0) throw std::invalid_argument(file + ": bad 'size' line");
-      h.size = static_cast<std::size_t>(n);
-      have_size = true;
-    } else if (key == "res") {
-      double res = 0.0;
-      if (!(line >> res) || !(res > 0.0)) throw std::invalid_argument(file + ": bad 'res' line");
-      have_res = true;
-    }
-  }
-  throw std::invalid_argument(file + ": truncated .bt header (no 'data' line)");
-}
-
-// Walks the tree data as OctoMap's readBinaryNode does (two bytes per inner node, two bits
-// per child: 01 occupied leaf, 10 free leaf, 11 inner node, 00 none) without building it:
-// OctoMap reads on past the end of a truncated stream with undefined child bits. Returns the
-// node count (root included); throws std::invalid_argument naming `file` when the data ends
-// inside the tree or nests deeper than OctoMap's 16 levels.
-std::size_t count_bt_nodes(const std::string& bytes, std::size_t& pos, int depth,
-                           const std::string& file) {
-  constexpr int kMaxDepth = 16;
-  if (depth >= kMaxDepth) {
-    throw std::invalid_argument(file + ": corrupt tree data (nodes nested deeper than " +
-                                std::to_string(kMaxDepth) + " levels)");
-  }
-  if (bytes.size() - pos < 2) {
-    throw std::invalid_argument(file + ": truncated tree data (ends at byte " +
-                                std::to_string(bytes.size()) + " inside the tree)");
-  }
-  const auto low = static_cast<unsigned char>(bytes[pos]);
-  const auto high = static_cast<unsigned char>(bytes[pos + 1]);
-  pos += 2;
-  std::size_t nodes = 1;
-  std::vector<bool> inner;
-  for (const unsigned bits : {unsigned{low}, unsigned{high}}) {
-    for (unsigned i = 0; i < 4; ++i) {
-      const unsigned child = (bits >> (2 * i)) & 3U;
-      if (child != 0U) ++nodes;
-      inner.push_back(child == 3U);
-    }
-  }
-  for (const bool has_children : inner) {
-    if (has_children) nodes += count_bt_nodes(bytes, pos, depth + 1, file) - 1;
-  }
-  return nodes;
-}
-
 }  // namespace
 }  // namespace internal
 
-std::unique_ptr<octomap::OcTree> read_historical_map(const std::filesystem::path& file) {
+mapping::OccupancyMap read_historical_map(const std::filesystem::path& file) {
   const std::string name = file.string();
   std::ifstream in(file, std::ios::binary);
   if (!in) throw std::invalid_argument(name + ": cannot be read");
-  const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in),
+                                        std::istreambuf_iterator<char>()};
   if (in.bad()) throw std::invalid_argument(name + ": read error");
-  const internal::BtHeader header = internal::read_bt_header(bytes, name);
-  if (header.size > 0) {
-    std::size_t pos = header.data_offset;
-    const std::size_t nodes = internal::count_bt_nodes(bytes, pos, 0, name);
-    if (nodes != header.size) {
-      throw std::invalid_argument(name + ": corrupt tree data (" + std::to_string(nodes) +
-                                  " nodes, the header says " + std::to_string(header.size) + ")");
-    }
-  }
-  std::istringstream stream(bytes);
-  auto tree = std::make_unique<octomap::OcTree>(0.1);
-  if (!tree->readBinary(stream) || stream.fail() || tree->size() != header.size) {
-    throw std::invalid_argument(name + ": truncated or corrupt tree data (OctoMap read " +
-                                std::to_string(tree->size()) + " of " +
-                                std::to_string(header.size) + " nodes)");
-  }
-  return tree;
+  return mapping::OccupancyMap::from_bytes(bytes, mapping::MapFormat::kBt, name);
 }
 
 void write_scenario(Scenario& scenario, const std::filesystem::path& dir) {

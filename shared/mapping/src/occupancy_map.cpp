@@ -28,8 +28,9 @@ void check_resolution(double res, std::string_view where) {
 }
 
 // Reads the text header shared by .bt and .ot up to the "data" line and validates it, so that
-// a wrong header or an absurd resolution is reported before OctoMap parses anything.
-void check_header(std::istream& in, std::string_view expected_first, std::string_view what) {
+// a wrong header or an absurd resolution is reported before OctoMap parses anything; the node
+// count the header announces.
+std::size_t check_header(std::istream& in, std::string_view expected_first, std::string_view what) {
   std::string line;
   if (!std::getline(in, line) || line.compare(0, expected_first.size(), expected_first) != 0) {
     throw std::invalid_argument(std::string(what) +
@@ -38,6 +39,7 @@ void check_header(std::istream& in, std::string_view expected_first, std::string
   }
   bool have_res = false;
   bool have_size = false;
+  std::size_t nodes = 0;
   while (std::getline(in, line)) {
     if (!line.empty() && line[0] == '#') continue;
     std::istringstream fields(line);
@@ -47,7 +49,7 @@ void check_header(std::istream& in, std::string_view expected_first, std::string
       if (!have_res || !have_size) {
         throw std::invalid_argument(std::string(what) + ": header lacks 'res' or 'size'");
       }
-      return;
+      return nodes;
     }
     if (key == "res") {
       double res = 0.0;
@@ -59,6 +61,7 @@ void check_header(std::istream& in, std::string_view expected_first, std::string
       if (!(fields >> size) || size < 0) {
         throw std::invalid_argument(std::string(what) + ": bad 'size' line");
       }
+      nodes = static_cast<std::size_t>(size);
       have_size = true;
     } else if (key == "id") {
       std::string id;
@@ -74,6 +77,50 @@ void check_header(std::istream& in, std::string_view expected_first, std::string
 
 std::string as_string(std::span<const std::uint8_t> bytes) {
   return {reinterpret_cast<const char*>(bytes.data()), bytes.size()};
+}
+
+// Walks the tree data from `pos` as OctoMap's readers do, without building it, and returns
+// the node count (this node included). OctoMap reads on past the end of a truncated stream
+// with undefined bytes (and may build a tree of any size from them), so the data is checked
+// first. `.bt` (readBinaryNode): two bytes per inner node, two bits per child (01 occupied
+// leaf, 10 free leaf, 11 inner node, 00 none). `.ot` (readNodesRecurs): a float value and a
+// byte of child bits per node. Throws std::invalid_argument when the data ends inside the
+// tree or nests deeper than OctoMap's 16 levels.
+std::size_t count_nodes(const std::string& bytes, std::size_t& pos, MapFormat format, int depth,
+                        std::string_view what) {
+  constexpr int kMaxDepth = 16;
+  if (depth > kMaxDepth) {
+    throw std::invalid_argument(std::string(what) +
+                                ": corrupt tree data (nodes nested deeper than " +
+                                std::to_string(kMaxDepth) + " levels)");
+  }
+  const std::size_t record = format == MapFormat::kBt ? 2 : sizeof(float) + 1;
+  if (bytes.size() - pos < record) {
+    throw std::invalid_argument(std::string(what) + ": truncated tree data (ends at byte " +
+                                std::to_string(bytes.size()) + " inside the tree)");
+  }
+  std::array<bool, 8> inner{};
+  std::size_t nodes = 1;
+  if (format == MapFormat::kBt) {
+    const unsigned bits = static_cast<unsigned char>(bytes[pos]) |
+                          (static_cast<unsigned>(static_cast<unsigned char>(bytes[pos + 1])) << 8U);
+    for (unsigned i = 0; i < 8; ++i) {
+      const unsigned child = (bits >> (2 * i)) & 3U;
+      nodes += child != 0U ? 1 : 0;
+      inner[i] = child == 3U;
+    }
+  } else {
+    const auto bits = static_cast<unsigned char>(bytes[pos + sizeof(float)]);
+    for (unsigned i = 0; i < 8; ++i) inner[i] = ((bits >> i) & 1U) != 0U;
+  }
+  pos += record;
+  // .bt leaves are counted by their parent's bits; .ot children are nodes of their own.
+  for (const bool child : inner) {
+    if (!child) continue;
+    const std::size_t below = count_nodes(bytes, pos, format, depth + 1, what);
+    nodes += format == MapFormat::kBt ? below - 1 : below;
+  }
+  return nodes;
 }
 
 }  // namespace
@@ -110,28 +157,42 @@ OccupancyMap& OccupancyMap::operator=(const OccupancyMap& other) {
 OccupancyMap::OccupancyMap(OccupancyMap&& other) noexcept = default;
 OccupancyMap& OccupancyMap::operator=(OccupancyMap&& other) noexcept = default;
 
-OccupancyMap OccupancyMap::from_bytes(std::span<const std::uint8_t> bytes, MapFormat format) {
+OccupancyMap OccupancyMap::from_bytes(std::span<const std::uint8_t> bytes, MapFormat format,
+                                      std::string_view source) {
   const std::string text = as_string(bytes);
-  const std::string what = format == MapFormat::kBt ? "map (.bt)" : "map (.ot)";
+  const std::string what = !source.empty()            ? std::string(source)
+                           : format == MapFormat::kBt ? "map (.bt)"
+                                                      : "map (.ot)";
+  std::size_t nodes = 0;
   {
     std::istringstream header(text);
-    check_header(header, format == MapFormat::kBt ? kBtHeader : kOtHeader, what);
+    nodes = check_header(header, format == MapFormat::kBt ? kBtHeader : kOtHeader, what);
+    std::size_t pos = static_cast<std::size_t>(header.tellg());
+    if (nodes > 0) {
+      const std::size_t found = count_nodes(text, pos, format, 0, what);
+      if (found != nodes) {
+        throw std::invalid_argument(what + ": corrupt tree data (" + std::to_string(found) +
+                                    " nodes, the header says " + std::to_string(nodes) + ")");
+      }
+    }
   }
   std::istringstream in(text);
+  std::unique_ptr<octomap::OcTree> tree;
   if (format == MapFormat::kBt) {
-    auto tree = std::make_unique<octomap::OcTree>(0.1);
-    if (!tree->readBinary(in) || in.bad()) {
-      throw std::invalid_argument(what + ": truncated or corrupt tree data");
+    tree = std::make_unique<octomap::OcTree>(0.1);
+    if (!tree->readBinary(in) || in.fail()) tree.reset();
+  } else {
+    std::unique_ptr<octomap::AbstractOcTree> abstract(octomap::AbstractOcTree::read(in));
+    if (dynamic_cast<octomap::OcTree*>(abstract.get()) != nullptr && !in.fail()) {
+      tree.reset(static_cast<octomap::OcTree*>(abstract.release()));
     }
-    return OccupancyMap(std::move(tree));
   }
-  std::unique_ptr<octomap::AbstractOcTree> abstract(octomap::AbstractOcTree::read(in));
-  auto* tree = dynamic_cast<octomap::OcTree*>(abstract.get());
-  if (tree == nullptr || in.fail()) {
-    throw std::invalid_argument(what + ": truncated or corrupt tree data");
+  if (!tree || tree->size() != nodes) {
+    throw std::invalid_argument(what + ": truncated or corrupt tree data (OctoMap read " +
+                                std::to_string(tree ? tree->size() : 0) + " of " +
+                                std::to_string(nodes) + " nodes)");
   }
-  static_cast<void>(abstract.release());
-  return OccupancyMap(std::unique_ptr<octomap::OcTree>(tree));
+  return OccupancyMap(std::move(tree));
 }
 
 OccupancyMap OccupancyMap::from_blob(const core::MapBlob& blob) {

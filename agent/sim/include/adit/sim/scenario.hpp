@@ -5,6 +5,7 @@
 #include "adit/core/mission.hpp"
 #include "adit/core/platform.hpp"
 #include "adit/core/polygon.hpp"
+#include "adit/mapping/occupancy_map.hpp"
 #include "adit/sim/mesh.hpp"
 
 #include <cstdint>
@@ -74,12 +75,11 @@ struct Scenario {
 /// `scenario.historical_map_path`. Throws std::runtime_error when a file cannot be written.
 void write_scenario(Scenario& scenario, const std::filesystem::path& dir);
 
-/// Reads an OctoMap binary file (a scenario's `historical_map_path`) whole: the header, every
-/// node it announces (checked before OctoMap reads them: OctoMap reads on past the end of a
-/// truncated file) and the tree OctoMap builds. Throws std::invalid_argument naming the file
-/// when it cannot be read, is not a `.bt` file, or is truncated or corrupt.
-[[nodiscard]] std::unique_ptr<octomap::OcTree> read_historical_map(
-    const std::filesystem::path& file);
+/// Reads an OctoMap binary file (a scenario's `historical_map_path`) whole, through
+/// mapping::OccupancyMap::from_bytes (every node the header announces is checked before OctoMap
+/// reads it). Throws std::invalid_argument naming the file when it cannot be read, is not a
+/// `.bt` file, or is truncated or corrupt.
+[[nodiscard]] mapping::OccupancyMap read_historical_map(const std::filesystem::path& file);
 
 /// Loads and validates a scenario folder; throws std::invalid_argument naming the file and
 /// field for a missing file, malformed JSON, an unsupported format version, a missing or

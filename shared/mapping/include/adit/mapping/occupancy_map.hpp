@@ -9,6 +9,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace octomap {
@@ -72,10 +73,12 @@ class OccupancyMap {
   OccupancyMap(OccupancyMap&& other) noexcept;
   OccupancyMap& operator=(OccupancyMap&& other) noexcept;
 
-  /// Parses `.bt` or `.ot` bytes; throws std::invalid_argument on a wrong header, a truncated
-  /// stream, a tree type other than OcTree (`.ot`) or an absurd resolution.
+  /// Parses `.bt` or `.ot` bytes, the tree data walked and counted against the header before
+  /// OctoMap reads it; throws std::invalid_argument (starting with `source` when given) on a
+  /// wrong header, truncated or corrupt tree data, a tree type other than OcTree (`.ot`) or an
+  /// absurd resolution.
   [[nodiscard]] static OccupancyMap from_bytes(std::span<const std::uint8_t> bytes,
-                                               MapFormat format);
+                                               MapFormat format, std::string_view source = {});
   /// Parses a stored/transferred map; throws std::invalid_argument when the checksum does not
   /// match the bytes, the format is not "bt"/"ot", or the bytes are malformed.
   [[nodiscard]] static OccupancyMap from_blob(const core::MapBlob& blob);
