@@ -198,14 +198,14 @@ void bad_then_good(Bus& bus, RawPeer& peer, Topic topic,
   const BusStats before = bus.stats();
   fdds::DataWriter* w = peer.writer<PubSubType>(topic);
   ASSERT_TRUE(matched(w)) << dds::topic_name(topic);
-  // Best effort (robot state) may lose a sample: repeat the pair until both were seen.
-  ASSERT_TRUE(inbox.wait_repeating([](const auto& items) { return !items.empty(); },
+  // Best effort (robot state) may lose either sample: repeat the pair until the good one was
+  // handled and the bad one counted.
+  const auto rejected = [&] { return bus.stats().rejected.*counter > before.rejected.*counter; };
+  ASSERT_TRUE(inbox.wait_repeating([&](const auto& items) { return !items.empty() && rejected(); },
                                    [&] {
                                      write(w, bad);
                                      write(w, good);
                                    }))
-      << dds::topic_name(topic);
-  ASSERT_TRUE(eventually([&] { return bus.stats().rejected.*counter > before.rejected.*counter; }))
       << dds::topic_name(topic);
   const BusStats after = bus.stats();
   EXPECT_EQ(after.rejected.total() - before.rejected.total(),
