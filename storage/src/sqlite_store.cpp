@@ -475,7 +475,10 @@ std::optional<PathwayGraph> SqliteStore::pathway_graph(std::string_view map_id,
 
 // ---- tasks --------------------------------------------------------------------------
 
-Result<std::int64_t> SqliteStore::add_task(const NewTask& task, std::string_view actor) {
+namespace {
+
+// Throws std::invalid_argument naming the first bad field of `task`.
+void check_task(const NewTask& task) {
   internal::require_text(task.map_id, "NewTask.map_id");
   internal::require_text(task.name, "NewTask.name");
   static_cast<void>(core::Polygon(task.roi));  // throws std::invalid_argument naming the flaw
@@ -483,6 +486,12 @@ Result<std::int64_t> SqliteStore::add_task(const NewTask& task, std::string_view
     throw std::invalid_argument("NewTask.deviation_threshold must be in (0, 1)");
   }
   if (task.horizon < 1) throw std::invalid_argument("NewTask.horizon must be >= 1");
+}
+
+}  // namespace
+
+Result<std::int64_t> SqliteStore::add_task(const NewTask& task, std::string_view actor) {
+  check_task(task);
   const auto roi = internal::pack_points(task.roi);
   if (auto why = impl_->blob_too_large("task ROI", roi.size())) {
     return refuse<std::int64_t>(Outcome::kTooLarge, *why);
@@ -533,6 +542,41 @@ PageOf<TaskRecord> SqliteStore::tasks(Page page, bool include_deleted) const {
     q.bind(1, include_deleted ? 1 : 0);
     internal::bind_page(q, 2, page);
     return internal::collect<TaskRecord>(q, page, task_row);
+  });
+}
+
+Result<> SqliteStore::update_task(std::int64_t id, const NewTask& task, std::string_view actor) {
+  check_task(task);
+  const auto roi = internal::pack_points(task.roi);
+  if (auto why = impl_->blob_too_large("task ROI", roi.size())) {
+    return refuse(Outcome::kTooLarge, *why);
+  }
+  return impl_->write([&](Connection& c) -> Result<> {
+    if (!Query(c.prepare("SELECT 1 FROM maps WHERE map_id = ?")).bind(1, task.map_id).step()) {
+      return refuse(Outcome::kNotFound, "map " + task.map_id + " not found");
+    }
+    const auto& cam = task.camera;
+    Query q(
+        c.prepare("UPDATE tasks SET map_id = ?, name = ?, roi = ?, alpha_deg = ?, "
+                  "beta_deg = ?, d_view = ?, gamma_h = ?, gamma_v = ?, priority = ?, "
+                  "platform = ?, deviation_threshold = ?, horizon = ?, updated_s = ? "
+                  "WHERE id = ? AND deleted_s IS NULL"));
+    q.bind(1, task.map_id).bind(2, task.name).bind(3, std::span<const std::uint8_t>(roi));
+    q.bind(4, cam.alpha_deg()).bind(5, cam.beta_deg()).bind(6, cam.d_view());
+    q.bind(7, cam.gamma_h()).bind(8, cam.gamma_v()).bind(9, task.priority);
+    if (task.platform) {
+      q.bind(10, static_cast<int>(*task.platform));
+    } else {
+      q.bind(10, std::nullopt);
+    }
+    q.bind(11, task.deviation_threshold).bind(12, task.horizon).bind(13, impl_->now());
+    q.bind(14, id).run();
+    if (c.changes() == 0) {
+      return refuse(Outcome::kNotFound, "task " + std::to_string(id) + " not found");
+    }
+    Query(c.prepare("DELETE FROM view_plans WHERE task_id = ?")).bind(1, id).run();
+    impl_->event(c, actor, "task.edit", "task:" + std::to_string(id), task.name);
+    return {};
   });
 }
 

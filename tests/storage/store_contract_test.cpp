@@ -243,6 +243,32 @@ TEST_P(StoreContract, TasksKeepTheirParametersStatusAndSoftDeletion) {
                std::invalid_argument);
 }
 
+TEST_P(StoreContract, AnEditedTaskKeepsItsIdAndLosesItsViewPlans) {
+  auto& s = store();
+  const auto tasks = test::seed(s, 1);
+  expect_ok(s.put_view_plan(tasks[0], 1, {{core::Vec3(1, 2, 1), 0.5}}), "plan");
+  NewTask t = make_task("mine", "moved", 10);
+  t.priority = 3;
+  t.platform = core::PlatformKind::kGround;
+  expect_ok(s.update_task(tasks[0], t, "ops"), "edit");
+  const auto got = s.task(tasks[0]);
+  ASSERT_TRUE(got);
+  EXPECT_EQ(got->task.name, "moved");
+  EXPECT_EQ(got->task.roi, t.roi);
+  EXPECT_EQ(got->task.priority, 3);
+  EXPECT_EQ(got->task.platform, core::PlatformKind::kGround);
+  EXPECT_FALSE(s.view_plan(tasks[0], 1));
+  EXPECT_EQ(s.update_task(999, t, "ops").outcome, Outcome::kNotFound);
+  EXPECT_EQ(s.update_task(tasks[0], make_task("nowhere", "x", 0), "ops").outcome,
+            Outcome::kNotFound);
+  auto bad = t;
+  bad.horizon = 0;
+  EXPECT_THROW(static_cast<void>(s.update_task(tasks[0], bad, "ops")), std::invalid_argument);
+  EXPECT_EQ(s.task(tasks[0])->task.horizon, t.horizon);
+  expect_ok(s.delete_task(tasks[0], "ops"), "delete");
+  EXPECT_EQ(s.update_task(tasks[0], t, "ops").outcome, Outcome::kNotFound);
+}
+
 TEST_P(StoreContract, ViewPlansArePerTaskAndMapVersion) {
   auto& s = store();
   const auto tasks = test::seed(s, 1);

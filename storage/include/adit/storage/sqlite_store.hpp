@@ -126,6 +126,10 @@ class SqliteStore {
   [[nodiscard]] std::optional<TaskRecord> task(std::int64_t id) const;
   /// Tasks by id; soft-deleted ones only when `include_deleted`.
   [[nodiscard]] PageOf<TaskRecord> tasks(Page page, bool include_deleted = false) const;
+  /// Replaces a task's definition (id, status and history kept) and drops its view plans
+  /// (they were made for the old ROI), in one transaction; kNotFound if the task is absent or
+  /// deleted, or the map is unknown. Throws std::invalid_argument as add_task.
+  Result<> update_task(std::int64_t id, const NewTask& task, std::string_view actor);
   /// Changes a task's status; kNotFound if absent or deleted.
   Result<> set_task_status(std::int64_t id, TaskStatus status, std::string_view actor);
   /// Soft-deletes a task (its history stays); kNotFound if absent or already deleted.
