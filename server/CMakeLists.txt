@@ -4,10 +4,11 @@ add_library(adit_server
   src/dispatch_cli.cpp
   src/dispatcher.cpp
   src/run_report.cpp
+  src/view_planning.cpp
 )
 add_library(adit::server ALIAS adit_server)
 target_include_directories(adit_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(adit_server PUBLIC adit::core adit::wire adit::mapping
+target_link_libraries(adit_server PUBLIC adit::core adit::wire adit::mapping adit::storage
                                   PRIVATE adit::sim adit::cli nlohmann_json::nlohmann_json adit::options)
 
 # adit-dispatch: a thin main over run_dispatch_cli.

@@ -4,6 +4,7 @@
 #include "adit/mapping/occupancy_map.hpp"
 #include "adit/server/dispatcher.hpp"
 #include "adit/server/run_report.hpp"
+#include "adit/server/view_planning.hpp"
 #include "adit/sim/scenario.hpp"
 #include "adit/wire/dds_bus.hpp"
 #include "adit/wire/shutdown_signal.hpp"

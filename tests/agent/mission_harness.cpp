@@ -1,6 +1,7 @@
 #include "mission_harness.hpp"
 
 #include "adit/mapping/occupancy_map.hpp"
+#include "adit/server/view_planning.hpp"
 
 #include <octomap/OcTree.h>
 

@@ -1,9 +1,6 @@
 #pragma once
 
-#include "adit/core/camera.hpp"
 #include "adit/core/mission.hpp"
-#include "adit/core/platform.hpp"
-#include "adit/core/polygon.hpp"
 #include "adit/wire/bus.hpp"
 
 #include <chrono>
@@ -14,10 +11,6 @@
 #include <optional>
 #include <string>
 #include <vector>
-
-namespace adit::mapping {
-class OccupancyMap;
-}
 
 namespace adit::server {
 
@@ -61,15 +54,6 @@ struct SequenceCheck {
   /// Final sample here and nothing missing.
   [[nodiscard]] bool complete() const { return final_received && missing == 0; }
 };
-
-/// The global view plan of an ROI for one platform over M_H, as an assignment (the
-/// server's part of Algorithm 1: GenerateGlobalViewPlan). The ROI's free side and the floor
-/// under it come from `historical`. Throws std::invalid_argument for an invalid ROI or
-/// platform, or when the plan has no pose.
-[[nodiscard]] core::Assignment plan_assignment(const mapping::OccupancyMap& historical,
-                                               const core::Polygon& roi,
-                                               const core::CameraModel& camera,
-                                               const core::PlatformLimits& platform);
 
 /// Stands in for adit-server (until it exists; then a test tool): publishes maps and
 /// assignments over the Bus, keeps each active assignment's lease fresh, sends commands and
