@@ -77,6 +77,27 @@ json manifest(const Scenario& s) {
           {"robots", robots}};
 }
 
+// The scenario as a site for adit-server (server/README.md, "Site folders"): one map, its
+// tasks with the platform each was made for.
+json site(const Scenario& s) {
+  json tasks = json::array();
+  for (const auto& t : s.tasks) {
+    tasks.push_back({{"name", t.name},
+                     {"platform", std::string(core::to_string(t.platform))},
+                     {"priority", 0},
+                     {"roi", to_json(t.roi.vertices())},
+                     {"camera",
+                      {{"alpha_deg", t.camera.alpha_deg()},
+                       {"beta_deg", t.camera.beta_deg()},
+                       {"d_view", t.camera.d_view()},
+                       {"gamma_h", t.camera.gamma_h()},
+                       {"gamma_v", t.camera.gamma_v()}}}});
+  }
+  return {{"format", "adit-site"},
+          {"version", 1},
+          {"maps", json::array({{{"id", s.name}, {"file", kHistoricalMap}, {"tasks", tasks}}})}};
+}
+
 // Typed access to the manifest: every failure names the file and the JSON path.
 class Reader {
  public:
@@ -204,7 +225,16 @@ void write_scenario(Scenario& scenario, const std::filesystem::path& dir) {
   out << internal::manifest(scenario).dump(2) << '\n';
   out.flush();
   if (!out) throw std::runtime_error("cannot write " + (dir / internal::kManifest).string());
+  write_site_json(scenario, dir);
   scenario.historical_map_path = map_path;
+}
+
+void write_site_json(const Scenario& scenario, const std::filesystem::path& dir) {
+  const std::filesystem::path file = dir / "site.json";
+  std::ofstream out(file);
+  out << internal::site(scenario).dump(2) << '\n';
+  out.flush();
+  if (!out) throw std::runtime_error("cannot write " + file.string());
 }
 
 Scenario load_scenario(const std::filesystem::path& dir) {

@@ -70,10 +70,16 @@ struct Scenario {
 [[nodiscard]] std::unique_ptr<octomap::OcTree> build_historical_octree(
     const TriangleMesh& historical, const core::Path& survey, double resolution);
 
-/// Writes `scenario.json`, `historical.obj`, `true.obj` and `historical.bt` (built with
-/// `build_historical_octree`) into `dir` (created if needed) and sets
-/// `scenario.historical_map_path`. Throws std::runtime_error when a file cannot be written.
+/// Writes `scenario.json`, `historical.obj`, `true.obj`, `historical.bt` (built with
+/// `build_historical_octree`) and `site.json` (write_site_json) into `dir` (created if needed)
+/// and sets `scenario.historical_map_path`. Throws std::runtime_error when a file cannot be
+/// written.
 void write_scenario(Scenario& scenario, const std::filesystem::path& dir);
+
+/// Writes `dir/site.json`, the scenario as a site for adit-server (server/README.md, "Site
+/// folders"): map id `scenario.name` from `historical.bt`, every task with its platform and
+/// priority 0. Throws std::runtime_error when the file cannot be written.
+void write_site_json(const Scenario& scenario, const std::filesystem::path& dir);
 
 /// Reads an OctoMap binary file (a scenario's `historical_map_path`) whole, through
 /// mapping::OccupancyMap::from_bytes (every node the header announces is checked before OctoMap
