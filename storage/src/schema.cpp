@@ -222,8 +222,56 @@ CREATE TABLE dropped_views (
 ) WITHOUT ROWID;
 )sql";
 
-constexpr std::array<const char*, SqliteStore::kSchemaVersion> kMigrations{kMigration1, kMigration2,
-                                                                           kMigration3};
+// v4: what adit-server keeps. View plans per platform kind (primary key task, map version,
+// platform; rows stored before v4 were planned for the ground robot the dispatcher served
+// and read as core::PlatformKind::kGround); each robot's last battery and pose and its home
+// (the first pose recorded); recurring missions (schedules, with their task list in
+// schedule_tasks: none means every active task of the map at run time).
+constexpr const char* kMigration4 = R"sql(
+ALTER TABLE view_plans RENAME TO view_plans_v3;
+CREATE TABLE view_plans (
+  task_id INTEGER NOT NULL REFERENCES tasks(id),
+  map_version INTEGER NOT NULL,
+  platform INTEGER NOT NULL,
+  created_s REAL NOT NULL,
+  poses BLOB NOT NULL,
+  PRIMARY KEY (task_id, map_version, platform)
+);
+INSERT INTO view_plans (task_id, map_version, platform, created_s, poses)
+  SELECT task_id, map_version, 0, created_s, poses FROM view_plans_v3;
+DROP TABLE view_plans_v3;
+ALTER TABLE robots ADD COLUMN battery REAL;
+ALTER TABLE robots ADD COLUMN pose_x REAL;
+ALTER TABLE robots ADD COLUMN pose_y REAL;
+ALTER TABLE robots ADD COLUMN pose_z REAL;
+ALTER TABLE robots ADD COLUMN pose_yaw REAL;
+ALTER TABLE robots ADD COLUMN home_x REAL;
+ALTER TABLE robots ADD COLUMN home_y REAL;
+ALTER TABLE robots ADD COLUMN home_z REAL;
+ALTER TABLE robots ADD COLUMN home_yaw REAL;
+CREATE TABLE schedules (
+  id INTEGER PRIMARY KEY,
+  name TEXT NOT NULL,
+  spec TEXT NOT NULL,
+  map_id TEXT NOT NULL REFERENCES maps(map_id),
+  created_by TEXT NOT NULL,
+  enabled INTEGER NOT NULL,
+  next_due_s REAL NOT NULL,
+  last_run_s REAL,
+  last_mission INTEGER REFERENCES missions(id),
+  created_s REAL NOT NULL,
+  deleted_s REAL
+);
+CREATE TABLE schedule_tasks (
+  schedule_id INTEGER NOT NULL REFERENCES schedules(id),
+  position INTEGER NOT NULL,
+  task_id INTEGER NOT NULL REFERENCES tasks(id),
+  PRIMARY KEY (schedule_id, position)
+) WITHOUT ROWID;
+)sql";
+
+constexpr std::array<const char*, SqliteStore::kSchemaVersion> kMigrations{
+    kMigration1, kMigration2, kMigration3, kMigration4};
 
 [[noreturn]] void refuse(StorageErrorKind kind, const std::string& why) {
   throw StorageError(kind, why);

@@ -44,6 +44,13 @@ std::optional<std::int64_t> map_version_id(Connection& c, std::string_view map_i
   return q.int64(0);
 }
 
+void require_platform(core::PlatformKind platform, std::string_view field) {
+  if (platform != core::PlatformKind::kGround && platform != core::PlatformKind::kAerial) {
+    throw std::invalid_argument(std::string(field) + " must be ground or aerial, got " +
+                                std::to_string(static_cast<int>(platform)));
+  }
+}
+
 // Stored bytes must still match the checksum stored with them.
 void verify_checksum(std::span<const std::uint8_t> bytes, std::uint64_t checksum,
                      const std::string& what) {
@@ -98,7 +105,15 @@ TaskRecord task_row(const Query& q) {
 
 constexpr const char* kRobotColumns =
     "robot_id, platform, camera_z_min, camera_z_max, max_speed, max_accel, max_yaw_rate, "
-    "radius, height, sensors, software_version, first_seen_s, last_seen_s";
+    "radius, height, sensors, software_version, first_seen_s, last_seen_s, battery, pose_x, "
+    "pose_y, pose_z, pose_yaw, home_x, home_y, home_z, home_yaw";
+
+// A pose stored in four nullable columns from `first` (x, y, z, yaw); nullopt when unset.
+std::optional<core::ViewPose> pose_columns(const Query& q, int first) {
+  if (q.is_null(first)) return std::nullopt;
+  return core::ViewPose{core::Vec3(q.real(first), q.real(first + 1), q.real(first + 2)),
+                        q.real(first + 3)};
+}
 
 RobotRecord robot_row(const Query& q) {
   RobotRecord r;
@@ -115,6 +130,9 @@ RobotRecord robot_row(const Query& q) {
   r.info.software_version = q.text(10);
   r.first_seen_s = q.real(11);
   r.last_seen_s = q.real(12);
+  r.battery = q.opt_real(13);
+  r.pose = pose_columns(q, 14);
+  r.home = pose_columns(q, 18);
   return r;
 }
 
@@ -570,8 +588,9 @@ Result<> SqliteStore::delete_task(std::int64_t id, std::string_view actor) {
 }
 
 Result<> SqliteStore::put_view_plan(std::int64_t task_id, std::uint64_t map_version,
-                                    const core::PoseSequence& poses) {
+                                    core::PlatformKind platform, const core::PoseSequence& poses) {
   require_version(map_version, "map_version");
+  require_platform(platform, "view plan platform");
   if (poses.empty()) throw std::invalid_argument("view plan poses must not be empty");
   for (const auto& p : poses) {
     core::require_finite(p.position, "view plan position");
@@ -585,27 +604,34 @@ Result<> SqliteStore::put_view_plan(std::int64_t task_id, std::uint64_t map_vers
     if (!Query(c.prepare("SELECT 1 FROM tasks WHERE id = ?")).bind(1, task_id).step()) {
       return refuse(Outcome::kNotFound, "task " + std::to_string(task_id) + " not found");
     }
-    Query(c.prepare("INSERT OR REPLACE INTO view_plans (task_id, map_version, created_s, poses) "
-                    "VALUES (?, ?, ?, ?)"))
+    Query(c.prepare("INSERT OR REPLACE INTO view_plans (task_id, map_version, platform, "
+                    "created_s, poses) VALUES (?, ?, ?, ?, ?)"))
         .bind(1, task_id)
         .bind(2, map_version)
-        .bind(3, impl_->now())
-        .bind(4, std::span<const std::uint8_t>(blob))
+        .bind(3, static_cast<int>(platform))
+        .bind(4, impl_->now())
+        .bind(5, std::span<const std::uint8_t>(blob))
         .run();
-    impl_->event(
-        c, "server", "task.view_plan", "task:" + std::to_string(task_id),
-        std::to_string(poses.size()) + " poses on map version " + std::to_string(map_version));
+    impl_->event(c, "server", "task.view_plan", "task:" + std::to_string(task_id),
+                 std::to_string(poses.size()) + " poses on map version " +
+                     std::to_string(map_version) + " for " +
+                     std::string(core::to_string(platform)));
     return {};
   });
 }
 
 std::optional<ViewPlanRecord> SqliteStore::view_plan(std::int64_t task_id,
-                                                     std::uint64_t map_version) const {
+                                                     std::uint64_t map_version,
+                                                     core::PlatformKind platform) const {
   return impl_->read([&](Connection& c) -> std::optional<ViewPlanRecord> {
     Query q(
-        c.prepare("SELECT created_s, poses FROM view_plans WHERE task_id = ? AND map_version = ?"));
-    if (!q.bind(1, task_id).bind(2, map_version).step()) return std::nullopt;
-    return ViewPlanRecord{task_id, map_version, internal::unpack_poses(q.blob(1)), q.real(0)};
+        c.prepare("SELECT created_s, poses FROM view_plans WHERE task_id = ? AND map_version = ? "
+                  "AND platform = ?"));
+    if (!q.bind(1, task_id).bind(2, map_version).bind(3, static_cast<int>(platform)).step()) {
+      return std::nullopt;
+    }
+    return ViewPlanRecord{task_id, map_version, platform, internal::unpack_poses(q.blob(1)),
+                          q.real(0)};
   });
 }
 
@@ -630,6 +656,46 @@ Result<> SqliteStore::upsert_robot(const core::RobotInfo& info) {
     q.bind(11, info.software_version).bind(12, now).run();
     impl_->event(c, info.robot_id, "robot.announce", "robot:" + info.robot_id,
                  std::string(core::to_string(l.kind)) + ", " + info.software_version);
+    return {};
+  });
+}
+
+Result<> SqliteStore::record_robot_seen(std::string_view robot_id, double battery,
+                                        const core::ViewPose& pose) {
+  internal::require_text(robot_id, "robot_id");
+  if (!(battery >= 0.0 && battery <= 1.0)) {
+    throw std::invalid_argument("robot battery must be a state of charge in [0, 1], got " +
+                                std::to_string(battery));
+  }
+  core::require_finite(pose.position, "robot pose position");
+  core::require_finite(pose.yaw, "robot pose yaw");
+  return impl_->write([&](Connection& c) -> Result<> {
+    bool had_home = false;
+    {
+      Query q(c.prepare("SELECT home_x IS NOT NULL FROM robots WHERE robot_id = ?"));
+      if (!q.bind(1, robot_id).step()) {
+        return refuse(Outcome::kNotFound, "robot " + std::string(robot_id) + " not found");
+      }
+      had_home = q.integer(0) != 0;
+    }
+    const auto& p = pose.position;
+    Query(c.prepare("UPDATE robots SET last_seen_s = ?2, battery = ?3, pose_x = ?4, pose_y = ?5, "
+                    "pose_z = ?6, pose_yaw = ?7, home_x = coalesce(home_x, ?4), "
+                    "home_y = coalesce(home_y, ?5), home_z = coalesce(home_z, ?6), "
+                    "home_yaw = coalesce(home_yaw, ?7) WHERE robot_id = ?1"))
+        .bind(1, robot_id)
+        .bind(2, impl_->now())
+        .bind(3, battery)
+        .bind(4, p.x())
+        .bind(5, p.y())
+        .bind(6, p.z())
+        .bind(7, pose.yaw)
+        .run();
+    if (!had_home) {
+      impl_->event(c, robot_id, "robot.home", "robot:" + std::string(robot_id),
+                   "(" + std::to_string(p.x()) + ", " + std::to_string(p.y()) + ", " +
+                       std::to_string(p.z()) + ")");
+    }
     return {};
   });
 }

@@ -52,7 +52,10 @@ void record_dropping_result(SqliteStore& s, const std::string& assignment_id, st
 
 TEST(Migration, EveryEarlierVersionHasAFixture) {
   for (int v = 1; v < SqliteStore::kSchemaVersion; ++v) {
-    EXPECT_TRUE(std::filesystem::exists(kFixtures / ("v" + std::to_string(v) + ".sql"))) << v;
+    // Built by appending: GCC 12 warns falsely (-Wrestrict) on "v" + to_string(v) here.
+    std::string name = "v";
+    name.append(std::to_string(v)).append(".sql");
+    EXPECT_TRUE(std::filesystem::exists(kFixtures / name)) << v;
   }
 }
 
@@ -73,7 +76,7 @@ TEST(Migration, FromV1KeepsEveryRecordAndIndexesOldProgressSpatially) {
     EXPECT_EQ(task->task.priority, 3);
     EXPECT_EQ(s.map_blob("mine", 1)->bytes, (std::vector<std::uint8_t>{1, 2, 3, 4}));
     EXPECT_EQ(s.pathway_graph("mine", 1, core::PlatformKind::kGround)->bytes.size(), 2U);
-    EXPECT_EQ(s.view_plan(1, 1)->poses.size(), 2U);
+    EXPECT_EQ(s.view_plan(1, 1, core::PlatformKind::kGround)->poses.size(), 2U);
     EXPECT_EQ(s.mission(1)->status, MissionStatus::kCompleted);
     const auto runs = s.task_runs(1, {});
     ASSERT_EQ(runs.items.size(), 1U);
@@ -143,6 +146,85 @@ TEST(Migration, FromV2KeepsEveryRecordAndAddsDroppedViews) {
   const auto fresh = dir / "fresh.db";
   { SqliteStore s(fresh); }
   EXPECT_EQ(test::schema_of(path), test::schema_of(fresh));
+}
+
+TEST(Migration, FromV3KeepsEveryRecordWithViewPlansAsGroundAndAddsRobotStateAndSchedules) {
+  adit::test::TempDir dir;
+  const auto path = dir / "v3.db";
+  test::exec_sql(path, test::read_text(kFixtures / "v3.sql"));
+  ASSERT_EQ(test::query_int(path, "PRAGMA user_version"), 3);
+  {
+    SqliteStore s(path);
+    EXPECT_EQ(s.schema_version(), SqliteStore::kSchemaVersion);
+    EXPECT_EQ(s.integrity_check(), "ok");
+    // Both v3 view plans read as ground plans with their poses and times; none is aerial.
+    const auto v1 = s.view_plan(1, 1, core::PlatformKind::kGround);
+    ASSERT_TRUE(v1);
+    EXPECT_EQ(v1->platform, core::PlatformKind::kGround);
+    ASSERT_EQ(v1->poses.size(), 2U);
+    EXPECT_EQ(v1->poses[1].position, core::Vec3(2, 2, 1));
+    EXPECT_DOUBLE_EQ(v1->poses[1].yaw, -1.0);
+    EXPECT_DOUBLE_EQ(v1->created_s, 103.0);
+    const auto v2 = s.view_plan(1, 2, core::PlatformKind::kGround);
+    ASSERT_TRUE(v2);
+    ASSERT_EQ(v2->poses.size(), 1U);
+    EXPECT_EQ(v2->poses[0].position, core::Vec3(3, 2, 2));
+    EXPECT_FALSE(s.view_plan(1, 1, core::PlatformKind::kAerial));
+    EXPECT_EQ(test::query_int(path, "SELECT count(*) FROM view_plans"), 2);
+    // v3 records are all there.
+    const auto runs = s.task_runs(1, {});
+    ASSERT_EQ(runs.items.size(), 2U);
+    ASSERT_TRUE(runs.items[1].result);
+    ASSERT_EQ(runs.items[1].result->dropped.size(), 1U);
+    EXPECT_EQ(runs.items[1].result->dropped[0].plan_index, 5U);
+    EXPECT_EQ(runs.items[1].result->dropped[0].reason, core::DropReason::kUnreachable);
+    EXPECT_EQ(s.assignment_progress("a-1", {}).items[2].views_dropped, 1U);
+    EXPECT_EQ(s.views_in(SpatialQuery::in_box({{2.5, 0, 0}, {4.5, 5, 5}}, 0, 1e9), {}).items.size(),
+              2U);
+    // The robot has no state yet; the first one seen becomes its home.
+    const auto robot = s.robot("spot-1");
+    ASSERT_TRUE(robot);
+    EXPECT_DOUBLE_EQ(robot->last_seen_s, 104.0);
+    EXPECT_FALSE(robot->battery);
+    EXPECT_FALSE(robot->pose);
+    EXPECT_FALSE(robot->home);
+    test::expect_ok(s.record_robot_seen("spot-1", 0.8, {core::Vec3(1, 2, 0), 0.5}), "seen");
+    EXPECT_EQ(s.robot("spot-1")->home->position, core::Vec3(1, 2, 0));
+    // An aerial plan sits beside the ground one.
+    test::expect_ok(s.put_view_plan(1, 1, core::PlatformKind::kAerial, {{core::Vec3(0, 0, 3), 0}}),
+                    "aerial plan");
+    EXPECT_EQ(s.view_plan(1, 1, core::PlatformKind::kGround)->poses.size(), 2U);
+    EXPECT_EQ(s.view_plan(1, 1, core::PlatformKind::kAerial)->poses.size(), 1U);
+  }
+  const auto fresh = dir / "fresh.db";
+  { SqliteStore s(fresh); }
+  EXPECT_EQ(test::schema_of(path), test::schema_of(fresh));
+}
+
+TEST(Migration, AFailingMigrationFromV3LeavesItAtV3WithItsViewPlans) {
+  adit::test::TempDir dir;
+  const auto path = dir / "v3.db";
+  // An object that migration 4 would create already exists: the migration fails after it
+  // moved the view plans aside and built their new table.
+  test::exec_sql(path, test::read_text(kFixtures / "v3.sql") + "CREATE TABLE schedules (x);");
+  try {
+    SqliteStore s(path);
+    ADD_FAILURE() << "migration should have failed";
+  } catch (const StorageError& e) {
+    EXPECT_NE(std::string(e.what()).find("schedules"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(test::query_int(path, "PRAGMA user_version"), 3);
+  EXPECT_EQ(test::query_int(path, "SELECT count(*) FROM view_plans"), 2);
+  EXPECT_EQ(test::query_int(path,
+                            "SELECT count(*) FROM pragma_table_info('view_plans') WHERE name = "
+                            "'platform'"),
+            0);
+  EXPECT_EQ(
+      test::query_int(path, "SELECT count(*) FROM sqlite_master WHERE name = 'view_plans_v3'"), 0);
+  EXPECT_EQ(test::query_int(path,
+                            "SELECT count(*) FROM pragma_table_info('robots') WHERE name = "
+                            "'battery'"),
+            0);
 }
 
 TEST(Migration, AFailingMigrationFromV2LeavesItAtV2) {

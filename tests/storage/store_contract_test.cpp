@@ -243,19 +243,37 @@ TEST_P(StoreContract, TasksKeepTheirParametersStatusAndSoftDeletion) {
                std::invalid_argument);
 }
 
-TEST_P(StoreContract, ViewPlansArePerTaskAndMapVersion) {
+TEST_P(StoreContract, ViewPlansArePerTaskMapVersionAndPlatform) {
   auto& s = store();
   const auto tasks = test::seed(s, 1);
+  const auto ground = core::PlatformKind::kGround;
+  const auto aerial = core::PlatformKind::kAerial;
   const core::PoseSequence plan{{core::Vec3(1, 2, 1), 0.5}, {core::Vec3(2, 2, 1), -3.0}};
-  expect_ok(s.put_view_plan(tasks[0], 1, plan), "plan");
-  const auto got = s.view_plan(tasks[0], 1);
+  const core::PoseSequence high{{core::Vec3(1, 2, 4), 0.0}};
+  expect_ok(s.put_view_plan(tasks[0], 1, ground, plan), "plan");
+  expect_ok(s.put_view_plan(tasks[0], 1, aerial, high), "aerial plan");
+  const auto got = s.view_plan(tasks[0], 1, ground);
   ASSERT_TRUE(got);
+  EXPECT_EQ(got->platform, ground);
   ASSERT_EQ(got->poses.size(), 2U);
   EXPECT_EQ(got->poses[1].position, core::Vec3(2, 2, 1));
   EXPECT_DOUBLE_EQ(got->poses[1].yaw, -3.0);
-  EXPECT_FALSE(s.view_plan(tasks[0], 2));
-  EXPECT_EQ(s.put_view_plan(999, 1, plan).outcome, Outcome::kNotFound);
-  EXPECT_THROW(static_cast<void>(s.put_view_plan(tasks[0], 1, {})), std::invalid_argument);
+  const auto up = s.view_plan(tasks[0], 1, aerial);
+  ASSERT_TRUE(up);
+  EXPECT_EQ(up->platform, aerial);
+  ASSERT_EQ(up->poses.size(), 1U);
+  EXPECT_EQ(up->poses[0].position, core::Vec3(1, 2, 4));
+  // Replacing one platform's plan leaves the other's.
+  expect_ok(s.put_view_plan(tasks[0], 1, aerial, plan), "replace aerial");
+  EXPECT_EQ(s.view_plan(tasks[0], 1, aerial)->poses.size(), 2U);
+  EXPECT_EQ(s.view_plan(tasks[0], 1, ground)->poses[0].position, core::Vec3(1, 2, 1));
+  EXPECT_FALSE(s.view_plan(tasks[0], 2, ground));
+  EXPECT_EQ(s.put_view_plan(999, 1, ground, plan).outcome, Outcome::kNotFound);
+  EXPECT_FALSE(s.view_plan(999, 1, ground));
+  EXPECT_THROW(static_cast<void>(s.put_view_plan(tasks[0], 1, ground, {})), std::invalid_argument);
+  EXPECT_THROW(
+      static_cast<void>(s.put_view_plan(tasks[0], 1, static_cast<core::PlatformKind>(7), plan)),
+      std::invalid_argument);
 }
 
 TEST_P(StoreContract, RobotsAreUpsertedKeepingFirstSeen) {
@@ -275,6 +293,57 @@ TEST_P(StoreContract, RobotsAreUpsertedKeepingFirstSeen) {
   EXPECT_FALSE(s.robot("nobody"));
   r.limits.max_speed = -1;
   EXPECT_THROW(static_cast<void>(s.upsert_robot(r)), std::invalid_argument);
+}
+
+TEST_P(StoreContract, RobotStateKeepsTheLastBatteryAndPoseAndTheFirstPoseAsHome) {
+  auto& s = store();
+  core::RobotInfo r;
+  r.robot_id = "spot-1";
+  expect_ok(s.upsert_robot(r), "announce");
+  const auto announced = s.robot("spot-1");
+  ASSERT_TRUE(announced);
+  EXPECT_FALSE(announced->battery);
+  EXPECT_FALSE(announced->pose);
+  EXPECT_FALSE(announced->home);
+
+  expect_ok(s.record_robot_seen("spot-1", 0.9, {core::Vec3(1, 2, 0.5), 0.25}), "first");
+  expect_ok(s.record_robot_seen("spot-1", 0.4, {core::Vec3(30, -4, 0.5), -1.0}), "second");
+  const auto got = s.robot("spot-1");
+  ASSERT_TRUE(got && got->battery && got->pose && got->home);
+  EXPECT_DOUBLE_EQ(*got->battery, 0.4);
+  EXPECT_EQ(got->pose->position, core::Vec3(30, -4, 0.5));
+  EXPECT_DOUBLE_EQ(got->pose->yaw, -1.0);
+  EXPECT_EQ(got->home->position, core::Vec3(1, 2, 0.5));
+  EXPECT_DOUBLE_EQ(got->home->yaw, 0.25);
+  EXPECT_GT(got->last_seen_s, announced->last_seen_s);
+  // A new announcement keeps the state and the home.
+  expect_ok(s.upsert_robot(r), "again");
+  EXPECT_EQ(s.robot("spot-1")->home->position, core::Vec3(1, 2, 0.5));
+  EXPECT_DOUBLE_EQ(*s.robot("spot-1")->battery, 0.4);
+  EXPECT_EQ(s.robots({}).items[0].pose->position, core::Vec3(30, -4, 0.5));
+
+  const auto ghost = s.record_robot_seen("ghost", 0.5, {});
+  EXPECT_EQ(ghost.outcome, Outcome::kNotFound);
+  EXPECT_NE(ghost.reason.find("ghost"), std::string::npos) << ghost.reason;
+  EXPECT_FALSE(s.robot("ghost"));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const double battery : {-0.1, 1.5, nan}) {
+    EXPECT_THROW(static_cast<void>(s.record_robot_seen("spot-1", battery, {})),
+                 std::invalid_argument)
+        << battery;
+  }
+  EXPECT_THROW(static_cast<void>(s.record_robot_seen("spot-1", 0.5, {core::Vec3(nan, 0, 0), 0})),
+               std::invalid_argument);
+  EXPECT_THROW(static_cast<void>(s.record_robot_seen("spot-1", 0.5, {core::Vec3::Zero(), nan})),
+               std::invalid_argument);
+  EXPECT_DOUBLE_EQ(*s.robot("spot-1")->battery, 0.4) << "nothing stored by bad input";
+  // Only the home is an audit event (the rest runs at presence rate).
+  std::size_t homes = 0;
+  for (const auto& e : s.events(0, 1e12, {0, 1000}).items) {
+    EXPECT_NE(e.action, "robot.seen");
+    if (e.action == "robot.home") ++homes;
+  }
+  EXPECT_EQ(homes, 1U);
 }
 
 TEST_P(StoreContract, MissionsAreQueriedByTimeRangeAndStatusWithStablePaging) {

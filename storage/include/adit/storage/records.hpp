@@ -139,21 +139,25 @@ struct TaskRecord {
   double updated_s{0.0};
 };
 
-/// A global view plan of a task computed on one map version.
+/// A global view plan of a task computed on one map version for one platform kind.
 struct ViewPlanRecord {
   std::int64_t task_id{0};
   std::uint64_t map_version{0};
+  core::PlatformKind platform{core::PlatformKind::kGround};
   core::PoseSequence poses;
   double created_s{0.0};
 };
 
 // ---- robots, missions, assignments ------------------------------------------------------
 
-/// A robot as last announced, with when it was first and last seen.
+/// A robot as last announced, with when it was first and last seen and its last state.
 struct RobotRecord {
   core::RobotInfo info;
   double first_seen_s{0.0};
   double last_seen_s{0.0};
+  std::optional<double> battery;       ///< last state of charge, [0, 1]; nullopt: never seen
+  std::optional<core::ViewPose> pose;  ///< last pose seen; nullopt: never seen
+  std::optional<core::ViewPose> home;  ///< the first pose ever recorded, kept
 };
 
 /// Lifecycle of a mission.

@@ -63,7 +63,7 @@ struct StoreOptions {
 class SqliteStore {
  public:
   /// Schema version this binary writes (PRAGMA user_version).
-  static constexpr int kSchemaVersion = 3;
+  static constexpr int kSchemaVersion = 4;
 
   /// Opens or creates the database, checks its integrity and upgrades an older schema
   /// (each migration one transaction). Throws StorageError: kCorrupt when the file is not a
@@ -130,19 +130,27 @@ class SqliteStore {
   Result<> set_task_status(std::int64_t id, TaskStatus status, std::string_view actor);
   /// Soft-deletes a task (its history stays); kNotFound if absent or already deleted.
   Result<> delete_task(std::int64_t id, std::string_view actor);
-  /// Stores (or replaces) the global view plan of a task on a map version; kNotFound for an
-  /// unknown task. Throws std::invalid_argument on an empty or non-finite plan.
+  /// Stores (or replaces) the global view plan of a task on a map version for a platform
+  /// kind; kNotFound for an unknown task. Throws std::invalid_argument on an empty or
+  /// non-finite plan.
   Result<> put_view_plan(std::int64_t task_id, std::uint64_t map_version,
-                         const core::PoseSequence& poses);
-  /// The global view plan of a task on a map version.
+                         core::PlatformKind platform, const core::PoseSequence& poses);
+  /// The global view plan of a task on a map version for a platform kind.
   [[nodiscard]] std::optional<ViewPlanRecord> view_plan(std::int64_t task_id,
-                                                        std::uint64_t map_version) const;
+                                                        std::uint64_t map_version,
+                                                        core::PlatformKind platform) const;
 
   // ---- robots -------------------------------------------------------------------------
 
   /// Inserts or updates a robot from its announcement (last_seen_s = now). Throws
   /// std::invalid_argument on an empty id or invalid limits.
   Result<> upsert_robot(const core::RobotInfo& info);
+  /// Records a robot's last state: last_seen_s = now, its battery (state of charge, [0, 1])
+  /// and pose, and its home when none is stored yet (the first pose ever recorded, kept).
+  /// kNotFound for a robot never announced. No audit event but when the home is set (this
+  /// runs at presence rate). Throws std::invalid_argument on a battery outside [0, 1] or a
+  /// non-finite pose.
+  Result<> record_robot_seen(std::string_view robot_id, double battery, const core::ViewPose& pose);
   /// A robot.
   [[nodiscard]] std::optional<RobotRecord> robot(std::string_view robot_id) const;
   /// Robots by id.
@@ -193,8 +201,9 @@ class SqliteStore {
 
   // ---- audit log ----------------------------------------------------------------------
 
-  /// Appends an event (every other write of this class but append_progress appends its
-  /// own); returns its id. Throws std::invalid_argument on an empty actor or action.
+  /// Appends an event (every other write of this class but append_progress and
+  /// record_robot_seen appends its own); returns its id. Throws std::invalid_argument on an empty
+  /// actor or action.
   std::int64_t append_event(std::string_view actor, std::string_view action,
                             std::string_view subject, std::string_view detail);
   /// Events in [from_s, to_s], oldest first.
