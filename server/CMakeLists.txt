@@ -4,6 +4,7 @@ add_library(adit_server
   src/dispatch_cli.cpp
   src/dispatcher.cpp
   src/run_report.cpp
+  src/site.cpp
   src/view_planning.cpp
 )
 add_library(adit::server ALIAS adit_server)

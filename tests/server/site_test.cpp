@@ -1,0 +1,488 @@
+// The Site: map import (versions, graphs per platform, change), observed maps, tasks with view
+// plans per platform (validated, re-planned per map version, edited, soft-deleted), restart,
+// site folders (a generated scenario's site.json) and a real OctoMap file.
+
+#include "adit/server/site.hpp"
+
+#include "adit/core/checksum.hpp"
+#include "adit/mapping/map_import.hpp"
+#include "adit/server/view_planning.hpp"
+#include "adit/sim/scenario.hpp"
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <fstream>
+#include <map>
+#include <set>
+#include <stdexcept>
+#include <string>
+
+namespace adit::server {
+namespace {
+
+namespace fs = std::filesystem;
+using core::PlatformKind;
+using core::Vec3;
+using storage::Outcome;
+
+constexpr double kRes = 0.4;  // coarse: the graphs' build time grows with the voxels
+
+// A straight drift along x (0..12 m, 4 m wide, 3 m high): rock floor, walls and roof
+// occupied, the inside free; `blocked` adds a rock slab across part of it at x 9..10.
+mapping::OccupancyMap drift(bool blocked) {
+  mapping::OccupancyMap map(kRes);
+  using mapping::Box;
+  using mapping::Occupancy;
+  map.set_box(Box{Vec3(-0.3, -2.3, -0.3), Vec3(12.3, 2.3, 3.3)}, Occupancy::kOccupied);
+  map.set_box(Box{Vec3(0.1, -1.9, 0.1), Vec3(11.9, 1.9, 2.9)}, Occupancy::kFree);
+  if (blocked) map.set_box(Box{Vec3(9.1, -1.9, 0.1), Vec3(9.9, 0.5, 2.9)}, Occupancy::kOccupied);
+  return map;
+}
+
+fs::path write_bt(const fs::path& file, const mapping::OccupancyMap& map) {
+  const auto bytes = map.to_bytes();
+  std::ofstream out(file, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
+  out.close();
+  if (!out) throw std::runtime_error("cannot write " + file.string());
+  return file;
+}
+
+// A 3 x 1.5 m patch of the north wall (y = 1.9), seen from the drift (normal toward -y).
+TaskDefinition wall_task(const std::string& map_id, double x0 = 4.0) {
+  TaskDefinition t;
+  t.map_id = map_id;
+  t.name = "north wall at " + std::to_string(x0);
+  t.roi = {Vec3(x0, 1.9, 0.5), Vec3(x0, 1.9, 2.0), Vec3(x0 + 3, 1.9, 2.0), Vec3(x0 + 3, 1.9, 0.5)};
+  return t;
+}
+
+// Same poses, exactly (stored plans round-trip bit for bit).
+bool same(const core::PoseSequence& a, const core::PoseSequence& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i].position != b[i].position || a[i].yaw != b[i].yaw) return false;
+  }
+  return true;
+}
+
+// Rows of every table of the database file (read behind the store, on its own connection).
+std::map<std::string, long long> row_counts(const fs::path& db_file) {
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(db_file.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    sqlite3_close(db);
+    throw std::runtime_error("cannot open " + db_file.string());
+  }
+  const auto query = [&](const std::string& sql, auto&& row) {
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr) != SQLITE_OK) {
+      throw std::runtime_error(sqlite3_errmsg(db));
+    }
+    int rc = 0;
+    while ((rc = sqlite3_step(st)) == SQLITE_ROW) row(st);
+    sqlite3_finalize(st);
+    if (rc != SQLITE_DONE) throw std::runtime_error(sqlite3_errmsg(db));
+  };
+  std::vector<std::string> tables;
+  query("SELECT name FROM sqlite_master WHERE type = 'table'", [&](sqlite3_stmt* st) {
+    tables.emplace_back(reinterpret_cast<const char*>(sqlite3_column_text(st, 0)));
+  });
+  std::map<std::string, long long> counts;
+  for (const auto& t : tables) {
+    query("SELECT count(*) FROM \"" + t + "\"",
+          [&](sqlite3_stmt* st) { counts[t] = sqlite3_column_int64(st, 0); });
+  }
+  sqlite3_close(db);
+  return counts;
+}
+
+class SiteTest : public ::testing::Test {
+ protected:
+  test::TempDir dir;
+  fs::path db_file = dir / "site.db";
+  storage::SqliteStore store{db_file};
+  fs::path v1 = write_bt(dir / "drift-v1.bt", drift(false));
+  fs::path v2 = write_bt(dir / "drift-v2.bt", drift(true));
+};
+
+TEST_F(SiteTest, ImportStoresVersionsGraphsPerPlatformAndTheChangeAndReplansTasks) {
+  Site site(store, {});
+  EXPECT_EQ(site.current_map("drift"), nullptr);
+  const auto r1 = site.import_map(v1, "drift", "ops");
+  ASSERT_TRUE(r1.ok()) << r1.reason;
+  EXPECT_EQ(r1.value.version, 1U);
+  EXPECT_EQ(r1.value.format, "bt");
+  EXPECT_DOUBLE_EQ(r1.value.resolution, kRes);
+  EXPECT_EQ(r1.value.provenance.imported_file, v1.string());
+  EXPECT_FALSE(r1.value.provenance.mission);
+  const auto m1 = site.current_map("drift");
+  ASSERT_NE(m1, nullptr);
+  EXPECT_EQ(m1->info().version, 1U);
+  EXPECT_EQ(m1->blob().checksum, m1->map().checksum());
+  for (const auto kind : {PlatformKind::kGround, PlatformKind::kAerial}) {
+    EXPECT_EQ(m1->checker(kind).platform().kind, kind);
+    EXPECT_GT(m1->graph(kind).node_count(), 3U) << core::to_string(kind);
+    // Stored, and bound to this map's checksum: it loads over a checker of this version.
+    const auto g = store.pathway_graph("drift", 1, kind);
+    ASSERT_TRUE(g) << core::to_string(kind);
+    EXPECT_EQ(g->bytes, m1->graph(kind).to_bytes());
+    EXPECT_NO_THROW(
+        static_cast<void>(mapping::PathwayGraph::from_bytes(g->bytes, m1->checker(kind))));
+  }
+  // Ground: the drift floor joins its two ends.
+  const auto d = m1->graph(PlatformKind::kGround)
+                     .distances_from(Vec3(1, -1, 0.2), std::vector{Vec3(11, -1, 0.2)});
+  ASSERT_TRUE(d[0]);
+  EXPECT_NEAR(*d[0], 10.0, 1.0);
+
+  const auto task = site.add_task(wall_task("drift"), "ops");
+  ASSERT_TRUE(task.ok()) << task.reason;
+  const auto ground = site.view_plan(task.value, PlatformKind::kGround);
+  const auto aerial = site.view_plan(task.value, PlatformKind::kAerial);
+  ASSERT_TRUE(ground && aerial);
+  EXPECT_FALSE(ground->empty());
+  EXPECT_TRUE(same(*ground, store.view_plan(task.value, 1, PlatformKind::kGround)->poses));
+  // The poses face the wall from the drift.
+  for (const auto& p : *ground) EXPECT_LT(p.position.y(), 1.5);
+
+  const auto r2 = site.import_map(v2, "drift", "ops");
+  ASSERT_TRUE(r2.ok()) << r2.reason;
+  EXPECT_EQ(r2.value.version, 2U);
+  EXPECT_EQ(site.current_map("drift")->info().version, 2U);
+  EXPECT_EQ(m1->info().version, 1U) << "a mission keeps the version it started on";
+  const auto change = store.map_change("drift", 1, 2);
+  ASSERT_TRUE(change);
+  EXPECT_EQ(change->added, 2U * 6U * 7U);  // the slab's voxels
+  EXPECT_EQ(change->removed, 0U);
+  ASSERT_FALSE(change->regions.empty());
+  EXPECT_NEAR(change->regions[0].min.x(), 9.0, 0.3);
+  EXPECT_TRUE(store.pathway_graph("drift", 2, PlatformKind::kAerial));
+  // Re-planned on version 2, for both platforms.
+  EXPECT_TRUE(store.view_plan(task.value, 2, PlatformKind::kGround));
+  EXPECT_TRUE(store.view_plan(task.value, 2, PlatformKind::kAerial));
+  // The slab cuts the floor: the ground graph no longer joins the ends the short way.
+  const auto d2 = site.current_map("drift")
+                      ->graph(PlatformKind::kGround)
+                      .distances_from(Vec3(1, -1, 0.2), std::vector{Vec3(11, -1, 0.2)});
+  ASSERT_TRUE(d2[0]);
+  EXPECT_GT(*d2[0], *d[0] + 0.5);
+}
+
+TEST_F(SiteTest, AFileThatFailsToImportIsNamedAndStoresNothing) {
+  Site site(store, {});
+  ASSERT_TRUE(site.import_map(v1, "drift", "ops").ok());
+  ASSERT_TRUE(site.add_task(wall_task("drift"), "ops").ok());
+  const auto before = row_counts(db_file);
+  ASSERT_GT(before.at("events"), 0);
+
+  const fs::path garbage = dir / "garbage.bt";
+  {
+    std::ofstream out(garbage);
+    out << "# Octomap OcTree binary file\nid OcTree\nsize 99\nres 0.1\ndata\nxx";
+  }
+  test::expect_invalid([&] { static_cast<void>(site.import_map(garbage, "drift", "ops")); },
+                       "garbage.bt");
+  std::vector<std::uint8_t> bt = drift(false).to_bytes();
+  bt.resize(bt.size() / 2);
+  const fs::path truncated = dir / "truncated.bt";
+  std::ofstream(truncated, std::ios::binary)
+      .write(reinterpret_cast<const char*>(bt.data()), static_cast<std::streamsize>(bt.size()));
+  test::expect_invalid([&] { static_cast<void>(site.import_map(truncated, "drift", "ops")); },
+                       "truncated.bt");
+  const fs::path text = dir / "map.txt";
+  std::ofstream(text) << "1 2 3\n";
+  test::expect_invalid([&] { static_cast<void>(site.import_map(text, "drift", "ops")); }, "pcd");
+  test::expect_invalid(
+      [&] { static_cast<void>(site.import_map(dir / "absent.pcd", "drift", "ops")); },
+      "absent.pcd");
+  const fs::path cloud = dir / "bad.pcd";
+  std::ofstream(cloud) << "VERSION 0.7\nFIELDS x y z\n";
+  test::expect_invalid([&] { static_cast<void>(site.import_map(cloud, "drift", "ops")); },
+                       "bad.pcd");
+  test::expect_invalid([&] { static_cast<void>(site.import_map(v1, "", "ops")); }, "map id");
+  test::expect_invalid(
+      [&] {
+        static_cast<void>(
+            site.import_map(v1, core::observed_map_id({"drift", "spot", "a1"}), "ops"));
+      },
+      "observed");
+  EXPECT_EQ(row_counts(db_file), before);
+  EXPECT_EQ(site.current_map("drift")->info().version, 1U);
+}
+
+TEST_F(SiteTest, TasksAreValidatedAndPlannedPerAllowedPlatform) {
+  Site site(store, {});
+  ASSERT_TRUE(site.import_map(v1, "drift", "ops").ok());
+  const auto before = row_counts(db_file);
+
+  auto bad = wall_task("drift");
+  bad.roi = {Vec3(0, 1.9, 0), Vec3(1, 1.9, 0), Vec3(2, 1.9, 0)};
+  test::expect_invalid([&] { static_cast<void>(site.add_task(bad, "ops")); }, "roi");
+  bad = wall_task("drift");
+  bad.roi.resize(2);
+  test::expect_invalid([&] { static_cast<void>(site.add_task(bad, "ops")); }, "roi");
+  bad = wall_task("drift");
+  bad.deviation_threshold = 1.0;
+  test::expect_invalid([&] { static_cast<void>(site.add_task(bad, "ops")); },
+                       "deviation_threshold");
+  bad = wall_task("drift");
+  bad.horizon = 0;
+  test::expect_invalid([&] { static_cast<void>(site.add_task(bad, "ops")); }, "horizon");
+  bad = wall_task("drift");
+  bad.name.clear();
+  test::expect_invalid([&] { static_cast<void>(site.add_task(bad, "ops")); }, "name");
+  test::expect_invalid([] { static_cast<void>(core::CameraModel(200, 45, 2, 0.6, 0.6)); }, "alpha");
+
+  const auto unknown = site.add_task(wall_task("elsewhere"), "ops");
+  EXPECT_EQ(unknown.outcome, Outcome::kNotFound);
+  EXPECT_NE(unknown.reason.find("elsewhere"), std::string::npos) << unknown.reason;
+  // An ROI out in unknown space has no free side: refused with the platforms tried.
+  auto lost = wall_task("drift", 40.0);
+  const auto refused = site.add_task(lost, "ops");
+  EXPECT_EQ(refused.outcome, Outcome::kConflict);
+  EXPECT_NE(refused.reason.find("ground"), std::string::npos) << refused.reason;
+  EXPECT_NE(refused.reason.find("aerial"), std::string::npos) << refused.reason;
+  EXPECT_EQ(row_counts(db_file), before) << "nothing stored for refused tasks";
+
+  auto aerial_only = wall_task("drift");
+  aerial_only.platform = PlatformKind::kAerial;
+  const auto id = site.add_task(aerial_only, "ops");
+  ASSERT_TRUE(id.ok()) << id.reason;
+  EXPECT_TRUE(site.view_plan(id.value, PlatformKind::kAerial));
+  EXPECT_FALSE(site.view_plan(id.value, PlatformKind::kGround));
+  EXPECT_FALSE(store.view_plan(id.value, 1, PlatformKind::kGround)) << "not planned for ground";
+  const auto stored = store.task(id.value);
+  ASSERT_TRUE(stored);
+  EXPECT_EQ(stored->task.platform, PlatformKind::kAerial);
+  EXPECT_EQ(stored->task.roi, aerial_only.roi);
+}
+
+TEST_F(SiteTest, EditReplansAndDeleteHidesThePlans) {
+  Site site(store, {});
+  ASSERT_TRUE(site.import_map(v1, "drift", "ops").ok());
+  const auto id = site.add_task(wall_task("drift", 2.0), "ops");
+  ASSERT_TRUE(id.ok()) << id.reason;
+  const auto first = site.view_plan(id.value, PlatformKind::kGround);
+  ASSERT_TRUE(first);
+
+  auto moved = wall_task("drift", 7.0);
+  moved.platform = PlatformKind::kGround;
+  moved.priority = 5;
+  ASSERT_TRUE(site.edit_task(id.value, moved, "ops").ok());
+  const auto second = site.view_plan(id.value, PlatformKind::kGround);
+  ASSERT_TRUE(second);
+  EXPECT_GT(second->front().position.x(), first->front().position.x() + 4.0);
+  EXPECT_FALSE(site.view_plan(id.value, PlatformKind::kAerial));
+  EXPECT_FALSE(store.view_plan(id.value, 1, PlatformKind::kAerial)) << "the old plan was dropped";
+  EXPECT_EQ(store.task(id.value)->task.priority, 5);
+
+  // A bad or unplannable edit changes nothing.
+  const auto before = row_counts(db_file);
+  auto bad = moved;
+  bad.horizon = 0;
+  test::expect_invalid([&] { static_cast<void>(site.edit_task(id.value, bad, "ops")); }, "horizon");
+  EXPECT_EQ(site.edit_task(id.value, wall_task("drift", 40.0), "ops").outcome, Outcome::kConflict);
+  EXPECT_EQ(site.edit_task(999, moved, "ops").outcome, Outcome::kNotFound);
+  EXPECT_EQ(row_counts(db_file), before);
+  EXPECT_TRUE(same(*site.view_plan(id.value, PlatformKind::kGround), *second));
+
+  ASSERT_TRUE(site.delete_task(id.value, "ops").ok());
+  EXPECT_FALSE(site.view_plan(id.value, PlatformKind::kGround));
+  EXPECT_TRUE(store.task(id.value)->deleted_s) << "soft: the record stays";
+  EXPECT_EQ(site.delete_task(id.value, "ops").outcome, Outcome::kNotFound);
+  EXPECT_EQ(site.edit_task(id.value, moved, "ops").outcome, Outcome::kNotFound);
+  // A deleted task is not re-planned on the next version.
+  ASSERT_TRUE(site.import_map(v2, "drift", "ops").ok());
+  EXPECT_FALSE(store.view_plan(id.value, 2, PlatformKind::kGround));
+}
+
+TEST_F(SiteTest, ARestartLoadsTheLatestVersionAndRebuildsAGraphThatDoesNotLoad) {
+  std::int64_t task = 0;
+  std::vector<std::uint8_t> aerial;
+  {
+    Site site(store, {});
+    ASSERT_TRUE(site.import_map(v1, "drift", "ops").ok());
+    ASSERT_TRUE(site.import_map(v2, "drift", "ops").ok());
+    const auto r = site.add_task(wall_task("drift"), "ops");
+    ASSERT_TRUE(r.ok()) << r.reason;
+    task = r.value;
+    aerial = site.current_map("drift")->graph(PlatformKind::kAerial).to_bytes();
+  }
+  // Version 2's ground graph replaced by version 1's (bytes for another map checksum).
+  auto wrong = store.pathway_graph("drift", 1, PlatformKind::kGround);
+  ASSERT_TRUE(wrong);
+  wrong->map_version = 2;
+  ASSERT_TRUE(store.put_pathway_graph(*wrong).ok());
+
+  const Site site(store, {});
+  const auto m = site.current_map("drift");
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(m->info().version, 2U);
+  EXPECT_EQ(m->graph(PlatformKind::kAerial).to_bytes(), aerial) << "loaded as stored";
+  const auto ground = store.pathway_graph("drift", 2, PlatformKind::kGround);
+  ASSERT_TRUE(ground);
+  EXPECT_NE(ground->bytes, wrong->bytes) << "rebuilt and stored";
+  EXPECT_EQ(ground->bytes, m->graph(PlatformKind::kGround).to_bytes());
+  EXPECT_NO_THROW(static_cast<void>(
+      mapping::PathwayGraph::from_bytes(ground->bytes, m->checker(PlatformKind::kGround))));
+  EXPECT_TRUE(site.view_plan(task, PlatformKind::kGround));
+}
+
+TEST_F(SiteTest, ObservedMapsAreStoredAsVersionsOfTheirMission) {
+  Site site(store, {});
+  ASSERT_TRUE(site.import_map(v1, "drift", "ops").ok());
+  const auto task = site.add_task(wall_task("drift"), "ops");
+  ASSERT_TRUE(task.ok());
+  const auto mission = store.create_mission({"m", "drift", 1, {task.value}, "ops"}, "ops");
+  ASSERT_TRUE(mission.ok()) << mission.reason;
+
+  const std::string id = core::observed_map_id({"drift", "spot-1", "a-7"});
+  const core::MapBlob blob = drift(true).to_blob(id, 1);
+  const auto r = site.store_observed_map(blob, mission.value, "spot-1");
+  ASSERT_TRUE(r.ok()) << r.reason;
+  EXPECT_EQ(r.value.map_id, id);
+  EXPECT_EQ(r.value.provenance.mission, mission.value);
+  EXPECT_TRUE(r.value.provenance.imported_file.empty());
+  EXPECT_EQ(store.map_blob(id, 1)->bytes, blob.bytes);
+  EXPECT_EQ(site.store_observed_map(blob, mission.value, "spot-1").outcome, Outcome::kConflict);
+  const std::string other = core::observed_map_id({"drift", "spot-1", "a-8"});
+  EXPECT_EQ(site.store_observed_map(drift(true).to_blob(other, 1), 999, "spot-1").outcome,
+            Outcome::kNotFound);
+
+  const auto before = row_counts(db_file);
+  test::expect_invalid(
+      [&] {
+        static_cast<void>(
+            site.store_observed_map(drift(true).to_blob("drift", 2), mission.value, "x"));
+      },
+      "observed map id");
+  core::MapBlob corrupt = drift(true).to_blob(other, 1);
+  corrupt.bytes[corrupt.bytes.size() / 2] ^= 0x5a;
+  test::expect_invalid(
+      [&] { static_cast<void>(site.store_observed_map(corrupt, mission.value, "x")); }, other);
+  EXPECT_EQ(row_counts(db_file), before);
+  // Observed maps are records of missions, not site maps: a restart does not load them.
+  const Site again(store, {});
+  EXPECT_EQ(again.current_map(id), nullptr);
+  EXPECT_NE(again.current_map("drift"), nullptr);
+}
+
+TEST_F(SiteTest, AMalformedSiteFileIsNamedAndStoresNothing) {
+  Site site(store, {});
+  const auto before = row_counts(db_file);
+  const auto write = [&](const std::string& text) { std::ofstream(dir / "site.json") << text; };
+  test::expect_invalid([&] { static_cast<void>(site.import_site(dir.path(), "ops")); },
+                       "site.json: cannot be read");
+  write("{\"format\": \"adit-site\", \"version\": 1, \"maps\": [");
+  test::expect_invalid([&] { static_cast<void>(site.import_site(dir.path(), "ops")); },
+                       "malformed JSON");
+  write(R"({"format": "adit-site", "version": 1, "maps": [{"id": "drift", "file": "none.bt"}]})");
+  test::expect_invalid([&] { static_cast<void>(site.import_site(dir.path(), "ops")); },
+                       "$.maps[0].file");
+  write(R"({"format": "adit-site", "version": 1, "maps": [{"id": "drift", "file": "drift-v1.bt",
+        "tasks": [{"name": "t", "roi": [[0, 1.9, 0], [1, 1.9, 0]], "platform": "ground"}]}]})");
+  test::expect_invalid([&] { static_cast<void>(site.import_site(dir.path(), "ops")); },
+                       "$.maps[0].tasks[0]: TaskDefinition.roi");
+  write(R"({"format": "adit-site", "version": 1, "maps": [{"id": "drift", "file": "drift-v1.bt",
+        "tasks": [{"name": "t", "roi": [[4, 1.9, 0.5], [4, 1.9, 2], [7, 1.9, 2]],
+                   "platform": "boat"}]}]})");
+  test::expect_invalid([&] { static_cast<void>(site.import_site(dir.path(), "ops")); },
+                       "$.maps[0].tasks[0].platform");
+  EXPECT_EQ(row_counts(db_file), before);
+  EXPECT_EQ(site.current_map("drift"), nullptr);
+}
+
+// The generated `mine` scenario's site.json (written by adit-scenario generate): its map and
+// every task, each planned for its platform.
+TEST_F(SiteTest, AGeneratedScenarioImportsAsASite) {
+  sim::Scenario scenario = sim::generate_scenario("mine", 1);
+  scenario.map_resolution = 0.4;  // the graphs' build time grows with the voxels
+  const fs::path folder = dir / "mine";
+  sim::write_scenario(scenario, folder);
+  ASSERT_TRUE(fs::exists(folder / "site.json"));
+
+  Site site(store, {});
+  const auto r = site.import_site(folder, "ops");
+  ASSERT_TRUE(r.ok()) << r.reason;
+  ASSERT_EQ(r.value.maps.size(), 1U);
+  EXPECT_EQ(r.value.maps[0].map_id, "mine");
+  ASSERT_EQ(r.value.task_ids.size(), scenario.tasks.size());
+  const auto map = site.current_map("mine");
+  ASSERT_NE(map, nullptr);
+  EXPECT_DOUBLE_EQ(map->map().resolution(), scenario.map_resolution);
+  for (std::size_t i = 0; i < scenario.tasks.size(); ++i) {
+    const auto& want = scenario.tasks[i];
+    const auto t = store.task(r.value.task_ids[i]);
+    ASSERT_TRUE(t);
+    EXPECT_EQ(t->task.name, want.name);
+    EXPECT_EQ(t->task.platform, want.platform);
+    EXPECT_EQ(t->task.roi, want.roi.vertices());
+    EXPECT_DOUBLE_EQ(t->task.camera.d_view(), want.camera.d_view());
+    const auto plan = site.view_plan(t->id, want.platform);
+    ASSERT_TRUE(plan) << want.name;
+    // The same plan the dispatcher would send (plan_assignment with the reference limits).
+    EXPECT_TRUE(same(
+        *plan, plan_assignment(map->map(), want.roi, want.camera, reference_limits(want.platform))
+                   .view_plan))
+        << want.name;
+  }
+  // The ground graph joins every quadruped's start to a view of every ground task (the
+  // agent repairs views that do not stand on the coarse map's floor).
+  const auto& graph = map->graph(PlatformKind::kGround);
+  std::vector<Vec3> views;
+  std::vector<std::size_t> task_of;  // per view: index of its task
+  for (std::size_t i = 0; i < scenario.tasks.size(); ++i) {
+    if (scenario.tasks[i].platform != PlatformKind::kGround) continue;
+    const auto plan = site.view_plan(r.value.task_ids[i], PlatformKind::kGround);
+    ASSERT_TRUE(plan);
+    for (const auto& pose : *plan) {
+      views.push_back(pose.position);
+      task_of.push_back(i);
+    }
+  }
+  for (const auto& robot : scenario.robots) {
+    if (robot.limits.kind != PlatformKind::kGround) continue;
+    const auto d = graph.distances_from(robot.start.position, views);
+    std::set<std::size_t> reached;
+    for (std::size_t v = 0; v < d.size(); ++v) {
+      if (d[v]) reached.insert(task_of[v]);
+    }
+    EXPECT_EQ(reached, std::set<std::size_t>(task_of.begin(), task_of.end())) << robot.name;
+  }
+}
+
+// The real Jinchuan mine scan (a bare point cloud, .pcd) imported at 0.5 m (its point spacing
+// is 0.37 m): graphs per platform over its drifts, stored, and loaded back on a restart.
+// (The real OctoMap file, fr078 at 0.05 m, takes minutes to build graphs for: not a unit test.)
+TEST(SiteRealData, TheJinchuanScanImportsWithGraphsThatLoadBack) {
+  ADIT_REQUIRE_DATA(file, "maps/jinchuan_mine/21_all_25_all_downsampled.pcd");
+  test::TempDir dir;
+  storage::SqliteStore store(dir / "site.db");
+  SiteOptions options;
+  options.import_resolution_m = 0.5;
+  std::vector<std::uint8_t> ground;
+  {
+    Site site(store, options);
+    const auto r = site.import_map(file, "jinchuan", "ops");
+    ASSERT_TRUE(r.ok()) << r.reason;
+    EXPECT_DOUBLE_EQ(r.value.resolution, 0.5);
+    EXPECT_EQ(r.value.provenance.imported_file, file.string());
+    const auto map = site.current_map("jinchuan");
+    ASSERT_NE(map, nullptr);
+    EXPECT_GT(map->map().statistics().occupied_voxels, 20'000U);
+    EXPECT_GT(map->graph(PlatformKind::kGround).node_count(), 100U);
+    EXPECT_GT(map->graph(PlatformKind::kAerial).node_count(), 100U);
+    ground = map->graph(PlatformKind::kGround).to_bytes();
+  }
+  const auto before = row_counts(dir / "site.db");
+  const Site site(store, options);
+  ASSERT_NE(site.current_map("jinchuan"), nullptr);
+  EXPECT_EQ(site.current_map("jinchuan")->graph(PlatformKind::kGround).to_bytes(), ground);
+  EXPECT_EQ(row_counts(dir / "site.db"), before) << "graphs loaded, not rebuilt";
+}
+
+}  // namespace
+}  // namespace adit::server
