@@ -13,6 +13,8 @@ find_package(liblzf REQUIRED)                         # liblzf::liblzf (PCD bina
 find_package(nlohmann_json 3 REQUIRED)                # nlohmann_json::nlohmann_json
 find_package(CLI11 2 REQUIRED)                        # CLI11::CLI11 (command lines, header-only)
 find_package(embree 3 REQUIRED)                       # embree (simulator ray casting)
+find_package(tomlplusplus 3 REQUIRED)                 # tomlplusplus::tomlplusplus (server config)
+find_package(spdlog 1.10 REQUIRED)                    # spdlog::spdlog (server log)
 
 # OMPL: Debian's ${OMPL_LIBRARIES} lists boost libraries no package provides, so build our
 # own INTERFACE target from the library and include directories.

@@ -7,11 +7,11 @@ adit_add_test(test_agent
     robustness_test.cpp
     scenario_test.cpp
     tracking_controller_test.cpp
-  LIBS adit::agent adit::server adit::sim adit::mapping adit::wire adit::octomap)
+  LIBS adit::agent adit::dispatch_tool adit::sim adit::mapping adit::wire adit::octomap)
 target_compile_definitions(test_agent PRIVATE ADIT_AGENT_EXE="$<TARGET_FILE:adit-agent>"
                                               ADIT_DISPATCH_EXE="$<TARGET_FILE:adit-dispatch>")
 add_dependencies(test_agent adit-agent adit-dispatch)
 
 adit_add_bench(bench_agent
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../bench/bench_agent.cpp mission_harness.cpp
-  LIBS adit::agent adit::server adit::sim adit::mapping adit::wire adit::octomap)
+  LIBS adit::agent adit::dispatch_tool adit::sim adit::mapping adit::wire adit::octomap)

@@ -25,7 +25,7 @@ adit_add_bench(bench_wire
 # adit-dispatch and adit-agent processes.
 adit_add_test(test_wire_bad_peer
   SOURCES bad_peer_test.cpp
-  LIBS adit::server adit::sim adit::wire adit::idl fastrtps)
+  LIBS adit::dispatch_tool adit::sim adit::wire adit::idl fastrtps)
 target_compile_definitions(test_wire_bad_peer PRIVATE ADIT_AGENT_EXE="$<TARGET_FILE:adit-agent>"
                                                       ADIT_DISPATCH_EXE="$<TARGET_FILE:adit-dispatch>")
 add_dependencies(test_wire_bad_peer adit-agent adit-dispatch)

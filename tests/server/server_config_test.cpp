@@ -1,0 +1,266 @@
+// adit-server's TOML configuration: defaults, every key read, and each bad input refused with
+// its line, the key, the value and what is accepted.
+
+#include "adit/server/server_config.hpp"
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+
+namespace {
+
+using adit::server::LogLevel;
+using adit::server::parse_server_config;
+using adit::server::ServerConfig;
+using adit::test::expect_invalid;
+
+ServerConfig parse(const std::string& text) {
+  return parse_server_config(text, "site.toml", "/srv/adit");
+}
+
+TEST(ServerConfig, AnEmptyFileGivesTheLoopbackDefaults) {
+  const ServerConfig c = parse("");
+  EXPECT_EQ(c.database, "adit.db");
+  EXPECT_EQ(c.dds.profile, adit::wire::NetworkProfile::kLocal);
+  EXPECT_EQ(c.dds.domain_id, 0);
+  EXPECT_EQ(c.dds.name, "adit-server");
+  EXPECT_FALSE(c.dds.shared_memory);
+  EXPECT_DOUBLE_EQ(c.fleet.lease_s, 3.0);
+  EXPECT_DOUBLE_EQ(c.fleet.presence_timeout_s, 3.0);
+  EXPECT_DOUBLE_EQ(c.fleet.refresh_s, 1.0);
+  EXPECT_EQ(c.allocation.objective, adit::core::AllocationObjective::kMakespan);
+  EXPECT_EQ(c.allocation.route_end, adit::core::RouteEnd::kOpen);
+  EXPECT_EQ(c.log.level, LogLevel::kInfo);
+  EXPECT_TRUE(c.log.file.empty());
+  EXPECT_TRUE(c.schedules.empty());
+  EXPECT_NO_THROW(c.validate());
+}
+
+constexpr const char* kFull = R"(
+[database]
+path = "db/site.db"
+
+[dds]
+profile = "discovery-server"
+domain = 17
+discovery_servers = ["127.0.0.1:11811", "127.0.0.1:11812"]
+shm = true
+announce_ms = 250
+lease_ms = 2000
+heartbeat_ms = 100
+
+[fleet]
+lease_s = 5
+presence_timeout_s = 2.5
+refresh_s = 0.5
+
+[allocation]
+objective = "total"
+route_end = "closed"
+priority_weight = 0.25
+search_iterations = 100
+seed = 42
+
+[log]
+level = "debug"
+file = "/var/log/adit.log"
+
+[[schedules]]
+name = "morning"
+every = "every day at 06:00"
+map = "drift-3"
+tasks = [4, 2, 9]
+
+[[schedules]]
+name = "shift"
+every = "every 8 h"
+map = "drift-3"
+)";
+
+TEST(ServerConfig, ReadsEveryKeyAndTakesRelativePathsFromTheFilesFolder) {
+  const ServerConfig c = parse(kFull);
+  EXPECT_EQ(c.database, "/srv/adit/db/site.db");
+  EXPECT_EQ(c.dds.profile, adit::wire::NetworkProfile::kDiscoveryServer);
+  EXPECT_EQ(c.dds.domain_id, 17);
+  EXPECT_EQ(c.dds.discovery_servers,
+            (std::vector<std::string>{"127.0.0.1:11811", "127.0.0.1:11812"}));
+  EXPECT_TRUE(c.dds.shared_memory);
+  EXPECT_EQ(c.dds.announcement_period.count(), 250);
+  EXPECT_EQ(c.dds.lease_duration.count(), 2000);
+  EXPECT_EQ(c.dds.heartbeat_period.count(), 100);
+  EXPECT_DOUBLE_EQ(c.fleet.lease_s, 5.0);
+  EXPECT_DOUBLE_EQ(c.fleet.presence_timeout_s, 2.5);
+  EXPECT_DOUBLE_EQ(c.fleet.refresh_s, 0.5);
+  EXPECT_EQ(c.allocation.objective, adit::core::AllocationObjective::kTotal);
+  EXPECT_EQ(c.allocation.route_end, adit::core::RouteEnd::kClosed);
+  EXPECT_DOUBLE_EQ(c.allocation.priority_weight, 0.25);
+  EXPECT_EQ(c.allocation.search_iterations, 100U);
+  EXPECT_EQ(c.allocation.seed, 42U);
+  EXPECT_EQ(c.log.level, LogLevel::kDebug);
+  EXPECT_EQ(c.log.file, "/var/log/adit.log");
+  ASSERT_EQ(c.schedules.size(), 2U);
+  EXPECT_EQ(c.schedules[0].name, "morning");
+  EXPECT_EQ(c.schedules[0].every, "every day at 06:00");
+  EXPECT_EQ(c.schedules[0].map_id, "drift-3");
+  EXPECT_EQ(c.schedules[0].task_ids, (std::vector<std::int64_t>{4, 2, 9}));
+  EXPECT_EQ(c.schedules[1].name, "shift");
+  EXPECT_TRUE(c.schedules[1].task_ids.empty());
+}
+
+TEST(ServerConfig, ToTomlReadsBackTheSame) {
+  const ServerConfig c = parse(kFull);
+  const ServerConfig back = parse_server_config(adit::server::to_toml(c), "printed", "/elsewhere");
+  EXPECT_EQ(adit::server::to_toml(back), adit::server::to_toml(c));
+  EXPECT_EQ(back.database, c.database);  // absolute already: not moved to the new folder
+  EXPECT_EQ(back.dds.discovery_servers, c.dds.discovery_servers);
+  EXPECT_EQ(back.schedules[0].task_ids, c.schedules[0].task_ids);
+  EXPECT_EQ(back.allocation.seed, 42U);
+}
+
+TEST(ServerConfig, AnUnknownKeyIsRefusedWithItsLineAndTheAcceptedKeys) {
+  expect_invalid([] { (void)parse("[fleet]\nlease_s = 4\nleas_s = 3\n"); },
+                 "site.toml:3: [fleet] leas_s: unknown key; accepted: lease_s, presence_timeout_s, "
+                 "refresh_s");
+  expect_invalid(
+      [] {
+        (void)parse(
+            "[[schedules]]\nname = \"a\"\nevery = \"every 8 h\"\n"
+            "map = \"m\"\ntask = [1]\n");
+      },
+      "site.toml:5: [[schedules]] #1 task: unknown key; accepted: name, every, map, "
+      "tasks");
+}
+
+TEST(ServerConfig, AnUnknownSectionIsRefusedListingTheSections) {
+  expect_invalid([] { (void)parse("\n[flet]\nlease_s = 3\n"); },
+                 "site.toml:2: flet: unknown section; accepted: [database], [dds], [fleet], "
+                 "[allocation], [log], [[schedules]]");
+  expect_invalid([] { (void)parse("verbose = true\n"); }, "site.toml:1: verbose: unknown section");
+  expect_invalid([] { (void)parse("fleet = 3\n"); },
+                 "site.toml:1: fleet: expected the section [fleet], got an integer");
+  expect_invalid([] { (void)parse("[schedules]\nname = \"x\"\n"); },
+                 "schedules: expected [[schedules]] tables, got a table");
+}
+
+TEST(ServerConfig, ABadValueNamesTheKeyTheValueAndWhatIsAccepted) {
+  expect_invalid([] { (void)parse("[dds]\ndomain = 233\n"); },
+                 "site.toml:2: [dds] domain = 233: accepted: an integer in 0..232");
+  expect_invalid([] { (void)parse("[dds]\ndomain = '7'\n"); },
+                 "site.toml:2: [dds] domain = '7': expected an integer, got a string");
+  expect_invalid([] { (void)parse("[dds]\nprofile = 'wan'\n"); },
+                 "[dds] profile = 'wan': accepted: local, site, discovery-server");
+  expect_invalid([] { (void)parse("[dds]\nshm = 'yes'\n"); },
+                 "[dds] shm = 'yes': expected true or false, got a string");
+  expect_invalid([] { (void)parse("[dds]\nannounce_ms = 0\n"); },
+                 "[dds] announce_ms = 0: accepted: an integer > 0 (milliseconds)");
+  expect_invalid([] { (void)parse("\n\n[fleet]\nlease_s = -1\n"); },
+                 "site.toml:4: [fleet] lease_s = -1: accepted: a number > 0 (seconds)");
+  expect_invalid([] { (void)parse("[fleet]\nrefresh_s = \"1\"\n"); },
+                 "[fleet] refresh_s = '1': expected a number, got a string");
+  expect_invalid([] { (void)parse("[allocation]\nobjective = 'fastest'\n"); },
+                 "site.toml:2: [allocation] objective = 'fastest': accepted: makespan, total");
+  expect_invalid([] { (void)parse("[allocation]\nroute_end = 'loop'\n"); },
+                 "[allocation] route_end = 'loop': accepted: open, closed");
+  expect_invalid([] { (void)parse("[allocation]\npriority_weight = -0.5\n"); },
+                 "[allocation] priority_weight = -0.5: accepted: a number >= 0");
+  expect_invalid([] { (void)parse("[allocation]\nsearch_iterations = 1.5\n"); },
+                 "[allocation] search_iterations = 1.5: expected an integer, got a number");
+  expect_invalid([] { (void)parse("[allocation]\nseed = -1\n"); },
+                 "[allocation] seed = -1: accepted: an integer >= 0");
+  expect_invalid([] { (void)parse("[log]\nlevel = \"verbose\"\n"); },
+                 "site.toml:2: [log] level = 'verbose': accepted: trace, debug, info, warn, "
+                 "error");
+  expect_invalid([] { (void)parse("[database]\npath = \"\"\n"); },
+                 "[database] path = '': accepted: a file path (not empty)");
+}
+
+TEST(ServerConfig, RulesAcrossKeysNameTheKeyAndItsLine) {
+  expect_invalid([] { (void)parse("[fleet]\nrefresh_s = 2\nlease_s = 2\n"); },
+                 "site.toml:3: [fleet] lease_s = 2: must exceed [fleet] refresh_s (2)");
+  // The site profile needs the interface: the DDS rule of wire::ParticipantConfig, at [dds].
+  expect_invalid([] { (void)parse("[dds]\nprofile = \"site\"\n"); },
+                 "site.toml:1: [dds]: DDS site profile needs interface_address");
+  expect_invalid([] { (void)parse("[dds]\nannounce_ms = 3000\nlease_ms = 3000\n"); },
+                 "[dds]: DDS lease_duration must exceed announcement_period");
+}
+
+TEST(ServerConfig, BadSchedulesAreRefused) {
+  const std::string entry = "[[schedules]]\nname = \"a\"\nevery = \"every 8 h\"\nmap = \"m\"\n";
+  expect_invalid([] { (void)parse("[[schedules]]\nname = \"a\"\nevery = \"every 8 h\"\n"); },
+                 "site.toml:1: [[schedules]] #1: missing key 'map'; required: name, every, map");
+  expect_invalid([&] { (void)parse(entry + entry); },
+                 "site.toml:6: [[schedules]] #2 name = 'a': another schedule has this name");
+  expect_invalid([&] { (void)parse(entry + "tasks = [3, 0]\n"); },
+                 "site.toml:5: [[schedules]] #1 tasks = 0: accepted: task ids > 0");
+  expect_invalid([&] { (void)parse(entry + "tasks = [3, 3]\n"); },
+                 "[[schedules]] #1 tasks = 3: listed twice");
+  expect_invalid([&] { (void)parse(entry + "tasks = 3\n"); },
+                 "[[schedules]] #1 tasks = 3: expected a list, got an integer");
+  expect_invalid([] { (void)parse("[[schedules]]\nname = \"a\"\nevery = \"\"\nmap = \"m\"\n"); },
+                 "site.toml:3: [[schedules]] #1 every = '': accepted: a recurrence spec");
+}
+
+TEST(ServerConfig, ASyntaxErrorGivesItsLine) {
+  expect_invalid([] { (void)parse("[fleet]\nlease_s = \n"); }, "site.toml:2: ");
+  expect_invalid([] { (void)parse("[fleet]\nlease_s = 3\nlease_s = 4\n"); }, "site.toml:3: ");
+}
+
+TEST(ServerConfig, ValidateChecksValuesSetOutsideAFile) {
+  ServerConfig c;
+  c.fleet.refresh_s = 0.0;
+  expect_invalid([&] { c.validate(); }, "[fleet] refresh_s = 0: accepted: a number > 0");
+  c = ServerConfig{};
+  c.dds.domain_id = 300;
+  expect_invalid([&] { c.validate(); }, "[dds] domain = 300: accepted: an integer in 0..232");
+  c = ServerConfig{};
+  c.schedules.push_back({"", "every 8 h", "m", {}});
+  expect_invalid([&] { c.validate(); }, "[[schedules]] #1 name");
+}
+
+TEST(ServerConfig, LoadNamesAMissingFileAndTakesPathsFromItsFolder) {
+  adit::test::TempDir dir;
+  expect_invalid([&] { (void)adit::server::load_server_config(dir / "none.toml"); },
+                 "none.toml' cannot be read");
+  std::ofstream(dir / "site.toml") << "[database]\npath = \"x.db\"\n[log]\nlevel = 3\n";
+  expect_invalid([&] { (void)adit::server::load_server_config(dir / "site.toml"); },
+                 (dir / "site.toml").string() + ":4: [log] level = 3: expected a string");
+  std::ofstream(dir / "site.toml") << "[database]\npath = \"x.db\"\n";
+  EXPECT_EQ(adit::server::load_server_config(dir / "site.toml").database,
+            std::filesystem::absolute(dir.path()) / "x.db");
+}
+
+TEST(ServerConfig, TheHelpListsEveryKeyWithItsDefault) {
+  const std::string help = adit::server::config_keys_help();
+  for (const char* needle : {"[database]",
+                             "path: SQLite database",
+                             "default: 'adit.db'",
+                             "[dds]",
+                             "domain: ",
+                             "accepted: an integer in 0..232; default: 0",
+                             "profile: ",
+                             "default: 'local'",
+                             "[fleet]",
+                             "lease_s: ",
+                             "refresh_s: ",
+                             "presence_timeout_s: ",
+                             "[allocation]",
+                             "objective: ",
+                             "accepted: makespan, total; default: 'makespan'",
+                             "route_end: ",
+                             "priority_weight: ",
+                             "search_iterations: ",
+                             "seed: ",
+                             "[log]",
+                             "accepted: trace, debug, info, warn, error; default: 'info'",
+                             "file: ",
+                             "[[schedules]]",
+                             "every: ",
+                             "map: ",
+                             "tasks: "}) {
+    EXPECT_NE(help.find(needle), std::string::npos) << needle << "\n" << help;
+  }
+}
+
+}  // namespace
