@@ -1,0 +1,154 @@
+#pragma once
+
+#include "adit/core/allocation.hpp"
+#include "adit/core/mission.hpp"
+#include "adit/server/fleet.hpp"
+#include "adit/storage/records.hpp"
+#include "adit/wire/bus.hpp"
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace adit::storage {
+class SqliteStore;
+}
+
+namespace adit::server {
+
+class EventLog;
+class LoadedMap;
+class Site;
+
+/// Settings of the Coordinator (the `[fleet]` and `[allocation]` sections of site.toml).
+struct CoordinatorOptions {
+  double lease_s{3.0};                 ///< a robot silent this long loses its task (> 0), s
+  double refresh_s{1.0};               ///< open assignments are re-published this often (> 0), s
+  core::AllocationOptions allocation;  ///< objective, route ends, priority weight, budgets, seed
+
+  /// Throws std::invalid_argument naming the field and what is accepted.
+  void validate() const;
+};
+
+/// What an operator (or a schedule) asks for.
+struct MissionRequest {
+  std::string name;                    ///< label; empty: "mission on <map>"
+  std::string map_id;                  ///< the map its tasks are on
+  std::vector<std::int64_t> task_ids;  ///< empty: every active task of the map
+  std::string requested_by;            ///< operator name or "schedule:<id>"
+};
+
+/// One task of a running mission, as the coordinator sees it now.
+struct MissionTaskState {
+  std::int64_t task_id{0};
+  enum class Phase { kPending, kQueued, kAssigned, kDone, kGivenUp } phase{Phase::kPending};
+  std::string robot_id;       ///< queued for / assigned to; empty when pending
+  std::string assignment_id;  ///< the open or last assignment; empty before the first
+  std::string reason;         ///< why it is pending again or was given up
+};
+
+/// A running mission's state (Coordinator::missions).
+struct MissionState {
+  std::int64_t mission_id{0};
+  std::string map_id;
+  std::uint64_t map_version{0};
+  std::vector<MissionTaskState> tasks;  ///< in the mission's task order
+};
+
+/// The site's state machine over the Bus and the database (issue 12): robots, missions,
+/// ranking and allocation by traversable distance, dispatch, next-task hand-out,
+/// re-allocation on failure, leases and fencing epochs, low-battery return home, restart.
+///
+/// Threading: Bus handlers only queue what arrives. One thread calls `step` (and through it
+/// everything that decides); `start_mission`, `missions` and `fleet_snapshot` may be called
+/// from any thread (they take the state mutex). Lifetime: store, bus, site and log outlive it.
+///
+/// Stateless beyond the database: the constructor rebuilds running missions from it (their
+/// open assignments are re-published with their epochs on the first `step`).
+class Coordinator {
+ public:
+  /// Subscribes on `bus` and restores running missions from `store`. Throws
+  /// std::invalid_argument on bad options.
+  Coordinator(storage::SqliteStore& store, wire::Bus& bus, Site& site, EventLog& log,
+              CoordinatorOptions options);
+  ~Coordinator();
+  Coordinator(const Coordinator&) = delete;
+  Coordinator& operator=(const Coordinator&) = delete;
+
+  /// Starts a mission over the request's tasks with the robots online (allocated at the next
+  /// `step`). kNotFound for an unknown map or task (named), kConflict for a deleted task, a
+  /// task of another map, or no task at all; nothing is stored then.
+  storage::Result<std::int64_t> start_mission(const MissionRequest& request);
+
+  /// Handles everything that arrived, then the periodic work at server time `now_s`
+  /// (seconds, monotonic non-decreasing): leases, battery, allocation of pending tasks,
+  /// re-publication of open assignments every `refresh_s`.
+  void step(double now_s);
+
+  /// Running missions (ended ones are in the database).
+  [[nodiscard]] std::vector<MissionState> missions() const;
+  /// The fleet as known now.
+  [[nodiscard]] std::vector<FleetRobot> fleet_snapshot() const;
+
+ private:
+  struct OpenAssignment;
+  struct Mission;
+  using Inbound =
+      std::variant<core::RobotInfo, core::RobotState, core::ProgressSample, core::TaskResult,
+                   core::CommandAck, core::MapBlob, wire::LivelinessEvent>;
+
+  void restore();
+  void drain(double now_s);
+  void on_info(const core::RobotInfo& info);
+  void on_state(const core::RobotState& state, double now_s);
+  void on_progress(std::vector<core::ProgressSample> batch);
+  void on_result(const core::TaskResult& result, double now_s);
+  void on_observed_map(const core::MapBlob& blob);
+  void on_liveliness(const wire::LivelinessEvent& event);
+  void on_fleet_change(const FleetChange& change);
+
+  void allocate(Mission& m);
+  bool dispatch(Mission& m, std::int64_t task_id, const std::string& robot_id, double distance_m,
+                int rank);
+  void hand_out_next(const std::string& robot_id);
+  void take_back(const std::string& assignment_id, const std::string& reason, bool exclude_robot);
+  void send_home(const std::string& robot_id);
+  void finish_if_done(Mission& m);
+  void refresh(double now_s);
+  void refuse_report(const std::string& assignment_id, std::uint64_t epoch,
+                     const std::string& what);
+  [[nodiscard]] std::optional<core::Assignment> make_assignment(const Mission& m,
+                                                                std::int64_t task_id,
+                                                                const std::string& robot_id) const;
+  Mission* mission_of(const std::string& assignment_id);
+
+  storage::SqliteStore& store_;
+  wire::Bus& bus_;
+  Site& site_;
+  EventLog& log_;
+  CoordinatorOptions options_;
+
+  std::mutex inbox_mutex_;
+  std::deque<Inbound> inbox_;
+
+  mutable std::mutex mutex_;  // everything below
+  Fleet fleet_;
+  std::map<std::int64_t, std::unique_ptr<Mission>> missions_;    // running, by id
+  std::map<std::string, std::unique_ptr<OpenAssignment>> open_;  // by assignment id
+  std::set<std::pair<std::string, std::uint64_t>> refused_;      // (assignment, epoch) logged
+  std::set<std::string> unknown_reported_;                       // assignment ids logged
+  std::set<std::int64_t> replan_;                                // missions to allocate
+  double last_refresh_s_{-1e300};
+  double now_s_{0.0};
+
+  std::vector<wire::Subscription> subscriptions_;  // last: reset first on destruction
+};
+
+}  // namespace adit::server
