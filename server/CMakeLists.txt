@@ -1,11 +1,13 @@
 # adit::server: the site coordinator behind adit-server (issue 12). It never depends on the
 # simulator (adit::sim): the scenario-driven test tool adit-dispatch lives in tools/.
 add_library(adit_server
+  src/event_log.cpp
+  src/logging.cpp
   src/server_config.cpp
 )
 add_library(adit::server ALIAS adit_server)
 target_include_directories(adit_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(adit_server PUBLIC adit::core adit::wire adit::mapping adit::storage
+target_link_libraries(adit_server PUBLIC adit::core adit::wire adit::mapping adit::storage spdlog::spdlog
                                   PRIVATE tomlplusplus::tomlplusplus adit::options)
 
 add_subdirectory(tools)

@@ -171,8 +171,7 @@ void check_schedules(const std::vector<ScheduleConfig>& schedules) {
     if (!names.insert(s.name).second) {
       bad(at + "name", "'" + s.name + "'", "another schedule has this name; names are unique");
     }
-    if (s.every.empty())
-      bad(at + "every", "''", "accepted: a recurrence spec, e.g. \"every 8 h\"");
+    if (s.every.empty()) bad(at + "every", "''", "accepted: a recurrence spec, e.g. \"every 8 h\"");
     if (s.map_id.empty()) bad(at + "map", "''", "accepted: a map id");
     std::set<std::int64_t> ids;
     for (const auto id : s.task_ids) {
