@@ -3,11 +3,17 @@
 add_library(adit_server
   src/event_log.cpp
   src/logging.cpp
+  src/server_app.cpp
+  src/server_cli.cpp
   src/server_config.cpp
 )
 add_library(adit::server ALIAS adit_server)
 target_include_directories(adit_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(adit_server PUBLIC adit::core adit::wire adit::mapping adit::storage spdlog::spdlog
-                                  PRIVATE tomlplusplus::tomlplusplus adit::options)
+                                  PRIVATE tomlplusplus::tomlplusplus adit::cli adit::options)
+
+# adit-server: a thin main over run_server_cli.
+add_executable(adit-server main.cpp)
+target_link_libraries(adit-server PRIVATE adit::server adit::options)
 
 add_subdirectory(tools)

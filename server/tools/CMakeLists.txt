@@ -11,6 +11,7 @@ target_link_libraries(adit_dispatch_tool PUBLIC adit::server adit::core adit::wi
                                          PRIVATE adit::sim adit::cli nlohmann_json::nlohmann_json
                                                  adit::options)
 
-# adit-dispatch: a thin main over run_dispatch_cli.
+# adit-dispatch: a thin main over run_dispatch_cli; built where it always was (build/server/).
 add_executable(adit-dispatch main.cpp)
+set_target_properties(adit-dispatch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/server)
 target_link_libraries(adit-dispatch PRIVATE adit::dispatch_tool adit::options)

@@ -1,3 +1,6 @@
 adit_add_test(test_server
-  SOURCES dispatch_cli_test.cpp event_log_test.cpp run_report_test.cpp server_config_test.cpp
+  SOURCES dispatch_cli_test.cpp event_log_test.cpp run_report_test.cpp server_cli_test.cpp
+          server_config_test.cpp
   LIBS adit::server adit::dispatch_tool adit::sim)
+target_compile_definitions(test_server PRIVATE ADIT_SERVER_EXE="$<TARGET_FILE:adit-server>")
+add_dependencies(test_server adit-server)

@@ -1,0 +1,19 @@
+#pragma once
+
+// The adit-server process around the library: configuration in, database and DDS bus opened,
+// the site coordinated until SIGINT / SIGTERM.
+
+#include "adit/server/server_config.hpp"
+#include "adit/wire/shutdown_signal.hpp"
+
+namespace adit::server {
+
+/// Runs the server with `config` (validated here) until `shutdown` is requested: installs the
+/// log (setup_logging), opens the SQLite database and the DDS bus, logs "adit-server ready"
+/// with the resolved configuration and stores a "server.start" event; on the signal stores
+/// "server.stop", closes the bus (deleting its participant) and the database, and returns 0.
+/// Throws std::invalid_argument for a bad configuration, storage::StorageError when the
+/// database cannot be used and std::runtime_error when Fast DDS refuses the participant.
+int run_server(const ServerConfig& config, const wire::ShutdownSignal& shutdown);
+
+}  // namespace adit::server
