@@ -202,7 +202,7 @@ std::string type_name(const toml::node& node) {
     case toml::node_type::array: return "a list";
     case toml::node_type::string: return "a string";
     case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::floating_point: return "a floating-point number";
     case toml::node_type::boolean: return "a boolean";
     default: return "a date or time";
   }
@@ -355,9 +355,13 @@ void read_fleet(Reader& r, const toml::table& t, ServerConfig& c) {
              [&](const std::string& key, const std::string& name, const toml::node& n) {
                const double v = r.number(name, n);
                check_positive_seconds(name, v);
-               (key == "lease_s"              ? c.fleet.lease_s
-                : key == "presence_timeout_s" ? c.fleet.presence_timeout_s
-                                              : c.fleet.refresh_s) = v;
+               if (key == "lease_s") {
+                 c.fleet.lease_s = v;
+               } else if (key == "presence_timeout_s") {
+                 c.fleet.presence_timeout_s = v;
+               } else {
+                 c.fleet.refresh_s = v;
+               }
              });
 }
 

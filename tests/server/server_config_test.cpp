@@ -165,8 +165,9 @@ TEST(ServerConfig, ABadValueNamesTheKeyTheValueAndWhatIsAccepted) {
                  "[allocation] route_end = 'loop': accepted: open, closed");
   expect_invalid([] { (void)parse("[allocation]\npriority_weight = -0.5\n"); },
                  "[allocation] priority_weight = -0.5: accepted: a number >= 0");
-  expect_invalid([] { (void)parse("[allocation]\nsearch_iterations = 1.5\n"); },
-                 "[allocation] search_iterations = 1.5: expected an integer, got a number");
+  expect_invalid(
+      [] { (void)parse("[allocation]\nsearch_iterations = 1.5\n"); },
+      "[allocation] search_iterations = 1.5: expected an integer, got a floating-point number");
   expect_invalid([] { (void)parse("[allocation]\nseed = -1\n"); },
                  "[allocation] seed = -1: accepted: an integer >= 0");
   expect_invalid([] { (void)parse("[log]\nlevel = \"verbose\"\n"); },
