@@ -3,7 +3,10 @@
 add_library(adit_server
   src/dispatch_cli.cpp
   src/dispatcher.cpp
+  src/energy.cpp
+  src/mission_planner.cpp
   src/run_report.cpp
+  src/travel_cost.cpp
 )
 add_library(adit::server ALIAS adit_server)
 target_include_directories(adit_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

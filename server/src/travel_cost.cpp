@@ -1,0 +1,195 @@
+#include "adit/server/travel_cost.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <span>
+#include <stdexcept>
+#include <string>
+
+namespace adit::server {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr std::array<core::PlatformKind, 2> kPlatforms{core::PlatformKind::kGround,
+                                                       core::PlatformKind::kAerial};
+
+std::size_t index_of(core::PlatformKind kind) { return static_cast<std::size_t>(kind); }
+
+bool finite(const core::Vec3& v) { return v.allFinite(); }
+
+std::optional<double> value(double metres) {
+  return std::isfinite(metres) ? std::optional<double>(metres) : std::nullopt;
+}
+
+// Distances in metres as a dense row, +inf where unreachable.
+std::vector<double> row_of(const std::vector<std::optional<double>>& d) {
+  std::vector<double> out(d.size(), kInf);
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    if (d[i]) out[i] = *d[i];
+  }
+  return out;
+}
+
+}  // namespace
+
+void PlanningRobot::validate() const {
+  const std::string who = "planning robot '" + id + "' ";
+  if (id.empty()) throw std::invalid_argument("planning robot id must not be empty");
+  if (!std::isfinite(speed_mps) || speed_mps <= 0.0) {
+    throw std::invalid_argument(who + "speed_mps must be finite and > 0, got " +
+                                std::to_string(speed_mps));
+  }
+  if (!finite(position)) throw std::invalid_argument(who + "position must be finite");
+  if (!finite(home)) throw std::invalid_argument(who + "home must be finite");
+  if (!std::isfinite(battery) || battery < 0.0 || battery > 1.0) {
+    throw std::invalid_argument(who + "battery must be in [0, 1], got " + std::to_string(battery));
+  }
+  try {
+    energy.validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(who + e.what());
+  }
+}
+
+void PlanningTask::validate() const {
+  const std::string who = "planning task " + std::to_string(id) + " ";
+  if (!std::isfinite(priority)) throw std::invalid_argument(who + "priority must be finite");
+  for (const core::PlatformKind kind : kPlatforms) {
+    const auto& g = geometry[index_of(kind)];
+    if (!g) continue;
+    const std::string where = who + "geometry (" + std::string(core::to_string(kind)) + ") ";
+    if (!finite(g->entry) || !finite(g->exit)) {
+      throw std::invalid_argument(where + "entry and exit must be finite");
+    }
+    if (!std::isfinite(g->length_m) || g->length_m < 0.0) {
+      throw std::invalid_argument(where + "length_m must be finite and >= 0, got " +
+                                  std::to_string(g->length_m));
+    }
+    if (!std::isfinite(g->duration_s) || g->duration_s < 0.0) {
+      throw std::invalid_argument(where + "duration_s must be finite and >= 0, got " +
+                                  std::to_string(g->duration_s));
+    }
+  }
+}
+
+const TaskGeometry* PlanningTask::for_platform(core::PlatformKind kind) const {
+  if (platform && *platform != kind) return nullptr;
+  const auto& g = geometry[index_of(kind)];
+  return g ? &*g : nullptr;
+}
+
+double PlanningTask::base_duration_s() const {
+  double best = kInf;
+  for (const core::PlatformKind kind : kPlatforms) {
+    if (const TaskGeometry* g = for_platform(kind)) best = std::min(best, g->duration_s);
+  }
+  return std::isfinite(best) ? best : 0.0;
+}
+
+GraphTravelCost::GraphTravelCost(std::vector<PlanningRobot> robots, std::vector<PlanningTask> tasks,
+                                 const GraphFor& graph_for)
+    : robots_(std::move(robots)), tasks_(std::move(tasks)) {
+  for (const PlanningRobot& r : robots_) r.validate();
+  for (const PlanningTask& t : tasks_) t.validate();
+  // Task anchors, once per platform some robot has.
+  for (const core::PlatformKind kind : kPlatforms) {
+    const bool used = std::any_of(robots_.begin(), robots_.end(),
+                                  [&](const PlanningRobot& r) { return r.platform == kind; });
+    PerPlatform& p = platforms_[index_of(kind)];
+    p.entry.resize(tasks_.size());
+    p.exit.resize(tasks_.size());
+    p.rows.resize(tasks_.size());
+    p.extra_s.assign(tasks_.size(), 0.0);
+    p.graph = used && graph_for ? graph_for(kind) : nullptr;
+    if (p.graph == nullptr) continue;
+    for (std::size_t t = 0; t < tasks_.size(); ++t) {
+      const TaskGeometry* g = tasks_[t].for_platform(kind);
+      if (g == nullptr) continue;
+      p.extra_s[t] = std::max(0.0, g->duration_s - tasks_[t].base_duration_s());
+      p.entry[t] = p.graph->anchor(g->entry);
+      p.exit[t] = g->exit == g->entry ? p.entry[t] : p.graph->anchor(g->exit);
+    }
+  }
+  // One search per robot to every entry, one from its home to every exit.
+  const std::vector<double> none(tasks_.size(), kInf);
+  for (const PlanningRobot& r : robots_) {
+    const PerPlatform& p = platforms_[index_of(r.platform)];
+    std::optional<mapping::Anchor> at;
+    std::optional<mapping::Anchor> home;
+    if (p.graph != nullptr) {
+      at = p.graph->anchor(r.position);
+      home = r.home == r.position ? at : p.graph->anchor(r.home);
+    }
+    if (at) {
+      to_task_m_.push_back(row_of(p.graph->distances_from(*at, p.entry)));
+      ++searches_;
+    } else {
+      to_task_m_.push_back(none);
+    }
+    if (home) {
+      home_m_.push_back(row_of(p.graph->distances_from(*home, p.exit)));
+      ++searches_;
+    } else {
+      home_m_.push_back(none);
+    }
+  }
+}
+
+void GraphTravelCost::check(std::size_t robot, std::size_t task) const {
+  if (robot >= robots_.size() || task >= tasks_.size()) {
+    throw std::out_of_range("GraphTravelCost: robot " + std::to_string(robot) + " / task " +
+                            std::to_string(task) + " out of range (" +
+                            std::to_string(robots_.size()) + " robots, " +
+                            std::to_string(tasks_.size()) + " tasks)");
+  }
+}
+
+const GraphTravelCost::PerPlatform& GraphTravelCost::of(std::size_t robot) const {
+  return platforms_[index_of(robots_[robot].platform)];
+}
+
+std::optional<double> GraphTravelCost::distance_m(std::size_t robot, std::size_t task) const {
+  check(robot, task);
+  return value(to_task_m_[robot][task]);
+}
+
+std::optional<double> GraphTravelCost::home_m(std::size_t robot, std::size_t task) const {
+  check(robot, task);
+  return value(home_m_[robot][task]);
+}
+
+std::optional<double> GraphTravelCost::between_m(std::size_t robot, std::size_t from,
+                                                 std::size_t to) const {
+  check(robot, from);
+  check(robot, to);
+  const PerPlatform& p = of(robot);
+  if (!p.exit[from] || !p.entry[to]) return std::nullopt;
+  std::vector<double>& row = p.rows[from];
+  if (row.empty()) {
+    row = row_of(p.graph->distances_from(*p.exit[from], p.entry));
+    ++searches_;
+  }
+  return value(row[to]);
+}
+
+std::optional<double> GraphTravelCost::robot_to_task(std::size_t robot, std::size_t task) const {
+  const auto m = distance_m(robot, task);
+  if (!m) return std::nullopt;
+  return *m / robots_[robot].speed_mps + of(robot).extra_s[task];
+}
+
+std::optional<double> GraphTravelCost::task_to_task(std::size_t robot, std::size_t from,
+                                                    std::size_t to) const {
+  const auto m = between_m(robot, from, to);
+  if (!m) return std::nullopt;
+  return *m / robots_[robot].speed_mps + of(robot).extra_s[to];
+}
+
+std::optional<double> GraphTravelCost::task_to_home(std::size_t robot, std::size_t task) const {
+  const auto m = home_m(robot, task);
+  if (!m) return std::nullopt;
+  return *m / robots_[robot].speed_mps;
+}
+
+}  // namespace adit::server
