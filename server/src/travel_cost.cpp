@@ -87,21 +87,16 @@ double PlanningTask::base_duration_s() const {
   return std::isfinite(best) ? best : 0.0;
 }
 
-GraphTravelCost::GraphTravelCost(std::vector<PlanningRobot> robots, std::vector<PlanningTask> tasks,
-                                 const GraphFor& graph_for)
-    : robots_(std::move(robots)), tasks_(std::move(tasks)) {
-  for (const PlanningRobot& r : robots_) r.validate();
+TaskAnchors::TaskAnchors(std::vector<PlanningTask> tasks, const GraphFor& graph_for)
+    : tasks_(std::move(tasks)) {
   for (const PlanningTask& t : tasks_) t.validate();
-  // Task anchors, once per platform some robot has.
   for (const core::PlatformKind kind : kPlatforms) {
-    const bool used = std::any_of(robots_.begin(), robots_.end(),
-                                  [&](const PlanningRobot& r) { return r.platform == kind; });
     PerPlatform& p = platforms_[index_of(kind)];
     p.entry.resize(tasks_.size());
     p.exit.resize(tasks_.size());
-    p.rows.resize(tasks_.size());
     p.extra_s.assign(tasks_.size(), 0.0);
-    p.graph = used && graph_for ? graph_for(kind) : nullptr;
+    p.rows.resize(tasks_.size());
+    p.graph = graph_for ? graph_for(kind) : nullptr;
     if (p.graph == nullptr) continue;
     for (std::size_t t = 0; t < tasks_.size(); ++t) {
       const TaskGeometry* g = tasks_[t].for_platform(kind);
@@ -111,24 +106,90 @@ GraphTravelCost::GraphTravelCost(std::vector<PlanningRobot> robots, std::vector<
       p.exit[t] = g->exit == g->entry ? p.entry[t] : p.graph->anchor(g->exit);
     }
   }
+}
+
+const mapping::PathwayGraph* TaskAnchors::graph(core::PlatformKind kind) const {
+  return platforms_[index_of(kind)].graph;
+}
+
+const std::vector<std::optional<mapping::Anchor>>& TaskAnchors::entry(
+    core::PlatformKind kind) const {
+  return platforms_[index_of(kind)].entry;
+}
+
+const std::vector<std::optional<mapping::Anchor>>& TaskAnchors::exit(
+    core::PlatformKind kind) const {
+  return platforms_[index_of(kind)].exit;
+}
+
+const std::vector<double>& TaskAnchors::extra_s(core::PlatformKind kind) const {
+  return platforms_[index_of(kind)].extra_s;
+}
+
+const std::vector<double>& TaskAnchors::row(core::PlatformKind kind, std::size_t from) const {
+  PerPlatform& p = platforms_[index_of(kind)];
+  if (from >= tasks_.size() || !p.exit[from]) {
+    throw std::invalid_argument("TaskAnchors::row: task index " + std::to_string(from) +
+                                " has no exit anchor on the " + std::string(core::to_string(kind)) +
+                                " graph");
+  }
+  const std::lock_guard lock(mutex_);
+  if (!p.rows[from]) {
+    p.rows[from] = std::make_unique<const std::vector<double>>(
+        row_of(p.graph->distances_from(*p.exit[from], p.entry)));
+    ++rows_computed_;
+  }
+  return *p.rows[from];
+}
+
+std::size_t TaskAnchors::rows_computed() const {
+  const std::lock_guard lock(mutex_);
+  return rows_computed_;
+}
+
+namespace {
+
+// `graph_for` limited to the platforms some robot has.
+GraphFor only_used(const std::vector<PlanningRobot>& robots, const GraphFor& graph_for) {
+  std::array<bool, 2> used{false, false};
+  for (const PlanningRobot& r : robots) used[index_of(r.platform)] = true;
+  return [used, graph_for](core::PlatformKind kind) -> const mapping::PathwayGraph* {
+    return used[index_of(kind)] && graph_for ? graph_for(kind) : nullptr;
+  };
+}
+
+}  // namespace
+
+GraphTravelCost::GraphTravelCost(std::vector<PlanningRobot> robots, std::vector<PlanningTask> tasks,
+                                 const GraphFor& graph_for)
+    : GraphTravelCost(robots, std::make_shared<const TaskAnchors>(std::move(tasks),
+                                                                  only_used(robots, graph_for))) {}
+
+GraphTravelCost::GraphTravelCost(std::vector<PlanningRobot> robots,
+                                 std::shared_ptr<const TaskAnchors> anchors)
+    : robots_(std::move(robots)), anchors_(std::move(anchors)) {
+  if (!anchors_) throw std::invalid_argument("GraphTravelCost: task anchors must not be null");
+  for (const PlanningRobot& r : robots_) r.validate();
+  const std::size_t n = anchors_->tasks().size();
+  for (auto& rows : rows_) rows.resize(n);
   // One search per robot to every entry, one from its home to every exit.
-  const std::vector<double> none(tasks_.size(), kInf);
+  const std::vector<double> none(n, kInf);
   for (const PlanningRobot& r : robots_) {
-    const PerPlatform& p = platforms_[index_of(r.platform)];
+    const mapping::PathwayGraph* graph = anchors_->graph(r.platform);
     std::optional<mapping::Anchor> at;
     std::optional<mapping::Anchor> home;
-    if (p.graph != nullptr) {
-      at = p.graph->anchor(r.position);
-      home = r.home == r.position ? at : p.graph->anchor(r.home);
+    if (graph != nullptr) {
+      at = graph->anchor(r.position);
+      home = r.home == r.position ? at : graph->anchor(r.home);
     }
     if (at) {
-      to_task_m_.push_back(row_of(p.graph->distances_from(*at, p.entry)));
+      to_task_m_.push_back(row_of(graph->distances_from(*at, anchors_->entry(r.platform))));
       ++searches_;
     } else {
       to_task_m_.push_back(none);
     }
     if (home) {
-      home_m_.push_back(row_of(p.graph->distances_from(*home, p.exit)));
+      home_m_.push_back(row_of(graph->distances_from(*home, anchors_->exit(r.platform))));
       ++searches_;
     } else {
       home_m_.push_back(none);
@@ -137,16 +198,13 @@ GraphTravelCost::GraphTravelCost(std::vector<PlanningRobot> robots, std::vector<
 }
 
 void GraphTravelCost::check(std::size_t robot, std::size_t task) const {
-  if (robot >= robots_.size() || task >= tasks_.size()) {
+  const std::size_t n = anchors_->tasks().size();
+  if (robot >= robots_.size() || task >= n) {
     throw std::out_of_range("GraphTravelCost: robot " + std::to_string(robot) + " / task " +
                             std::to_string(task) + " out of range (" +
-                            std::to_string(robots_.size()) + " robots, " +
-                            std::to_string(tasks_.size()) + " tasks)");
+                            std::to_string(robots_.size()) + " robots, " + std::to_string(n) +
+                            " tasks)");
   }
-}
-
-const GraphTravelCost::PerPlatform& GraphTravelCost::of(std::size_t robot) const {
-  return platforms_[index_of(robots_[robot].platform)];
 }
 
 std::optional<double> GraphTravelCost::distance_m(std::size_t robot, std::size_t task) const {
@@ -163,27 +221,25 @@ std::optional<double> GraphTravelCost::between_m(std::size_t robot, std::size_t 
                                                  std::size_t to) const {
   check(robot, from);
   check(robot, to);
-  const PerPlatform& p = of(robot);
-  if (!p.exit[from] || !p.entry[to]) return std::nullopt;
-  std::vector<double>& row = p.rows[from];
-  if (row.empty()) {
-    row = row_of(p.graph->distances_from(*p.exit[from], p.entry));
-    ++searches_;
-  }
-  return value(row[to]);
+  const core::PlatformKind k = kind(robot);
+  const auto& exit = anchors_->exit(k)[from];
+  if (!exit || !anchors_->entry(k)[to]) return std::nullopt;
+  const std::vector<double>*& row = rows_[index_of(k)][from];
+  if (row == nullptr) row = &anchors_->row(k, from);
+  return value((*row)[to]);
 }
 
 std::optional<double> GraphTravelCost::robot_to_task(std::size_t robot, std::size_t task) const {
   const auto m = distance_m(robot, task);
   if (!m) return std::nullopt;
-  return *m / robots_[robot].speed_mps + of(robot).extra_s[task];
+  return *m / robots_[robot].speed_mps + anchors_->extra_s(kind(robot))[task];
 }
 
 std::optional<double> GraphTravelCost::task_to_task(std::size_t robot, std::size_t from,
                                                     std::size_t to) const {
   const auto m = between_m(robot, from, to);
   if (!m) return std::nullopt;
-  return *m / robots_[robot].speed_mps + of(robot).extra_s[to];
+  return *m / robots_[robot].speed_mps + anchors_->extra_s(kind(robot))[to];
 }
 
 std::optional<double> GraphTravelCost::task_to_home(std::size_t robot, std::size_t task) const {

@@ -258,8 +258,15 @@ TEST(GraphTravelCost, TraversableMetresAgreeWithTheReferenceAndCostsAreSeconds) 
       EXPECT_NEAR(*costs.task_to_task(0, from, to), *m / 0.5, 1e-9);
     }
   }
-  // One search per task the legs started from, each row cached.
-  EXPECT_EQ(costs.searches(), 2U + tasks.size());
+  // One search per task the legs started from, kept with the anchors: costs for another robot
+  // over the same anchors search only from that robot.
+  EXPECT_EQ(costs.searches(), 2U);
+  EXPECT_EQ(costs.anchors()->rows_computed(), tasks.size());
+  const GraphTravelCost other({robot("q2", PlatformKind::kGround, Vec3(12, 5.5, 0))},
+                              costs.anchors());
+  EXPECT_EQ(other.searches(), 2U);
+  EXPECT_NEAR(*other.between_m(0, 1, 2), *costs.between_m(0, 1, 2), 1e-12);
+  EXPECT_EQ(costs.anchors()->rows_computed(), tasks.size());
   EXPECT_THROW(static_cast<void>(costs.distance_m(1, 0)), std::out_of_range);
 }
 

@@ -10,6 +10,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -64,20 +66,65 @@ struct PlanningTask {
 /// that platform can move).
 using GraphFor = std::function<const mapping::PathwayGraph*(core::PlatformKind)>;
 
+/// The tasks' view-plan entries and exits anchored on each platform's pathway graph, and the
+/// task-to-task distances computed so far: the part of the travel costs that depends only on the
+/// tasks and the map version, so a caller may keep it across missions on one version (anchoring
+/// 2,000 tasks, and the one graph search per task row, cost far more than the robots'
+/// searches). Thread-safe (the rows are computed under a mutex, once each). The graphs must
+/// outlive it.
+class TaskAnchors {
+ public:
+  /// Validates every task (throws std::invalid_argument as PlanningTask::validate), then anchors
+  /// each on the graph of every platform that may do it and that `graph_for` gives.
+  TaskAnchors(std::vector<PlanningTask> tasks, const GraphFor& graph_for);
+
+  [[nodiscard]] const std::vector<PlanningTask>& tasks() const { return tasks_; }
+  /// The graph of `kind` (nullptr: none).
+  [[nodiscard]] const mapping::PathwayGraph* graph(core::PlatformKind kind) const;
+  /// Per task, its entry / exit on `kind`'s graph; nullopt where that platform cannot do it.
+  [[nodiscard]] const std::vector<std::optional<mapping::Anchor>>& entry(
+      core::PlatformKind kind) const;
+  [[nodiscard]] const std::vector<std::optional<mapping::Anchor>>& exit(
+      core::PlatformKind kind) const;
+  /// Per task, how much longer `kind` takes to inspect it than `base_duration_s()`, seconds.
+  [[nodiscard]] const std::vector<double>& extra_s(core::PlatformKind kind) const;
+  /// Metres on `kind`'s graph from the exit of task `from` to every task's entry (+inf:
+  /// unreachable); one graph search the first time, then kept. `from` must have an exit anchor
+  /// on `kind`. The reference stays valid for the anchors' lifetime.
+  [[nodiscard]] const std::vector<double>& row(core::PlatformKind kind, std::size_t from) const;
+  /// Task rows computed so far (graph searches run by row()).
+  [[nodiscard]] std::size_t rows_computed() const;
+
+ private:
+  struct PerPlatform {
+    const mapping::PathwayGraph* graph{nullptr};
+    std::vector<std::optional<mapping::Anchor>> entry;
+    std::vector<std::optional<mapping::Anchor>> exit;
+    std::vector<double> extra_s;
+    std::vector<std::unique_ptr<const std::vector<double>>> rows;  ///< per from task, lazy
+  };
+  std::vector<PlanningTask> tasks_;
+  mutable std::array<PerPlatform, 2> platforms_;
+  mutable std::mutex mutex_;  ///< guards the rows
+  mutable std::size_t rows_computed_{0};
+};
+
 /// `core::TravelCost` in seconds over per-platform pathway graphs: traversable metres / the
 /// robot's speed (plus, into a task, how much longer the robot's platform takes to inspect it
 /// than `PlanningTask::base_duration_s`). A robot cannot do a task its platform may not, or
 /// that has no plan for its platform, or that its graph does not connect: nullopt.
 ///
-/// Graph searches: the task positions are anchored once per platform at construction; then one
-/// search per robot from its position to every task entry, one per robot from its home to every
-/// task exit (the graph is undirected), and, lazily, one per (platform, from task) to every task
-/// entry, cached. Not thread-safe (the cache): call from one thread at a time, as
-/// `core::allocate` does. The graphs must outlive it.
+/// Graph searches: over the tasks' anchors (`TaskAnchors`), one search per robot from its
+/// position to every task entry and one from its home to every task exit (the graph is
+/// undirected); the task-to-task rows come from `TaskAnchors::row` (one search per (platform,
+/// from task), kept there across missions). Not thread-safe (a local cache of the rows): call
+/// from one thread at a time, as `core::allocate` does. The graphs must outlive it.
 class GraphTravelCost final : public core::TravelCost {
  public:
-  /// Validates every robot and task (throws std::invalid_argument as their validate()), then
-  /// runs the robot searches.
+  /// Validates every robot (throws std::invalid_argument as PlanningRobot::validate), then runs
+  /// the robot searches; `anchors` must not be null.
+  GraphTravelCost(std::vector<PlanningRobot> robots, std::shared_ptr<const TaskAnchors> anchors);
+  /// Anchors the tasks first, on the platforms the robots have only.
   GraphTravelCost(std::vector<PlanningRobot> robots, std::vector<PlanningTask> tasks,
                   const GraphFor& graph_for);
 
@@ -97,27 +144,23 @@ class GraphTravelCost final : public core::TravelCost {
   [[nodiscard]] std::optional<double> home_m(std::size_t robot, std::size_t task) const;
 
   [[nodiscard]] const std::vector<PlanningRobot>& robots() const { return robots_; }
-  [[nodiscard]] const std::vector<PlanningTask>& tasks() const { return tasks_; }
-  /// Graph searches run so far (robot and home searches, plus the task rows computed).
+  [[nodiscard]] const std::vector<PlanningTask>& tasks() const { return anchors_->tasks(); }
+  /// The robot and home searches run at construction.
   [[nodiscard]] std::size_t searches() const { return searches_; }
+  /// The tasks' anchors and rows (shared; e.g. kept for the next mission on this map version).
+  [[nodiscard]] const std::shared_ptr<const TaskAnchors>& anchors() const { return anchors_; }
 
  private:
-  struct PerPlatform {
-    const mapping::PathwayGraph* graph{nullptr};
-    std::vector<std::optional<mapping::Anchor>> entry;  ///< per task; nullopt: cannot do
-    std::vector<std::optional<mapping::Anchor>> exit;   ///< per task; nullopt: cannot do
-    std::vector<double> extra_s;                    ///< per task: duration here - base_duration_s()
-    mutable std::vector<std::vector<double>> rows;  ///< metres exit(from) -> entry(to), lazy
-  };
   void check(std::size_t robot, std::size_t task) const;
-  [[nodiscard]] const PerPlatform& of(std::size_t robot) const;
+  [[nodiscard]] core::PlatformKind kind(std::size_t robot) const { return robots_[robot].platform; }
 
   std::vector<PlanningRobot> robots_;
-  std::vector<PlanningTask> tasks_;
-  std::array<PerPlatform, 2> platforms_;
+  std::shared_ptr<const TaskAnchors> anchors_;
+  /// Per platform, per from task: the anchors' row once fetched (null: not yet).
+  mutable std::array<std::vector<const std::vector<double>*>, 2> rows_;
   std::vector<std::vector<double>> to_task_m_;  ///< robots x tasks; +inf: cannot
   std::vector<std::vector<double>> home_m_;     ///< robots x tasks; +inf: cannot
-  mutable std::size_t searches_{0};
+  std::size_t searches_{0};
 };
 
 }  // namespace adit::server
