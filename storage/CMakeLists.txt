@@ -7,6 +7,7 @@ add_library(adit_storage
   src/sqlite_store.cpp
   src/store_history.cpp
   src/store_missions.cpp
+  src/store_schedules.cpp
 )
 add_library(adit::storage ALIAS adit_storage)
 target_include_directories(adit_storage PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

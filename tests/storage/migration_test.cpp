@@ -195,6 +195,12 @@ TEST(Migration, FromV3KeepsEveryRecordWithViewPlansAsGroundAndAddsRobotStateAndS
                     "aerial plan");
     EXPECT_EQ(s.view_plan(1, 1, core::PlatformKind::kGround)->poses.size(), 2U);
     EXPECT_EQ(s.view_plan(1, 1, core::PlatformKind::kAerial)->poses.size(), 1U);
+    // Schedules can be stored and run.
+    const auto id = test::expect_ok(
+        s.add_schedule({"daily", "every day at 06:00", "mine", {1}, "ops", 200.0}, "ops"), "sch");
+    test::expect_ok(s.record_schedule_run(id, 1, 201.0, 86600.0), "run");
+    EXPECT_EQ(s.schedule(id)->last_mission, 1);
+    EXPECT_EQ(s.schedule(id)->schedule.task_ids, std::vector<std::int64_t>{1});
   }
   const auto fresh = dir / "fresh.db";
   { SqliteStore s(fresh); }

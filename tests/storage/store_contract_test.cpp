@@ -346,13 +346,189 @@ TEST_P(StoreContract, RobotStateKeepsTheLastBatteryAndPoseAndTheFirstPoseAsHome)
   EXPECT_EQ(homes, 1U);
 }
 
+TEST_P(StoreContract, SchedulesKeepTheirSpecTasksAndDueTimeListedById) {
+  auto& s = store();
+  const auto tasks = test::seed(s, 3);
+  const auto daily = expect_ok(
+      s.add_schedule(
+          {"morning round", "every day at 06:00", "mine", {tasks[2], tasks[0]}, "alice", 1.8e9},
+          "alice"),
+      "daily");
+  const auto all = expect_ok(
+      s.add_schedule({"shift 'B'", "every 8 h", "mine", {}, "bob", 1.7e9 + 0.5}, "bob"), "all");
+  EXPECT_LT(daily, all);
+
+  const auto got = s.schedule(daily);
+  ASSERT_TRUE(got);
+  EXPECT_EQ(got->id, daily);
+  EXPECT_EQ(got->schedule.name, "morning round");
+  EXPECT_EQ(got->schedule.spec, "every day at 06:00");
+  EXPECT_EQ(got->schedule.map_id, "mine");
+  EXPECT_EQ(got->schedule.task_ids, (std::vector<std::int64_t>{tasks[2], tasks[0]}));
+  EXPECT_EQ(got->schedule.created_by, "alice");
+  EXPECT_DOUBLE_EQ(got->schedule.next_due_s, 1.8e9);
+  EXPECT_TRUE(got->enabled);
+  EXPECT_FALSE(got->last_run_s);
+  EXPECT_FALSE(got->last_mission);
+  EXPECT_FALSE(got->deleted_s);
+  EXPECT_GT(got->created_s, 0.0);
+  const auto every = s.schedule(all);
+  ASSERT_TRUE(every);
+  EXPECT_TRUE(every->schedule.task_ids.empty()) << "every active task of the map";
+  EXPECT_EQ(every->schedule.name, "shift 'B'");
+  EXPECT_DOUBLE_EQ(every->schedule.next_due_s, 1.7e9 + 0.5);
+  EXPECT_FALSE(s.schedule(all + 1));
+
+  const auto first = s.schedules({0, 1});
+  ASSERT_EQ(first.items.size(), 1U);
+  EXPECT_TRUE(first.more);
+  EXPECT_EQ(first.items[0].id, daily);
+  EXPECT_EQ(first.items[0].schedule.task_ids.size(), 2U);
+  const auto rest = s.schedules({1, 1});
+  ASSERT_EQ(rest.items.size(), 1U);
+  EXPECT_FALSE(rest.more);
+  EXPECT_EQ(rest.items[0].id, all);
+  EXPECT_THROW(static_cast<void>(s.schedules({0, 0})), std::invalid_argument);
+}
+
+TEST_P(StoreContract, AScheduleRunRecordsItsMissionAndMovesTheDueTime) {
+  auto& s = store();
+  const auto tasks = test::seed(s, 1);
+  const auto id =
+      expect_ok(s.add_schedule({"r", "every 8 h", "mine", tasks, "ops", 5000.0}, "ops"), "sch");
+  const auto m = expect_ok(s.create_mission({"r", "mine", 1, tasks, "schedule"}, "server"), "m");
+  expect_ok(s.record_schedule_run(id, m, 5001.0, 5000.0 + 8 * 3600), "run");
+  const auto got = s.schedule(id);
+  ASSERT_TRUE(got);
+  EXPECT_EQ(got->last_mission, m);
+  EXPECT_EQ(got->last_run_s, 5001.0);
+  EXPECT_DOUBLE_EQ(got->schedule.next_due_s, 5000.0 + 8 * 3600);
+
+  // An unknown mission or schedule changes nothing.
+  const auto ghost = s.record_schedule_run(id, m + 1, 9000.0, 9e9);
+  EXPECT_EQ(ghost.outcome, Outcome::kNotFound);
+  EXPECT_NE(ghost.reason.find("mission " + std::to_string(m + 1)), std::string::npos)
+      << ghost.reason;
+  EXPECT_EQ(s.record_schedule_run(id + 1, m, 9000.0, 9e9).outcome, Outcome::kNotFound);
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(static_cast<void>(s.record_schedule_run(id, m, std::nan(""), 9e9)),
+               std::invalid_argument);
+  EXPECT_THROW(static_cast<void>(s.record_schedule_run(id, m, 9000.0, inf)), std::invalid_argument);
+  EXPECT_EQ(s.schedule(id)->last_run_s, 5001.0);
+  EXPECT_DOUBLE_EQ(s.schedule(id)->schedule.next_due_s, 5000.0 + 8 * 3600);
+  const auto events = s.events(0, 1e12, {0, 1000}).items;
+  ASSERT_FALSE(events.empty());
+  EXPECT_EQ(events.back().action, "schedule.run") << "the refused runs left no event";
+  EXPECT_EQ(events.back().subject, "schedule:" + std::to_string(id));
+  EXPECT_NE(events.back().detail.find("mission " + std::to_string(m)), std::string::npos);
+}
+
+TEST_P(StoreContract, SchedulesAreDisabledEnabledAndSoftDeletedWithAuditEvents) {
+  auto& s = store();
+  const auto tasks = test::seed(s, 1);
+  const auto id =
+      expect_ok(s.add_schedule({"r", "every 30 min", "mine", {}, "ops", 10.0}, "ops"), "sch");
+  expect_ok(s.set_schedule_enabled(id, false, "alice"), "disable");
+  EXPECT_FALSE(s.schedule(id)->enabled);
+  EXPECT_FALSE(s.schedules({}).items[0].enabled);
+  expect_ok(s.set_schedule_enabled(id, true, "bob"), "enable");
+  EXPECT_TRUE(s.schedule(id)->enabled);
+  EXPECT_EQ(s.set_schedule_enabled(id + 1, false, "bob").outcome, Outcome::kNotFound);
+
+  expect_ok(s.delete_schedule(id, "carol"), "delete");
+  EXPECT_TRUE(s.schedule(id)->deleted_s);
+  EXPECT_TRUE(s.schedules({}).items.empty());
+  ASSERT_EQ(s.schedules({}, true).items.size(), 1U);
+  EXPECT_EQ(s.delete_schedule(id, "carol").outcome, Outcome::kNotFound);
+  EXPECT_EQ(s.set_schedule_enabled(id, true, "bob").outcome, Outcome::kNotFound);
+  const auto m = expect_ok(s.create_mission({"r", "mine", 1, tasks, "ops"}, "ops"), "m");
+  EXPECT_EQ(s.record_schedule_run(id, m, 20.0, 30.0).outcome, Outcome::kNotFound)
+      << "a deleted schedule never runs";
+  EXPECT_FALSE(s.schedule(id)->last_run_s);
+
+  std::vector<std::pair<std::string, std::string>> actions;
+  for (const auto& e : s.events(0, 1e12, {0, 1000}).items) {
+    if (e.subject == "schedule:" + std::to_string(id)) actions.emplace_back(e.action, e.actor);
+  }
+  const std::vector<std::pair<std::string, std::string>> want{{"schedule.add", "ops"},
+                                                              {"schedule.disable", "alice"},
+                                                              {"schedule.enable", "bob"},
+                                                              {"schedule.delete", "carol"}};
+  EXPECT_EQ(actions, want);
+}
+
+TEST_P(StoreContract, BadSchedulesAreRefusedNamingTheFlawWithNothingStored) {
+  auto& s = store();
+  const auto tasks = test::seed(s, 3);
+  expect_ok(s.delete_task(tasks[1], "ops"), "delete");
+  expect_ok(s.put_map_version({make_map("other", 1, 10), 0.1, {}}, "ops"), "other map");
+  const auto elsewhere = expect_ok(s.add_task(make_task("other", "far", 0), "ops"), "far");
+  const auto events_before = s.events(0, 1e12, {0, 1000}).items.size();
+  const NewSchedule good{"r", "every 8 h", "mine", {tasks[0]}, "ops", 100.0};
+
+  const auto expect_invalid = [&](NewSchedule bad, const std::string& field) {
+    try {
+      static_cast<void>(s.add_schedule(bad, "ops"));
+      ADD_FAILURE() << "stored a schedule with a bad " << field;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  NewSchedule bad = good;
+  bad.name.clear();
+  expect_invalid(bad, "NewSchedule.name");
+  bad = good;
+  bad.spec.clear();
+  expect_invalid(bad, "NewSchedule.spec");
+  bad = good;
+  bad.map_id.clear();
+  expect_invalid(bad, "NewSchedule.map_id");
+  for (const double t : {std::nan(""), std::numeric_limits<double>::infinity()}) {
+    bad = good;
+    bad.next_due_s = t;
+    expect_invalid(bad, "NewSchedule.next_due_s");
+  }
+  bad = good;
+  bad.task_ids = {tasks[0], tasks[0]};
+  expect_invalid(bad, "NewSchedule.task_ids");
+
+  bad = good;
+  bad.map_id = "nowhere";
+  const auto no_map = s.add_schedule(bad, "ops");
+  EXPECT_EQ(no_map.outcome, Outcome::kNotFound);
+  EXPECT_NE(no_map.reason.find("map nowhere"), std::string::npos) << no_map.reason;
+  // A missing or deleted task is named; the tasks before it are not stored either.
+  for (const auto missing : {std::int64_t{999}, tasks[1]}) {
+    bad = good;
+    bad.task_ids = {tasks[0], tasks[2], missing};
+    const auto r = s.add_schedule(bad, "ops");
+    EXPECT_EQ(r.outcome, Outcome::kNotFound);
+    EXPECT_NE(r.reason.find("task " + std::to_string(missing)), std::string::npos) << r.reason;
+  }
+  bad = good;
+  bad.task_ids = {tasks[0], elsewhere};
+  const auto mixed = s.add_schedule(bad, "ops");
+  EXPECT_EQ(mixed.outcome, Outcome::kConflict);
+  EXPECT_NE(mixed.reason.find("is on map other"), std::string::npos) << mixed.reason;
+
+  EXPECT_TRUE(s.schedules({}, true).items.empty());
+  EXPECT_EQ(s.events(0, 1e12, {0, 1000}).items.size(), events_before);
+  if (GetParam() == Backing::kFile) {
+    EXPECT_EQ(test::query_int(dir_ / "adit.db", "SELECT count(*) FROM schedule_tasks"), 0);
+  }
+  // The good one is stored with id 1: the refused ones took no row.
+  EXPECT_EQ(expect_ok(s.add_schedule(good, "ops"), "good"), 1);
+}
+
 TEST_P(StoreContract, MissionsAreQueriedByTimeRangeAndStatusWithStablePaging) {
   auto& s = store();
   const auto tasks = test::seed(s, 2);
   std::vector<std::int64_t> ids;
   for (int i = 0; i < 7; ++i) {
-    ids.push_back(expect_ok(
-        s.create_mission({"m" + std::to_string(i), "mine", 1, tasks, "ops"}, "ops"), "mission"));
+    // Named by appending: GCC 12 warns falsely (-Wrestrict) on "m" + to_string(i) here.
+    std::string name = "m";
+    name.append(std::to_string(i));
+    ids.push_back(expect_ok(s.create_mission({name, "mine", 1, tasks, "ops"}, "ops"), "mission"));
   }
   expect_ok(s.set_mission_status(ids[2], MissionStatus::kRunning, "server"), "run");
   expect_ok(s.set_mission_status(ids[2], MissionStatus::kCompleted, "server"), "done");
@@ -757,6 +933,26 @@ TEST(StoreFile, DataSurvivesReopenAndWalIsOn) {
   SqliteStore s(path);
   EXPECT_EQ(s.tasks({}).items.size(), 2U);
   EXPECT_TRUE(std::filesystem::exists(dir / "adit.db-wal"));
+}
+
+TEST(StoreFile, SchedulesSurviveReopen) {
+  adit::test::TempDir dir;
+  const auto path = dir / "adit.db";
+  std::int64_t id = 0;
+  {
+    SqliteStore s(path);
+    const auto tasks = test::seed(s, 2);
+    id = expect_ok(s.add_schedule({"r", "every day at 06:00", "mine", tasks, "ops", 7.0}, "ops"),
+                   "sch");
+    expect_ok(s.set_schedule_enabled(id, false, "ops"), "disable");
+  }
+  SqliteStore s(path);
+  const auto got = s.schedule(id);
+  ASSERT_TRUE(got);
+  EXPECT_EQ(got->schedule.spec, "every day at 06:00");
+  EXPECT_EQ(got->schedule.task_ids.size(), 2U);
+  EXPECT_FALSE(got->enabled);
+  EXPECT_DOUBLE_EQ(got->schedule.next_due_s, 7.0);
 }
 
 TEST(StoreFile, AResultIsStoredWholeWithItsDroppedViewsOrNotAtAll) {

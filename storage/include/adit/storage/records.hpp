@@ -229,6 +229,30 @@ struct ProgressBatchResult {
   std::size_t unknown{0};     ///< no such assignment: ignored
 };
 
+// ---- schedules --------------------------------------------------------------------------
+
+/// A recurring mission to store: which tasks of which map to inspect, and when.
+struct NewSchedule {
+  std::string name;                    ///< operator's label, non-empty, stored verbatim
+  std::string spec;                    ///< recurrence, e.g. "every day at 06:00"; non-empty
+  std::string map_id;                  ///< must exist
+  std::vector<std::int64_t> task_ids;  ///< each must exist, not deleted; empty: every active
+                                       ///< task of the map at run time
+  std::string created_by;              ///< operator or system that asked for it
+  double next_due_s{0.0};              ///< first run, s on the caller's clock; finite
+};
+
+/// A stored schedule.
+struct ScheduleRecord {
+  std::int64_t id{0};
+  NewSchedule schedule;  ///< next_due_s is the current one (record_schedule_run moves it)
+  bool enabled{true};
+  std::optional<double> last_run_s;
+  std::optional<std::int64_t> last_mission;  ///< mission of the last run
+  double created_s{0.0};
+  std::optional<double> deleted_s;  ///< set when soft-deleted
+};
+
 // ---- events -----------------------------------------------------------------------------
 
 /// One audit-log entry: who or what changed what, when.

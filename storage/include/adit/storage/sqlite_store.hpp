@@ -52,7 +52,7 @@ struct StoreOptions {
 };
 
 /// The server's database (SQLite, WAL): maps, tasks, robots, missions, assignments,
-/// progress, results, the audit log, and the history queries over them.
+/// progress, results, schedules, the audit log, and the history queries over them.
 ///
 /// Every write runs in one `BEGIN IMMEDIATE` transaction on the single writer connection and
 /// is durable (`synchronous=FULL`) when the call returns. Queries run on a pool of
@@ -198,6 +198,28 @@ class SqliteStore {
   /// std::invalid_argument when views_dropped differs from dropped.size() or a reason is
   /// not a core::DropReason.
   Result<> record_result(const core::TaskResult& result);
+
+  // ---- schedules ----------------------------------------------------------------------
+
+  /// Stores a schedule (enabled) and returns its id; kNotFound for an unknown map or a task
+  /// that does not exist or is deleted (the id named). Throws std::invalid_argument on an
+  /// empty name or spec or map id, or a non-finite next_due_s. The spec is stored verbatim:
+  /// parsing it is the caller's (adit::server::Recurrence).
+  Result<std::int64_t> add_schedule(const NewSchedule& schedule, std::string_view actor);
+  /// A schedule, deleted or not.
+  [[nodiscard]] std::optional<ScheduleRecord> schedule(std::int64_t id) const;
+  /// Schedules by id; soft-deleted ones only when `include_deleted`.
+  [[nodiscard]] PageOf<ScheduleRecord> schedules(Page page, bool include_deleted = false) const;
+  /// Records that a schedule ran as `mission_id` at `ran_s` and is next due at `next_due_s`,
+  /// in one transaction with its event; kNotFound for an unknown or deleted schedule or an
+  /// unknown mission. Throws std::invalid_argument on a non-finite time.
+  Result<> record_schedule_run(std::int64_t id, std::int64_t mission_id, double ran_s,
+                               double next_due_s);
+  /// Enables or disables a schedule; kNotFound if absent or deleted.
+  Result<> set_schedule_enabled(std::int64_t id, bool enabled, std::string_view actor);
+  /// Soft-deletes a schedule (it never runs again; its record stays); kNotFound if absent or
+  /// already deleted.
+  Result<> delete_schedule(std::int64_t id, std::string_view actor);
 
   // ---- audit log ----------------------------------------------------------------------
 
