@@ -4,6 +4,7 @@ add_library(adit_server
   src/dispatch_cli.cpp
   src/dispatcher.cpp
   src/run_report.cpp
+  src/schedule.cpp
 )
 add_library(adit::server ALIAS adit_server)
 target_include_directories(adit_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
