@@ -6,6 +6,7 @@ add_library(adit_server
   src/energy.cpp
   src/mission_planner.cpp
   src/run_report.cpp
+  src/schedule.cpp
   src/travel_cost.cpp
 )
 add_library(adit::server ALIAS adit_server)

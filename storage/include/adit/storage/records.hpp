@@ -139,21 +139,25 @@ struct TaskRecord {
   double updated_s{0.0};
 };
 
-/// A global view plan of a task computed on one map version.
+/// A global view plan of a task computed on one map version for one platform kind.
 struct ViewPlanRecord {
   std::int64_t task_id{0};
   std::uint64_t map_version{0};
+  core::PlatformKind platform{core::PlatformKind::kGround};
   core::PoseSequence poses;
   double created_s{0.0};
 };
 
 // ---- robots, missions, assignments ------------------------------------------------------
 
-/// A robot as last announced, with when it was first and last seen.
+/// A robot as last announced, with when it was first and last seen and its last state.
 struct RobotRecord {
   core::RobotInfo info;
   double first_seen_s{0.0};
   double last_seen_s{0.0};
+  std::optional<double> battery;       ///< last state of charge, [0, 1]; nullopt: never seen
+  std::optional<core::ViewPose> pose;  ///< last pose seen; nullopt: never seen
+  std::optional<core::ViewPose> home;  ///< the first pose ever recorded, kept
 };
 
 /// Lifecycle of a mission.
@@ -223,6 +227,30 @@ struct ProgressBatchResult {
   std::size_t duplicates{0};  ///< (assignment, seq) already stored: ignored (re-sends)
   std::size_t stale{0};       ///< epoch older than the assignment's: ignored
   std::size_t unknown{0};     ///< no such assignment: ignored
+};
+
+// ---- schedules --------------------------------------------------------------------------
+
+/// A recurring mission to store: which tasks of which map to inspect, and when.
+struct NewSchedule {
+  std::string name;                    ///< operator's label, non-empty, stored verbatim
+  std::string spec;                    ///< recurrence, e.g. "every day at 06:00"; non-empty
+  std::string map_id;                  ///< must exist
+  std::vector<std::int64_t> task_ids;  ///< each must exist, not deleted; empty: every active
+                                       ///< task of the map at run time
+  std::string created_by;              ///< operator or system that asked for it
+  double next_due_s{0.0};              ///< first run, s on the caller's clock; finite
+};
+
+/// A stored schedule.
+struct ScheduleRecord {
+  std::int64_t id{0};
+  NewSchedule schedule;  ///< next_due_s is the current one (record_schedule_run moves it)
+  bool enabled{true};
+  std::optional<double> last_run_s;
+  std::optional<std::int64_t> last_mission;  ///< mission of the last run
+  double created_s{0.0};
+  std::optional<double> deleted_s;  ///< set when soft-deleted
 };
 
 // ---- events -----------------------------------------------------------------------------

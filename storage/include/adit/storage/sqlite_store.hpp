@@ -52,7 +52,7 @@ struct StoreOptions {
 };
 
 /// The server's database (SQLite, WAL): maps, tasks, robots, missions, assignments,
-/// progress, results, the audit log, and the history queries over them.
+/// progress, results, schedules, the audit log, and the history queries over them.
 ///
 /// Every write runs in one `BEGIN IMMEDIATE` transaction on the single writer connection and
 /// is durable (`synchronous=FULL`) when the call returns. Queries run on a pool of
@@ -63,7 +63,7 @@ struct StoreOptions {
 class SqliteStore {
  public:
   /// Schema version this binary writes (PRAGMA user_version).
-  static constexpr int kSchemaVersion = 3;
+  static constexpr int kSchemaVersion = 4;
 
   /// Opens or creates the database, checks its integrity and upgrades an older schema
   /// (each migration one transaction). Throws StorageError: kCorrupt when the file is not a
@@ -130,19 +130,27 @@ class SqliteStore {
   Result<> set_task_status(std::int64_t id, TaskStatus status, std::string_view actor);
   /// Soft-deletes a task (its history stays); kNotFound if absent or already deleted.
   Result<> delete_task(std::int64_t id, std::string_view actor);
-  /// Stores (or replaces) the global view plan of a task on a map version; kNotFound for an
-  /// unknown task. Throws std::invalid_argument on an empty or non-finite plan.
+  /// Stores (or replaces) the global view plan of a task on a map version for a platform
+  /// kind; kNotFound for an unknown task. Throws std::invalid_argument on an empty or
+  /// non-finite plan.
   Result<> put_view_plan(std::int64_t task_id, std::uint64_t map_version,
-                         const core::PoseSequence& poses);
-  /// The global view plan of a task on a map version.
+                         core::PlatformKind platform, const core::PoseSequence& poses);
+  /// The global view plan of a task on a map version for a platform kind.
   [[nodiscard]] std::optional<ViewPlanRecord> view_plan(std::int64_t task_id,
-                                                        std::uint64_t map_version) const;
+                                                        std::uint64_t map_version,
+                                                        core::PlatformKind platform) const;
 
   // ---- robots -------------------------------------------------------------------------
 
   /// Inserts or updates a robot from its announcement (last_seen_s = now). Throws
   /// std::invalid_argument on an empty id or invalid limits.
   Result<> upsert_robot(const core::RobotInfo& info);
+  /// Records a robot's last state: last_seen_s = now, its battery (state of charge, [0, 1])
+  /// and pose, and its home when none is stored yet (the first pose ever recorded, kept).
+  /// kNotFound for a robot never announced. No audit event but when the home is set (this
+  /// runs at presence rate). Throws std::invalid_argument on a battery outside [0, 1] or a
+  /// non-finite pose.
+  Result<> record_robot_seen(std::string_view robot_id, double battery, const core::ViewPose& pose);
   /// A robot.
   [[nodiscard]] std::optional<RobotRecord> robot(std::string_view robot_id) const;
   /// Robots by id.
@@ -191,10 +199,33 @@ class SqliteStore {
   /// not a core::DropReason.
   Result<> record_result(const core::TaskResult& result);
 
+  // ---- schedules ----------------------------------------------------------------------
+
+  /// Stores a schedule (enabled) and returns its id; kNotFound for an unknown map or a task
+  /// that does not exist or is deleted (the id named). Throws std::invalid_argument on an
+  /// empty name or spec or map id, or a non-finite next_due_s. The spec is stored verbatim:
+  /// parsing it is the caller's (adit::server::Recurrence).
+  Result<std::int64_t> add_schedule(const NewSchedule& schedule, std::string_view actor);
+  /// A schedule, deleted or not.
+  [[nodiscard]] std::optional<ScheduleRecord> schedule(std::int64_t id) const;
+  /// Schedules by id; soft-deleted ones only when `include_deleted`.
+  [[nodiscard]] PageOf<ScheduleRecord> schedules(Page page, bool include_deleted = false) const;
+  /// Records that a schedule ran as `mission_id` at `ran_s` and is next due at `next_due_s`,
+  /// in one transaction with its event; kNotFound for an unknown or deleted schedule or an
+  /// unknown mission. Throws std::invalid_argument on a non-finite time.
+  Result<> record_schedule_run(std::int64_t id, std::int64_t mission_id, double ran_s,
+                               double next_due_s);
+  /// Enables or disables a schedule; kNotFound if absent or deleted.
+  Result<> set_schedule_enabled(std::int64_t id, bool enabled, std::string_view actor);
+  /// Soft-deletes a schedule (it never runs again; its record stays); kNotFound if absent or
+  /// already deleted.
+  Result<> delete_schedule(std::int64_t id, std::string_view actor);
+
   // ---- audit log ----------------------------------------------------------------------
 
-  /// Appends an event (every other write of this class but append_progress appends its
-  /// own); returns its id. Throws std::invalid_argument on an empty actor or action.
+  /// Appends an event (every other write of this class but append_progress and
+  /// record_robot_seen appends its own); returns its id. Throws std::invalid_argument on an empty
+  /// actor or action.
   std::int64_t append_event(std::string_view actor, std::string_view action,
                             std::string_view subject, std::string_view detail);
   /// Events in [from_s, to_s], oldest first.
