@@ -1,6 +1,10 @@
 adit_add_test(test_server
-  SOURCES dispatch_cli_test.cpp event_log_test.cpp run_report_test.cpp server_cli_test.cpp
-          server_config_test.cpp
+  SOURCES dispatch_cli_test.cpp event_log_test.cpp mission_planner_test.cpp run_report_test.cpp
+          schedule_test.cpp server_cli_test.cpp server_config_test.cpp
   LIBS adit::server adit::dispatch_tool adit::sim)
 target_compile_definitions(test_server PRIVATE ADIT_SERVER_EXE="$<TARGET_FILE:adit-server>")
 add_dependencies(test_server adit-server)
+
+adit_add_bench(bench_server SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../bench/bench_server.cpp
+  LIBS adit::server)
+target_include_directories(bench_server PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
