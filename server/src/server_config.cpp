@@ -1,5 +1,7 @@
 #include "adit/server/server_config.hpp"
 
+#include "adit/server/schedule.hpp"
+
 #include <toml++/toml.h>
 
 #include <cmath>
@@ -68,7 +70,9 @@ const std::vector<SectionDoc>& section_docs() {
       {"schedules",
        true,
        {{"name", "a non-empty string, unique", "the schedule's name (required)"},
-        {"every", "a recurrence spec, e.g. \"every day at 06:00\", \"every 8 h\"",
+        {"every",
+         "\"every N min\", \"every N h\", \"every day at HH:MM\", \"every <weekday> at "
+         "HH:MM\" (UTC)",
          "when the mission recurs (required)"},
         {"map", "a map id", "the map whose tasks are inspected (required)"},
         {"tasks", "a list of distinct task ids > 0",
@@ -171,7 +175,11 @@ void check_schedules(const std::vector<ScheduleConfig>& schedules) {
     if (!names.insert(s.name).second) {
       bad(at + "name", "'" + s.name + "'", "another schedule has this name; names are unique");
     }
-    if (s.every.empty()) bad(at + "every", "''", "accepted: a recurrence spec, e.g. \"every 8 h\"");
+    try {
+      (void)Recurrence::parse(s.every);
+    } catch (const std::invalid_argument& e) {
+      bad(at + "every", "'" + s.every + "'", e.what());
+    }
     if (s.map_id.empty()) bad(at + "map", "''", "accepted: a map id");
     std::set<std::int64_t> ids;
     for (const auto id : s.task_ids) {

@@ -200,7 +200,13 @@ TEST(ServerConfig, BadSchedulesAreRefused) {
   expect_invalid([&] { (void)parse(entry + "tasks = 3\n"); },
                  "[[schedules]] #1 tasks = 3: expected a list, got an integer");
   expect_invalid([] { (void)parse("[[schedules]]\nname = \"a\"\nevery = \"\"\nmap = \"m\"\n"); },
-                 "site.toml:3: [[schedules]] #1 every = '': accepted: a recurrence spec");
+                 "site.toml:3: [[schedules]] #1 every = '': ");
+  expect_invalid(
+      [] {
+        (void)parse("[[schedules]]\nname = \"a\"\nevery = \"every fortnight\"\nmap = \"m\"\n");
+      },
+      "site.toml:3: [[schedules]] #1 every = 'every fortnight': schedule spec \"every "
+      "fortnight\": \"fortnight\" is neither a count");
 }
 
 TEST(ServerConfig, ASyntaxErrorGivesItsLine) {
