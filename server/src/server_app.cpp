@@ -45,4 +45,12 @@ int run_server(const ServerConfig& config, const wire::ShutdownSignal& shutdown)
   return 0;
 }
 
+CoordinatorOptions coordinator_options(const ServerConfig& config) {
+  CoordinatorOptions options;
+  options.lease_s = config.fleet.lease_s;
+  options.refresh_s = config.fleet.refresh_s;
+  options.allocation = config.allocation;
+  return options;
+}
+
 }  // namespace adit::server

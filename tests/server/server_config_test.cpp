@@ -1,6 +1,7 @@
 // adit-server's TOML configuration: defaults, every key read, and each bad input refused with
 // its line, the key, the value and what is accepted.
 
+#include "adit/server/server_app.hpp"
 #include "adit/server/server_config.hpp"
 #include "test_support.hpp"
 
@@ -117,6 +118,17 @@ TEST(ServerConfig, ToTomlReadsBackTheSame) {
   EXPECT_EQ(back.dds.discovery_servers, c.dds.discovery_servers);
   EXPECT_EQ(back.schedules[0].task_ids, c.schedules[0].task_ids);
   EXPECT_EQ(back.allocation.seed, 42U);
+}
+
+TEST(ServerConfig, TheCoordinatorGetsTheFleetTimingsAndTheAllocationPolicy) {
+  const adit::server::CoordinatorOptions o = adit::server::coordinator_options(parse(kFull));
+  EXPECT_DOUBLE_EQ(o.lease_s, 5.0);
+  EXPECT_DOUBLE_EQ(o.refresh_s, 0.5);
+  EXPECT_EQ(o.allocation.objective, adit::core::AllocationObjective::kTotal);
+  EXPECT_EQ(o.allocation.route_end, adit::core::RouteEnd::kClosed);
+  EXPECT_DOUBLE_EQ(o.allocation.priority_weight, 0.25);
+  EXPECT_EQ(o.allocation.search_iterations, 100U);
+  EXPECT_EQ(o.allocation.seed, 42U);
 }
 
 TEST(ServerConfig, AnUnknownKeyIsRefusedWithItsLineAndTheAcceptedKeys) {

@@ -3,6 +3,7 @@
 // The adit-server process around the library: configuration in, database and DDS bus opened,
 // the site coordinated until SIGINT / SIGTERM.
 
+#include "adit/server/coordinator.hpp"
 #include "adit/server/server_config.hpp"
 #include "adit/wire/shutdown_signal.hpp"
 
@@ -15,5 +16,9 @@ namespace adit::server {
 /// Throws std::invalid_argument for a bad configuration, storage::StorageError when the
 /// database cannot be used and std::runtime_error when Fast DDS refuses the participant.
 int run_server(const ServerConfig& config, const wire::ShutdownSignal& shutdown);
+
+/// The Coordinator's options from the configuration: [fleet] lease_s and refresh_s, and the
+/// [allocation] policy.
+[[nodiscard]] CoordinatorOptions coordinator_options(const ServerConfig& config);
 
 }  // namespace adit::server
