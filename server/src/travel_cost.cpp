@@ -194,6 +194,14 @@ GraphTravelCost::GraphTravelCost(std::vector<PlanningRobot> robots,
     } else {
       home_m_.push_back(none);
     }
+    std::vector<bool> excluded(n, false);
+    for (std::size_t t = 0; t < n; ++t) {
+      const auto& ex = anchors_->tasks()[t].excluded_robots;
+      if (std::find(ex.begin(), ex.end(), r.id) == ex.end()) continue;
+      excluded[t] = true;
+      to_task_m_.back()[t] = kInf;
+    }
+    excluded_.push_back(std::move(excluded));
   }
 }
 
@@ -221,6 +229,7 @@ std::optional<double> GraphTravelCost::between_m(std::size_t robot, std::size_t 
                                                  std::size_t to) const {
   check(robot, from);
   check(robot, to);
+  if (excluded_[robot][to]) return std::nullopt;
   const core::PlatformKind k = kind(robot);
   const auto& exit = anchors_->exit(k)[from];
   if (!exit || !anchors_->entry(k)[to]) return std::nullopt;

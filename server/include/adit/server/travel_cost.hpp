@@ -49,6 +49,8 @@ struct PlanningTask {
   /// Per platform (index static_cast<int>(kind)): the view plan there; nullopt when the task
   /// has no plan for that platform (no robot of it can do the task).
   std::array<std::optional<TaskGeometry>, 2> geometry;
+  /// Robots that may not be given it (they failed it on this map version).
+  std::vector<std::string> excluded_robots;
 
   /// Throws std::invalid_argument naming the task and the first bad field (non-finite
   /// priority, a geometry with non-finite positions, a negative or non-finite length or
@@ -160,6 +162,7 @@ class GraphTravelCost final : public core::TravelCost {
   mutable std::array<std::vector<const std::vector<double>*>, 2> rows_;
   std::vector<std::vector<double>> to_task_m_;  ///< robots x tasks; +inf: cannot
   std::vector<std::vector<double>> home_m_;     ///< robots x tasks; +inf: cannot
+  std::vector<std::vector<bool>> excluded_;     ///< robots x tasks: PlanningTask::excluded_robots
   std::size_t searches_{0};
 };
 
