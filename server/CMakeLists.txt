@@ -10,12 +10,14 @@ add_library(adit_server
   src/server_cli.cpp
   src/server_config.cpp
   src/travel_cost.cpp
+  src/view_planning.cpp
 )
 add_library(adit::server ALIAS adit_server)
 target_include_directories(adit_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(adit_server PUBLIC adit::core adit::wire adit::mapping adit::storage
                                          spdlog::spdlog
-                                  PRIVATE tomlplusplus::tomlplusplus adit::cli adit::options)
+                                  PRIVATE tomlplusplus::tomlplusplus adit::cli
+                                          nlohmann_json::nlohmann_json adit::options)
 
 # adit-server: a thin main over run_server_cli.
 add_executable(adit-server main.cpp)
