@@ -1,5 +1,5 @@
-// adit-dispatch: the stand-in for adit-server (see adit/server/dispatch_cli.hpp).
-#include "adit/server/dispatch_cli.hpp"
+// adit-server: the site server (see adit/server/server_cli.hpp).
+#include "adit/server/server_cli.hpp"
 
 #include <iostream>
 #include <string>
@@ -7,5 +7,5 @@
 
 int main(int argc, char** argv) {
   const std::vector<std::string> args(argv + 1, argv + argc);
-  return adit::server::run_dispatch_cli(args, std::cout, std::cerr);
+  return adit::server::run_server_cli(args, std::cout, std::cerr);
 }
