@@ -1,8 +1,10 @@
 # adit::server: the site coordinator behind adit-server (issue 12). It never depends on the
 # simulator (adit::sim): the scenario-driven test tool adit-dispatch lives in tools/.
 add_library(adit_server
+  src/coordinator.cpp
   src/energy.cpp
   src/event_log.cpp
+  src/fleet.cpp
   src/logging.cpp
   src/mission_planner.cpp
   src/schedule.cpp

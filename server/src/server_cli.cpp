@@ -1,6 +1,7 @@
 #include "adit/server/server_cli.hpp"
 
 #include "adit/cli/options.hpp"
+#include "adit/server/logging.hpp"
 #include "adit/server/server_app.hpp"
 #include "adit/server/server_config.hpp"
 
@@ -92,6 +93,17 @@ int run_server_cli(std::span<const std::string> args, std::ostream& out, std::os
         ->required()
         ->type_name("FILE");
     check_flags.add_to(*check);
+    std::string site_dir;
+    std::string import_config;
+    Overrides import_flags;
+    CLI::App* import = app->add_subcommand(
+        "import-site",
+        "import DIR/site.json (its maps as new versions, then its tasks with their view plans) "
+        "into the database; `adit-scenario generate` writes one for a simulated site");
+    import->add_option("dir", site_dir, "folder holding site.json")->required()->type_name("DIR");
+    import->add_option("--config", import_config, "site configuration (for its database)")
+        ->type_name("FILE");
+    import_flags.add_to(*import);
     app->require_subcommand(0, 1);
 
     // `adit-server --config x` is `adit-server run --config x`.
@@ -105,6 +117,11 @@ int run_server_cli(std::span<const std::string> args, std::ostream& out, std::os
     if (check->parsed()) {
       out << to_toml(resolve(check_file, check_flags));
       return 0;
+    }
+    if (import->parsed()) {
+      const ServerConfig c = resolve(import_config, import_flags);
+      setup_logging(c.log);
+      return import_site_into(c, site_dir, out);
     }
     const ServerConfig config = resolve(config_file, run_flags);
     const wire::ShutdownSignal shutdown;  // before the bus: SIGINT / SIGTERM end the loop

@@ -6,11 +6,13 @@ adit_add_test(test_agent
     process_test.cpp
     robustness_test.cpp
     scenario_test.cpp
+    server_process_test.cpp
     tracking_controller_test.cpp
   LIBS adit::agent adit::dispatch_tool adit::sim adit::mapping adit::wire adit::octomap)
 target_compile_definitions(test_agent PRIVATE ADIT_AGENT_EXE="$<TARGET_FILE:adit-agent>"
-                                              ADIT_DISPATCH_EXE="$<TARGET_FILE:adit-dispatch>")
-add_dependencies(test_agent adit-agent adit-dispatch)
+                                              ADIT_DISPATCH_EXE="$<TARGET_FILE:adit-dispatch>"
+                                              ADIT_SERVER_EXE="$<TARGET_FILE:adit-server>")
+add_dependencies(test_agent adit-agent adit-dispatch adit-server)
 
 adit_add_bench(bench_agent
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../bench/bench_agent.cpp mission_harness.cpp

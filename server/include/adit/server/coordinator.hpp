@@ -3,6 +3,7 @@
 #include "adit/core/allocation.hpp"
 #include "adit/core/mission.hpp"
 #include "adit/server/fleet.hpp"
+#include "adit/server/mission_planner.hpp"
 #include "adit/storage/records.hpp"
 #include "adit/wire/bus.hpp"
 
@@ -87,9 +88,10 @@ class Coordinator {
   /// task of another map, or no task at all; nothing is stored then.
   storage::Result<std::int64_t> start_mission(const MissionRequest& request);
 
-  /// Handles everything that arrived, then the periodic work at server time `now_s`
-  /// (seconds, monotonic non-decreasing): leases, battery, allocation of pending tasks,
-  /// re-publication of open assignments every `refresh_s`.
+  /// Handles everything that arrived, then the periodic work at server time `now_s` (Unix
+  /// seconds; a smaller value than before counts as the one before): leases, battery, due
+  /// schedules (each starts a mission, requested by "schedule:<id>"), allocation of pending
+  /// tasks, re-publication of open assignments every `refresh_s`.
   void step(double now_s);
 
   /// Running missions (ended ones are in the database).
@@ -105,6 +107,7 @@ class Coordinator {
                    core::CommandAck, core::MapBlob, wire::LivelinessEvent>;
 
   void restore();
+  storage::Result<std::int64_t> start_locked(const MissionRequest& request);
   void drain(double now_s);
   void on_info(const core::RobotInfo& info);
   void on_state(const core::RobotState& state, double now_s);
@@ -114,6 +117,12 @@ class Coordinator {
   void on_liveliness(const wire::LivelinessEvent& event);
   void on_fleet_change(const FleetChange& change);
 
+  [[nodiscard]] PlanningRobot planning_robot(const FleetRobot& r) const;
+  [[nodiscard]] std::optional<PlanningTask> planning_task(const Mission& m,
+                                                          std::int64_t task_id) const;
+  [[nodiscard]] MissionPlan plan(const Mission& m, const std::vector<PlanningRobot>& robots,
+                                 const std::vector<PlanningTask>& tasks) const;
+  void replan_all();
   void allocate(Mission& m);
   bool dispatch(Mission& m, std::int64_t task_id, const std::string& robot_id, double distance_m,
                 int rank);
@@ -122,6 +131,7 @@ class Coordinator {
   void send_home(const std::string& robot_id);
   void finish_if_done(Mission& m);
   void refresh(double now_s);
+  void run_schedules(double now_s);
   void refuse_report(const std::string& assignment_id, std::uint64_t epoch,
                      const std::string& what);
   [[nodiscard]] std::optional<core::Assignment> make_assignment(const Mission& m,
@@ -143,10 +153,17 @@ class Coordinator {
   std::map<std::int64_t, std::unique_ptr<Mission>> missions_;    // running, by id
   std::map<std::string, std::unique_ptr<OpenAssignment>> open_;  // by assignment id
   std::set<std::pair<std::string, std::uint64_t>> refused_;      // (assignment, epoch) logged
+  std::set<std::pair<std::string, std::uint64_t>> reconciled_;   // revokes sent again
   std::set<std::string> unknown_reported_;                       // assignment ids logged
   std::set<std::int64_t> replan_;                                // missions to allocate
+  std::map<std::string, double> persisted_s_;  // robot -> when its state was last stored
+  std::uint64_t next_command_id_{1};
   double last_refresh_s_{-1e300};
   double now_s_{0.0};
+  double last_schedules_s_{-1e300};
+  std::map<std::int64_t, double> schedule_failed_due_;  // schedule -> due time that failed
+  bool started_{false};
+  double start_s_{0.0};
 
   std::vector<wire::Subscription> subscriptions_;  // last: reset first on destruction
 };

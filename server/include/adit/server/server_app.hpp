@@ -7,6 +7,9 @@
 #include "adit/server/server_config.hpp"
 #include "adit/wire/shutdown_signal.hpp"
 
+#include <filesystem>
+#include <ostream>
+
 namespace adit::server {
 
 /// Runs the server with `config` (validated here) until `shutdown` is requested: installs the
@@ -16,6 +19,12 @@ namespace adit::server {
 /// Throws std::invalid_argument for a bad configuration, storage::StorageError when the
 /// database cannot be used and std::runtime_error when Fast DDS refuses the participant.
 int run_server(const ServerConfig& config, const wire::ShutdownSignal& shutdown);
+
+/// Imports `dir`/site.json into the configuration's database (Site::import_site) and prints
+/// what was imported to `out`; returns 0, or 1 with the reason on `out` when the import was
+/// refused (nothing stored). Throws std::invalid_argument for a bad site folder or file.
+int import_site_into(const ServerConfig& config, const std::filesystem::path& dir,
+                     std::ostream& out);
 
 /// The Coordinator's options from the configuration: [fleet] lease_s and refresh_s, and the
 /// [allocation] policy.
