@@ -669,8 +669,31 @@ MissionPlan Coordinator::plan(const Mission& m, const std::vector<PlanningRobot>
       robots, tasks, [&](core::PlatformKind k) { return &map.graph(k); }, options_.allocation);
 }
 
+void Coordinator::quick_start(Mission& m) {
+  std::set<std::string> busy;
+  for (const auto& [aid, open] : open_) busy.insert(open->published.robot_id);
+  std::vector<PlanningRobot> idle;
+  for (const FleetRobot* r : fleet_.available()) {
+    if (!busy.count(r->robot_id)) idle.push_back(planning_robot(*r));
+  }
+  std::vector<PlanningTask> tasks;
+  for (const MissionTaskState& t : m.tasks) {
+    if (t.phase != Phase::kPending) continue;
+    if (auto pt = planning_task(m, t.task_id)) tasks.push_back(std::move(*pt));
+  }
+  if (idle.empty() || idle.size() * tasks.size() <= options_.quick_start_pairs) return;
+  const LoadedMap& map = *m.map;
+  const GraphTravelCost costs(idle, tasks, [&](core::PlatformKind k) { return &map.graph(k); });
+  const std::vector<FirstPick> picks = first_picks(costs);
+  for (const FirstPick& p : picks) dispatch(m, p.task_id, p.robot_id, p.distance_m, 0);
+  spdlog::info("mission {}: {} robot(s) x {} task(s): {} first task(s) dispatched before the plan",
+               m.id, idle.size(), tasks.size(), picks.size());
+  refresh(now_s_);  // the plan below may take seconds: the leases are renewed first
+}
+
 void Coordinator::allocate(Mission& m) {
   if (!m.map) return;
+  quick_start(m);
   // Every robot that may take a task of this mission: idle ones from where they are, busy
   // ones (on this mission) from the end of their current task.
   std::vector<PlanningRobot> robots;

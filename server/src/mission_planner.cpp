@@ -150,4 +150,37 @@ MissionPlan plan_mission(const GraphTravelCost& costs, const core::AllocationOpt
   return plan;
 }
 
+std::vector<FirstPick> first_picks(const GraphTravelCost& costs) {
+  const std::vector<PlanningRobot>& robots = costs.robots();
+  struct Pair {
+    double cost;
+    std::size_t robot;
+    std::size_t task;
+  };
+  std::vector<Pair> pairs;
+  for (std::size_t r = 0; r < robots.size(); ++r) {
+    for (std::size_t t = 0; t < costs.tasks().size(); ++t) {
+      const auto cost = costs.robot_to_task(r, t);
+      const auto e = cost ? alone_energy(costs, r, t) : std::nullopt;
+      if (!e || *e + robots[r].energy.reserve > robots[r].battery) continue;
+      pairs.push_back({*cost, r, t});
+    }
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
+    if (a.cost != b.cost) return a.cost < b.cost;
+    return a.robot != b.robot ? a.robot < b.robot : a.task < b.task;
+  });
+  std::vector<char> robot_done(robots.size(), 0);
+  std::vector<char> task_done(costs.tasks().size(), 0);
+  std::vector<FirstPick> picks;
+  for (const Pair& p : pairs) {
+    if (robot_done[p.robot] != 0 || task_done[p.task] != 0) continue;
+    robot_done[p.robot] = task_done[p.task] = 1;
+    picks.push_back(
+        {robots[p.robot].id, costs.tasks()[p.task].id, *costs.distance_m(p.robot, p.task)});
+    if (picks.size() == robots.size()) break;
+  }
+  return picks;
+}
+
 }  // namespace adit::server

@@ -51,7 +51,6 @@ const std::vector<SectionDoc>& section_docs() {
       {"fleet",
        false,
        {{"lease_s", "a number > refresh_s", "silence after which a robot loses its task, s"},
-        {"presence_timeout_s", "a number > 0", "silence after which a robot is offline, s"},
         {"refresh_s", "a number > 0", "period of re-publishing the open assignments, s"}}},
       {"allocation",
        false,
@@ -135,7 +134,6 @@ void check_positive_seconds(const std::string& key, double v) {
 
 void check_fleet(const FleetConfig& f) {
   check_positive_seconds("[fleet] lease_s", f.lease_s);
-  check_positive_seconds("[fleet] presence_timeout_s", f.presence_timeout_s);
   check_positive_seconds("[fleet] refresh_s", f.refresh_s);
   if (f.lease_s <= f.refresh_s) {
     bad("[fleet] lease_s", number_text(f.lease_s),
@@ -365,8 +363,6 @@ void read_fleet(Reader& r, const toml::table& t, ServerConfig& c) {
                check_positive_seconds(name, v);
                if (key == "lease_s") {
                  c.fleet.lease_s = v;
-               } else if (key == "presence_timeout_s") {
-                 c.fleet.presence_timeout_s = v;
                } else {
                  c.fleet.refresh_s = v;
                }
@@ -562,9 +558,7 @@ std::string to_toml(const ServerConfig& c) {
   if (!c.dds.profile_file.empty()) dds.insert("profile_file", c.dds.profile_file);
   if (!c.dds.profile_name.empty()) dds.insert("profile_name", c.dds.profile_name);
   root.insert("dds", std::move(dds));
-  root.insert("fleet", toml::table{{"lease_s", c.fleet.lease_s},
-                                   {"presence_timeout_s", c.fleet.presence_timeout_s},
-                                   {"refresh_s", c.fleet.refresh_s}});
+  root.insert("fleet", toml::table{{"lease_s", c.fleet.lease_s}, {"refresh_s", c.fleet.refresh_s}});
   root.insert(
       "allocation",
       toml::table{{"objective", std::string(to_string(c.allocation.objective))},
@@ -598,12 +592,11 @@ std::string summary(const ServerConfig& c) {
   os << "database " << c.database.string() << "; dds " << wire::to_string(c.dds.profile)
      << " domain " << c.dds.domain_id
      << (c.dds.profile_file.empty() ? "" : " profile_file " + c.dds.profile_file)
-     << "; fleet lease " << c.fleet.lease_s << " s, presence timeout " << c.fleet.presence_timeout_s
-     << " s, refresh " << c.fleet.refresh_s << " s; allocation "
-     << to_string(c.allocation.objective) << " " << to_string(c.allocation.route_end)
-     << " routes, priority weight " << c.allocation.priority_weight << ", "
-     << c.allocation.search_iterations << " search iterations, seed " << c.allocation.seed
-     << "; log " << to_string(c.log.level)
+     << "; fleet lease " << c.fleet.lease_s << " s, refresh " << c.fleet.refresh_s
+     << " s; allocation " << to_string(c.allocation.objective) << " "
+     << to_string(c.allocation.route_end) << " routes, priority weight "
+     << c.allocation.priority_weight << ", " << c.allocation.search_iterations
+     << " search iterations, seed " << c.allocation.seed << "; log " << to_string(c.log.level)
      << (c.log.file.empty() ? "" : " to " + c.log.file.string()) << "; " << c.schedules.size()
      << " schedule(s)";
   return os.str();

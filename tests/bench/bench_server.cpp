@@ -273,6 +273,27 @@ BENCHMARK(BM_MissionStartEuclidean)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
+// What the Coordinator does first for a mission this large (quick_start): GraphTravelCost over
+// the idle robots (anchoring the tasks included: nothing kept) and first_picks, each robot's
+// nearest affordable task, dispatched before the whole plan. The time to the first dispatch.
+void BM_MissionStartFirstPicks(benchmark::State& state) {
+  const Mission m = mission(50, 2000);
+  const test::SiteGraphs& site = network();
+  std::size_t picked = 0;
+  for (auto _ : state) {
+    const GraphTravelCost costs(m.robots, m.tasks, site.graph_for());
+    const auto picks = first_picks(costs);
+    picked = picks.size();
+    benchmark::DoNotOptimize(picks);
+  }
+  state.counters["picked"] = static_cast<double>(picked);
+  state.SetLabel("anchoring + one search per robot + first picks, nothing kept");
+}
+BENCHMARK(BM_MissionStartFirstPicks)
+    ->Name("MissionStart/first_dispatch")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
+
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -441,6 +441,36 @@ TEST_F(CoordinatorTest, ARobotWhoseBatteryCrossesTheReserveGoesHomeAndItsTaskIsR
   EXPECT_GT(commands.back().epoch, held.epoch);  // not refused as stale by the agent
 }
 
+TEST_F(CoordinatorTest, ALargeMissionDispatchesEachRobotsNearestTaskBeforeItsPlan) {
+  const std::int64_t near_one =
+      add_task("near-one", wall_roi(4.0, 4.0, false), PlatformKind::kGround);
+  const std::int64_t near_two =
+      add_task("near-two", wall_roi(20.0, 0.0, true), PlatformKind::kGround);
+  const std::int64_t middle = add_task("middle", wall_roi(12.0, 4.0, false), PlatformKind::kGround);
+  CoordinatorOptions options;
+  options.quick_start_pairs = 0;  // every mission counts as large
+  start_coordinator(options);
+  FakeAgent& one = agent("one", quadruped(), Vec3(2.0, 2.0, 0.9));
+  FakeAgent& two = agent("two", quadruped(), Vec3(22.0, 2.0, 0.9));
+  ASSERT_TRUE(coordinator_->start_mission({"m", "u", {near_one, near_two, middle}, "test"}).ok());
+  ASSERT_TRUE(run_until([&] {
+    return one.current_assignment().has_value() && two.current_assignment().has_value();
+  }));
+  EXPECT_EQ(one.current_assignment()->task_id, near_one);
+  EXPECT_EQ(two.current_assignment()->task_id, near_two);
+  std::set<std::int64_t> done;
+  ASSERT_TRUE(run_until([&] {
+    for (FakeAgent* a : {&one, &two}) {
+      if (const auto c = a->current_assignment()) {
+        EXPECT_TRUE(done.insert(c->task_id).second) << "task " << c->task_id << " twice";
+        a->complete(*c);
+      }
+    }
+    return coordinator_->missions().empty();
+  }));
+  EXPECT_EQ(done, (std::set<std::int64_t>{near_one, near_two, middle}));
+}
+
 TEST_F(CoordinatorTest, BadMissionRequestsAreRefusedAndStoreNothing) {
   add_task("wall", wall_roi(20.0, 4.0, false));
   start_coordinator();

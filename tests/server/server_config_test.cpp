@@ -29,7 +29,6 @@ TEST(ServerConfig, AnEmptyFileGivesTheLoopbackDefaults) {
   EXPECT_EQ(c.dds.name, "adit-server");
   EXPECT_FALSE(c.dds.shared_memory);
   EXPECT_DOUBLE_EQ(c.fleet.lease_s, 3.0);
-  EXPECT_DOUBLE_EQ(c.fleet.presence_timeout_s, 3.0);
   EXPECT_DOUBLE_EQ(c.fleet.refresh_s, 1.0);
   EXPECT_EQ(c.allocation.objective, adit::core::AllocationObjective::kMakespan);
   EXPECT_EQ(c.allocation.route_end, adit::core::RouteEnd::kOpen);
@@ -54,7 +53,6 @@ heartbeat_ms = 100
 
 [fleet]
 lease_s = 5
-presence_timeout_s = 2.5
 refresh_s = 0.5
 
 [allocation]
@@ -92,7 +90,6 @@ TEST(ServerConfig, ReadsEveryKeyAndTakesRelativePathsFromTheFilesFolder) {
   EXPECT_EQ(c.dds.lease_duration.count(), 2000);
   EXPECT_EQ(c.dds.heartbeat_period.count(), 100);
   EXPECT_DOUBLE_EQ(c.fleet.lease_s, 5.0);
-  EXPECT_DOUBLE_EQ(c.fleet.presence_timeout_s, 2.5);
   EXPECT_DOUBLE_EQ(c.fleet.refresh_s, 0.5);
   EXPECT_EQ(c.allocation.objective, adit::core::AllocationObjective::kTotal);
   EXPECT_EQ(c.allocation.route_end, adit::core::RouteEnd::kClosed);
@@ -133,8 +130,7 @@ TEST(ServerConfig, TheCoordinatorGetsTheFleetTimingsAndTheAllocationPolicy) {
 
 TEST(ServerConfig, AnUnknownKeyIsRefusedWithItsLineAndTheAcceptedKeys) {
   expect_invalid([] { (void)parse("[fleet]\nlease_s = 4\nleas_s = 3\n"); },
-                 "site.toml:3: [fleet] leas_s: unknown key; accepted: lease_s, presence_timeout_s, "
-                 "refresh_s");
+                 "site.toml:3: [fleet] leas_s: unknown key; accepted: lease_s, refresh_s");
   expect_invalid(
       [] {
         (void)parse(
@@ -263,7 +259,6 @@ TEST(ServerConfig, TheHelpListsEveryKeyWithItsDefault) {
                              "[fleet]",
                              "lease_s: ",
                              "refresh_s: ",
-                             "presence_timeout_s: ",
                              "[allocation]",
                              "objective: ",
                              "accepted: makespan, total; default: 'makespan'",

@@ -33,6 +33,11 @@ struct CoordinatorOptions {
   double lease_s{3.0};                 ///< a robot silent this long loses its task (> 0), s
   double refresh_s{1.0};               ///< open assignments are re-published this often (> 0), s
   core::AllocationOptions allocation;  ///< objective, route ends, priority weight, budgets, seed
+  /// A mission with more (idle robot, pending task) pairs than this dispatches each idle
+  /// robot's nearest affordable task first (first_picks: one graph search per robot), then
+  /// computes its whole plan for the rest: 50 robots x 2,000 tasks plan in seconds, the first
+  /// picks in a fraction of one.
+  std::size_t quick_start_pairs{5'000};
 
   /// Throws std::invalid_argument naming the field and what is accepted.
   void validate() const;
@@ -123,6 +128,7 @@ class Coordinator {
   [[nodiscard]] MissionPlan plan(const Mission& m, const std::vector<PlanningRobot>& robots,
                                  const std::vector<PlanningTask>& tasks) const;
   void replan_all();
+  void quick_start(Mission& m);
   void allocate(Mission& m);
   bool dispatch(Mission& m, std::int64_t task_id, const std::string& robot_id, double distance_m,
                 int rank);

@@ -72,4 +72,18 @@ struct MissionPlan {
 [[nodiscard]] MissionPlan plan_mission(const GraphTravelCost& costs,
                                        const core::AllocationOptions& options);
 
+/// A robot's first task, picked without the whole plan.
+struct FirstPick {
+  std::string robot_id;
+  std::int64_t task_id{0};
+  double distance_m{0.0};  ///< traversable metres from the robot to the task's entry
+};
+
+/// The first task of each robot from `costs` alone (one graph search per robot, no task-to-task
+/// distances): the pairs (robot, task) by increasing travel cost, each robot and each task
+/// taken at most once, a pair only when the robot can afford the task alone (there, its
+/// inspection, back home, plus the reserve) - what a large mission dispatches before its whole
+/// plan is computed. Deterministic (ties by robot, then task index).
+[[nodiscard]] std::vector<FirstPick> first_picks(const GraphTravelCost& costs);
+
 }  // namespace adit::server

@@ -6,7 +6,7 @@
 //   [database]   path
 //   [dds]        profile, domain, interface, discovery_servers, shm, profile_file,
 //                profile_name, announce_ms, lease_ms, heartbeat_ms
-//   [fleet]      lease_s, presence_timeout_s, refresh_s
+//   [fleet]      lease_s, refresh_s
 //   [allocation] objective, route_end, priority_weight, search_iterations, seed
 //   [log]        level, file
 //   [[schedules]] name, every, map, tasks        (one table per recurring mission)
@@ -36,7 +36,6 @@ enum class LogLevel { kTrace, kDebug, kInfo, kWarn, kError };
 /// How the server treats its robots, in seconds.
 struct FleetConfig {
   double lease_s{3.0};             ///< silence after which a robot loses its task; > refresh_s
-  double presence_timeout_s{3.0};  ///< silence after which a robot is offline; > 0
   double refresh_s{1.0};           ///< period of re-publishing the open assignments; > 0
 };
 
