@@ -15,6 +15,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <fstream>
 #include <functional>
@@ -469,6 +470,71 @@ TEST_F(CoordinatorTest, ALargeMissionDispatchesEachRobotsNearestTaskBeforeItsPla
     return coordinator_->missions().empty();
   }));
   EXPECT_EQ(done, (std::set<std::int64_t>{near_one, near_two, middle}));
+}
+
+TEST_F(CoordinatorTest, ADueScheduleStartsItsMissionOnceAndMovesItsDueTime) {
+  const std::int64_t t = add_task("wall", wall_roi(20.0, 4.0, false), PlatformKind::kGround);
+  storage::NewSchedule n;
+  n.name = "every 8 h";
+  n.spec = "every 8 h";
+  n.map_id = "u";
+  n.task_ids = {t};
+  n.created_by = "test";
+  n.next_due_s = t_ + 10.0;
+  const auto added = store_->add_schedule(n, "test");
+  ASSERT_TRUE(added.ok()) << added.reason;
+  start_coordinator();
+  FakeAgent& one = agent("one", quadruped(), Vec3(2.0, 2.0, 0.9));
+  // Not before it is due.
+  ASSERT_TRUE(run_until([&] { return t_ > n.next_due_s - 1.0; }));
+  EXPECT_FALSE(store_->mission(1).has_value());
+  ASSERT_TRUE(run_until([&] { return one.current_assignment().has_value(); }));
+  const auto mission = store_->mission(1);
+  ASSERT_TRUE(mission);
+  EXPECT_EQ(mission->mission.requested_by, "schedule:" + std::to_string(added.value));
+  const auto s = store_->schedule(added.value);
+  EXPECT_EQ(s->last_mission, std::optional<std::int64_t>(1));
+  EXPECT_DOUBLE_EQ(s->schedule.next_due_s, n.next_due_s + 8 * 3600.0);
+  one.complete(*one.current_assignment());
+  ASSERT_TRUE(run_until([&] { return coordinator_->missions().empty(); }));
+  ASSERT_TRUE(run_until([&] { return t_ > n.next_due_s + 60.0; }, 5.0));
+  EXPECT_FALSE(store_->mission(2).has_value());  // once per due time
+}
+
+TEST_F(CoordinatorTest, AnUnknownRobotGetsNoTaskAndItsReportsAreRefusedWithNothingStored) {
+  const std::int64_t t = add_task("wall", wall_roi(20.0, 4.0, false), PlatformKind::kGround);
+  start_coordinator();
+  ASSERT_TRUE(coordinator_->start_mission({"m", "u", {t}, "test"}).ok());
+  // States but no announcement: its platform is unknown, so it is offered nothing.
+  wire::InMemoryBus ghost_bus(net_, named("ghost"));
+  std::vector<wire::Subscription> subs;
+  std::atomic<int> assigned{0};
+  subs.push_back(ghost_bus.subscribe_assignment([&](const core::Assignment& a) {
+    if (a.robot_id == "ghost") ++assigned;
+  }));
+  core::ProgressSample p;
+  p.robot_id = "ghost";
+  p.assignment_id = "m1-t1-ghost-1";
+  p.epoch = 1;
+  const std::size_t progress_before = store_->events(0, 1e12, {0, 10000}).items.size();
+  ASSERT_TRUE(run_until([&] {
+    core::RobotState s;
+    s.robot_id = "ghost";
+    s.stamp_s = t_;
+    ghost_bus.publish(s);
+    ghost_bus.publish(p);
+    const auto events = store_->events(0, 1e12, {0, 10000});
+    return std::any_of(events.items.begin(), events.items.end(), [](const storage::Event& e) {
+      return e.action == "report.refused" && e.subject == "assignment:m1-t1-ghost-1";
+    });
+  }));
+  EXPECT_GT(store_->events(0, 1e12, {0, 10000}).items.size(), progress_before);
+  EXPECT_EQ(assigned.load(), 0);
+  EXPECT_FALSE(store_->robot("ghost").has_value());
+  EXPECT_FALSE(store_->assignment("m1-t1-ghost-1").has_value());
+  const auto fleet = coordinator_->fleet_snapshot();
+  ASSERT_EQ(fleet.size(), 1u);
+  EXPECT_EQ(fleet.front().availability, RobotAvailability::kUnknown);
 }
 
 TEST_F(CoordinatorTest, BadMissionRequestsAreRefusedAndStoreNothing) {
