@@ -15,16 +15,61 @@
 //   the default search budgets. Second arg: what is kept from before (see BM_MissionStart).
 //   Bar: <= 1 s. Baseline: MissionStartEuclidean, core::allocate over straight-line costs with
 //   the same options.
+//
+// Progress ingest (issue 12: 50 agents x 10 Hz into the server), on a file database in a temp
+// dir (WAL, synchronous=FULL, as SqliteStore opens it). Run with --benchmark_filter=Ingest.
+// - ProgressIngest/coordinator: 50 fake agents on an InMemoryBus network, each holding its own
+//   open assignment of one mission over 50 tasks on a 52 m drift (reached the real way:
+//   RobotInfo/RobotState, start_mission, allocation, dispatch). One iteration is one 100 ms
+//   period of the fleet: every agent publishes one ProgressSample (seq increasing per
+//   assignment), half of them a RobotState (the agent's default 5 Hz heartbeat, which keeps
+//   the leases), and the Coordinator steps twice (adit-server's 50 ms cadence), each step
+//   after what was published before it has been queued. First arg 0: all 50 samples before
+//   the first step, none before the second; 1: 25 before each step. Second arg 1: each
+//   agent's state right after its sample (interleaved in the server's queue, as arrivals
+//   are); 0: the states after all the samples of the half.
+//   Time is the wall time of a period (bar: far below 100 ms, i.e. no backlog); CPU is the
+//   whole process's (50 agents' buses and delivery threads included). Counters: rows stored
+//   per second of the server's CPU (the stepping thread plus the server bus's delivery thread)
+//   and of the process's CPU, the worst period and step, and the backlog (samples published
+//   minus rows stored) at the end of the run and after a final drain (must be 0). After the
+//   run every assignment's stored seqs must be 0..n-1 without gaps, no assignment revoked, no
+//   report refused.
+// - Baseline ProgressIngest/store: the same 50 samples of one period straight into
+//   SqliteStore::append_progress, in transactions of arg rows (50: one batch, 25: two, 1: 50
+//   single-row transactions); ProgressIngest/store_one_assignment: 50 rows of one assignment
+//   in one transaction (the R*Tree segment of a batch then covers 50 rows, not one).
 
+#include "adit/mapping/map_import.hpp"
+#include "adit/server/coordinator.hpp"
+#include "adit/server/event_log.hpp"
 #include "adit/server/mission_planner.hpp"
+#include "adit/server/site.hpp"
+#include "adit/storage/sqlite_store.hpp"
+#include "adit/wire/in_memory_bus.hpp"
 #include "planner_maps.hpp"
+#include "storage_fixture.hpp"
+#include "synthetic_maps.hpp"
+#include "test_support.hpp"
 
 #include <benchmark/benchmark.h>
+#include <pthread.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <ctime>
+#include <fstream>
 #include <memory>
-#include <string>
+#include <mutex>
+#include <optional>
 #include <random>
+#include <set>
+#include <span>
+#include <stdexcept>
+#include <string>
 
 namespace {
 
@@ -272,6 +317,500 @@ BENCHMARK(BM_MissionStartEuclidean)
     ->Arg(1)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
+
+// ---- progress ingest ------------------------------------------------------------------------
+
+using adit::storage::test::make_sample;
+
+constexpr std::size_t kAgents = 50;
+constexpr double kProgressPeriodS = 0.1;  // agents' progress rate: 10 Hz
+constexpr double kStepPeriodS = 0.05;     // adit-server's step cadence
+constexpr std::int64_t kPeriods = 300;    // one run: 30 s of fleet time
+constexpr double kSampleT0 = 1.7e9;       // first sample's stamp, s
+constexpr auto kDeliveryTimeout = std::chrono::seconds(30);
+
+double cpu_s(clockid_t clock) {
+  timespec ts{};
+  if (clock_gettime(clock, &ts) != 0) throw std::runtime_error("clock_gettime failed");
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+double wall_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// The q-quantile (0..1, nearest rank) of `v`; 0 when empty.
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, std::size_t(q * double(v.size())))];
+}
+
+// A count bumped by bus handlers (on a delivery thread) and waited on by the benchmark.
+class Tally {
+ public:
+  void add() {
+    {
+      const std::lock_guard lock(mutex_);
+      ++count_;
+    }
+    cv_.notify_all();
+  }
+  /// True once the count reaches `n`; false after `timeout`.
+  bool wait_for(std::size_t n, std::chrono::milliseconds timeout = kDeliveryTimeout) {
+    std::unique_lock lock(mutex_);
+    return cv_.wait_for(lock, timeout, [&] { return count_ >= n; });
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::size_t count_{0};
+};
+
+// One robot's agent: announces itself, keeps the assignment the server gives it, and reports
+// progress on it (seq from 0 per assignment) and states.
+class IngestAgent {
+ public:
+  IngestAgent(adit::wire::InMemoryNetwork& net, std::string id, const Vec3& at, double x0,
+              Tally& holding)
+      : bus_(net, bus_named(id)), id_(std::move(id)), x0_(x0) {
+    pose_.position = at;
+    subs_.push_back(bus_.subscribe_assignment([this, &holding](const adit::core::Assignment& a) {
+      if (a.robot_id != id_) return;
+      bool first = false;
+      {
+        const std::lock_guard lock(mutex_);
+        if (a.revoked) {
+          ++revokes_;
+          if (current_ && current_->assignment_id == a.assignment_id) current_.reset();
+          return;
+        }
+        first = !current_ && !ever_;
+        ever_ = true;
+        if (!current_ || current_->assignment_id != a.assignment_id) seq_ = 0;
+        current_ = a;  // a refresh keeps the seq
+      }
+      if (first) holding.add();
+    }));
+    bus_.publish(adit::core::RobotInfo{id_, PlatformLimits::quadruped(), "fake", "bench"});
+  }
+
+  void state(double stamp_s) {
+    adit::core::RobotState s;
+    s.robot_id = id_;
+    s.pose = pose_;
+    s.battery = 1.0;
+    s.stamp_s = stamp_s;
+    {
+      const std::lock_guard lock(mutex_);
+      if (current_) {
+        s.assignment_id = current_->assignment_id;
+        s.epoch = current_->epoch;
+        s.phase = adit::core::TaskPhase::kInspecting;
+      }
+    }
+    bus_.publish(s);
+  }
+
+  /// Publishes the next sample of the current assignment; false when it holds none.
+  bool progress() {
+    adit::core::ProgressSample p;
+    {
+      const std::lock_guard lock(mutex_);
+      if (!current_) return false;
+      p = make_sample(id_, current_->assignment_id, current_->epoch, seq_++, kSampleT0, x0_);
+    }
+    bus_.publish(p);
+    return true;
+  }
+
+  [[nodiscard]] std::optional<adit::core::Assignment> current() const {
+    const std::lock_guard lock(mutex_);
+    return current_;
+  }
+  /// Samples published on the current assignment.
+  [[nodiscard]] std::uint64_t published() const {
+    const std::lock_guard lock(mutex_);
+    return seq_;
+  }
+  [[nodiscard]] std::size_t revokes() const {
+    const std::lock_guard lock(mutex_);
+    return revokes_;
+  }
+
+ private:
+  static adit::wire::BusOptions bus_named(const std::string& name) {
+    adit::wire::BusOptions o;
+    o.name = name;
+    return o;
+  }
+
+  adit::wire::InMemoryBus bus_;
+  std::string id_;
+  double x0_;
+  adit::core::ViewPose pose_;
+  mutable std::mutex mutex_;
+  std::optional<adit::core::Assignment> current_;
+  bool ever_{false};
+  std::uint64_t seq_{0};
+  std::size_t revokes_{0};
+  std::vector<adit::wire::Subscription> subs_;  // last: reset before the bus goes
+};
+
+// A 1.5 x 1.4 m ROI on the wall y = `y` of the drift, facing into it.
+std::vector<Vec3> drift_wall_roi(double x, double y) {
+  const double z0 = 0.6;
+  const double z1 = 2.0;
+  if (y == 0.0) {
+    return {Vec3(x, y, z0), Vec3(x + 1.5, y, z0), Vec3(x + 1.5, y, z1), Vec3(x, y, z1)};
+  }
+  return {Vec3(x + 1.5, y, z0), Vec3(x, y, z0), Vec3(x, y, z1), Vec3(x + 1.5, y, z1)};
+}
+
+// A site on one 52 m x 4 m x 3 m drift (imported from a .pcd of its surface) with 50 wall
+// tasks 2 m apart on both walls, its file database, a Coordinator on an InMemoryBus and 50
+// quadruped agents, each standing at the first view pose of its own task and holding an
+// assignment of one mission. Built once, shared by the runs (seqs carry on).
+struct IngestSite {
+  adit::test::TempDir dir;
+  adit::wire::InMemoryNetwork net;
+  Tally progress_in;  // progress samples queued by the coordinator's bus
+  Tally states_in;    // robot states queued
+  Tally holding;      // agents that got their first assignment
+  std::unique_ptr<adit::storage::SqliteStore> store;
+  std::unique_ptr<Site> site;
+  std::unique_ptr<EventLog> log;
+  std::unique_ptr<adit::wire::InMemoryBus> server_bus;
+  std::unique_ptr<Coordinator> coordinator;
+  std::atomic<bool> delivery_clock_set{false};
+  clockid_t delivery_clock{};  // CPU clock of the server bus's delivery thread
+  std::vector<adit::wire::Subscription> probes;
+  std::vector<std::unique_ptr<IngestAgent>> agents;
+  std::size_t progress_out{0};
+  std::size_t states_out{0};
+  std::int64_t periods{0};  // run so far
+  double t{1000.0};         // server time, s
+  double setup_s{0.0};
+
+  IngestSite() {
+    const double t0 = wall_s();
+    spdlog::set_level(spdlog::level::warn);  // 50 dispatch lines; the events are stored anyway
+    store = std::make_unique<adit::storage::SqliteStore>(dir / "site.db");
+    const auto cloud = adit::mapping::test::surface_cloud(
+        {adit::mapping::Box{Vec3(0, 0, 0), Vec3(52, 4, 3)}}, 0.1);
+    const auto pcd = adit::mapping::write_pcd(cloud, adit::mapping::PcdEncoding::kBinary);
+    const auto file = dir / "drift.pcd";
+    std::ofstream(file, std::ios::binary)
+        .write(reinterpret_cast<const char*>(pcd.data()), std::streamsize(pcd.size()));
+    SiteOptions options;
+    options.import_resolution_m = 0.25;
+    site = std::make_unique<Site>(*store, options);
+    const auto imported = site->import_map(file, "drift", "bench");
+    if (!imported.ok()) throw std::runtime_error("map import: " + imported.reason);
+    log = std::make_unique<EventLog>(*store);
+    adit::wire::BusOptions bus_options;
+    bus_options.name = "server";
+    server_bus = std::make_unique<adit::wire::InMemoryBus>(net, bus_options);
+    std::vector<std::int64_t> tasks;
+    for (std::size_t k = 0; k < kAgents; ++k) {
+      TaskDefinition task;
+      task.map_id = "drift";
+      task.name = "wall " + std::to_string(k);
+      task.roi = drift_wall_roi(1.0 + 2.0 * double(k / 2), k % 2 == 0 ? 0.0 : 4.0);
+      task.camera = adit::core::CameraModel(60, 45, 1.2, 0.2, 0.2);
+      task.platform = PlatformKind::kGround;
+      const auto added = site->add_task(task, "bench");
+      if (!added.ok()) throw std::runtime_error(task.name + ": " + added.reason);
+      tasks.push_back(added.value);
+    }
+    coordinator =
+        std::make_unique<Coordinator>(*store, *server_bus, *site, *log, CoordinatorOptions{});
+    // Subscribed after the coordinator: the bus calls a topic's handlers in subscription
+    // order, so a sample counted here has been queued by the coordinator.
+    probes.push_back(server_bus->subscribe_progress(
+        [this](const adit::core::ProgressSample&) { progress_in.add(); }));
+    probes.push_back(server_bus->subscribe_robot_state([this](const adit::core::RobotState&) {
+      if (!delivery_clock_set.load(std::memory_order_acquire) &&
+          pthread_getcpuclockid(pthread_self(), &delivery_clock) == 0) {
+        delivery_clock_set.store(true, std::memory_order_release);
+      }
+      states_in.add();
+    }));
+    for (std::size_t k = 0; k < kAgents; ++k) {
+      const auto plan = site->view_plan(tasks[k], PlatformKind::kGround);
+      if (!plan || plan->empty()) {
+        throw std::runtime_error("task " + std::to_string(k) + ": no view plan");
+      }
+      std::string id(1, 'r');
+      if (k < 10) id.push_back('0');
+      id.append(std::to_string(k));
+      agents.push_back(std::make_unique<IngestAgent>(net, id, plan->front().position,
+                                                     plan->front().position.x(), holding));
+    }
+    const auto mission = coordinator->start_mission({"ingest", "drift", {}, "bench"});
+    if (!mission.ok()) throw std::runtime_error("mission: " + mission.reason);
+    // States every 0.5 s of server time until every agent holds an assignment (allocation
+    // waits one lease after the coordinator's first step).
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (!holding.wait_for(kAgents, std::chrono::milliseconds(0))) {
+      if (std::chrono::steady_clock::now() > deadline) {
+        throw std::runtime_error("setup: not every agent got an assignment within 60 s");
+      }
+      heartbeat();
+      t += 0.5;
+      coordinator->step(t);
+      holding.wait_for(kAgents, std::chrono::milliseconds(20));
+    }
+    std::set<std::string> ids;
+    for (const auto& a : agents) ids.insert(a->current()->assignment_id);
+    if (ids.size() != kAgents) throw std::runtime_error("setup: two agents share an assignment");
+    setup_s = wall_s() - t0;
+  }
+
+  /// Every agent sends a state; returns once the coordinator has queued them.
+  void heartbeat() {
+    for (const auto& a : agents) a->state(t);
+    states_out += agents.size();
+    if (!states_in.wait_for(states_out)) throw std::runtime_error("states not delivered");
+  }
+
+  /// Rows stored for every agent's assignment; throws unless each holds seqs 0..n-1.
+  std::size_t stored_rows_checked() const {
+    std::size_t total = 0;
+    for (const auto& a : agents) {
+      const auto held = a->current();
+      if (!held) throw std::runtime_error("an agent lost its assignment");
+      const std::string aid = held->assignment_id;
+      adit::storage::Page page{0, adit::storage::Page::kMaxLimit};
+      std::uint64_t expect = 0;
+      for (;;) {
+        const auto p = store->assignment_progress(aid, page);
+        for (const auto& s : p.items) {
+          if (s.seq != expect++) {
+            throw std::runtime_error(aid + ": seq " + std::to_string(s.seq) + " stored where " +
+                                     std::to_string(expect - 1) + " was due (a gap)");
+          }
+        }
+        if (!p.more) break;
+        page.offset += p.items.size();
+      }
+      total += static_cast<std::size_t>(expect);
+    }
+    return total;
+  }
+};
+
+IngestSite& ingest_site() {
+  static IngestSite site;  // throws on a failed setup (tried again by the next run)
+  return site;
+}
+
+// Args: samples per step (0: 50 then none, 1: 25 and 25); states interleaved (1) or not (0).
+void BM_ProgressIngest(benchmark::State& state) {
+  IngestSite* s = nullptr;
+  try {
+    s = &ingest_site();
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  const bool staggered = state.range(0) == 1;
+  const bool interleaved = state.range(1) == 1;
+  const std::size_t rows_before = s->progress_out;
+  double step_wall = 0.0;
+  double step_cpu = 0.0;
+  std::vector<double> period_s;  // wall time of each period
+  std::vector<double> steps_s;   // of each step
+  period_s.reserve(std::size_t(state.max_iterations));
+  steps_s.reserve(2 * std::size_t(state.max_iterations));
+  const double delivery0 = s->delivery_clock_set ? cpu_s(s->delivery_clock) : 0.0;
+  const double process0 = cpu_s(CLOCK_PROCESS_CPUTIME_ID);
+  std::string error;
+  for (auto _ : state) {
+    const double period0 = wall_s();
+    for (std::size_t half = 0; half < 2 && error.empty(); ++half) {
+      const std::size_t from = staggered ? half * kAgents / 2 : (half == 0 ? 0 : kAgents);
+      const std::size_t to = staggered ? (half + 1) * kAgents / 2 : kAgents;
+      // The 5 Hz heartbeat: half the fleet each period.
+      const auto beats = [&](std::size_t k) { return (std::size_t(s->periods) + k) % 2 == 0; };
+      for (std::size_t k = from; k < to; ++k) {
+        IngestAgent& a = *s->agents[k];
+        if (!a.progress()) error = "an agent lost its assignment";
+        ++s->progress_out;
+        if (interleaved && beats(k)) {
+          a.state(s->t);
+          ++s->states_out;
+        }
+      }
+      for (std::size_t k = from; k < to && !interleaved; ++k) {
+        if (!beats(k)) continue;
+        s->agents[k]->state(s->t);
+        ++s->states_out;
+      }
+      if (!s->progress_in.wait_for(s->progress_out) || !s->states_in.wait_for(s->states_out)) {
+        error = "published samples were not delivered within 30 s";
+        break;
+      }
+      const double w0 = wall_s();
+      const double c0 = cpu_s(CLOCK_THREAD_CPUTIME_ID);
+      s->coordinator->step(s->t + kStepPeriodS * double(half + 1));
+      const double dw = wall_s() - w0;
+      step_cpu += cpu_s(CLOCK_THREAD_CPUTIME_ID) - c0;
+      step_wall += dw;
+      steps_s.push_back(dw);
+    }
+    s->t += kProgressPeriodS;
+    ++s->periods;
+    period_s.push_back(wall_s() - period0);
+    if (!error.empty()) break;
+  }
+  const double process_cpu = cpu_s(CLOCK_PROCESS_CPUTIME_ID) - process0;
+  const double delivery_cpu = s->delivery_clock_set ? cpu_s(s->delivery_clock) - delivery0 : 0.0;
+  if (!error.empty()) {
+    state.SkipWithError(error.c_str());
+    return;
+  }
+  const auto periods = double(state.iterations());
+  std::size_t stored_total = 0;
+  std::size_t after_drain = 0;
+  try {
+    stored_total = s->stored_rows_checked();
+    const std::size_t backlog = s->progress_out - stored_total;
+    s->coordinator->step(s->t);  // the final drain (nothing should be left)
+    after_drain = s->progress_out - s->stored_rows_checked();
+    state.counters["backlog_end"] = double(backlog);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  const std::size_t rows = stored_total - rows_before;
+  std::size_t revokes = 0;
+  for (const auto& a : s->agents) revokes += a->revokes();
+  const auto events = s->store->events(0, 1e12, {0, adit::storage::Page::kMaxLimit});
+  const auto refused = std::count_if(events.items.begin(), events.items.end(),
+                                     [](const auto& e) { return e.action == "report.refused"; });
+  if (after_drain != 0 || revokes != 0 || refused != 0) {
+    state.SkipWithError(("backlog after the drain " + std::to_string(after_drain) + ", " +
+                         std::to_string(revokes) + " revoke(s), " + std::to_string(refused) +
+                         " refused report(s)")
+                            .c_str());
+    return;
+  }
+  state.counters["rows"] = double(rows);
+  state.counters["backlog_drained"] = double(after_drain);
+  state.counters["rows_per_server_cpu_s"] = double(rows) / (step_cpu + delivery_cpu);
+  state.counters["rows_per_process_cpu_s"] = double(rows) / process_cpu;
+  state.counters["step_ms"] = 1e3 * step_wall / periods;
+  state.counters["step_cpu_ms"] = 1e3 * step_cpu / periods;
+  state.counters["delivery_cpu_ms"] = 1e3 * delivery_cpu / periods;
+  state.counters["p50_period_ms"] = 1e3 * quantile(period_s, 0.5);
+  state.counters["p99_period_ms"] = 1e3 * quantile(period_s, 0.99);
+  state.counters["max_period_ms"] = 1e3 * quantile(period_s, 1.0);
+  state.counters["p50_step_ms"] = 1e3 * quantile(steps_s, 0.5);
+  state.counters["max_step_ms"] = 1e3 * quantile(steps_s, 1.0);
+  state.counters["setup_s"] = s->setup_s;
+  state.SetLabel(std::string(staggered ? "25 samples before each step" : "50 samples, then none") +
+                 (interleaved ? ", states interleaved" : ", states after the samples"));
+}
+BENCHMARK(BM_ProgressIngest)
+    ->Name("ProgressIngest/coordinator")
+    ->Args({0, 1})
+    ->Args({1, 1})
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Iterations(kPeriods)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->Unit(benchmark::kMillisecond);
+
+// A store with 50 robots each holding one assignment of one mission, in a temp dir.
+struct IngestStore {
+  adit::test::TempDir dir;
+  std::unique_ptr<adit::storage::SqliteStore> store;
+  std::vector<std::string> robots;
+  std::vector<std::string> assignments;
+  std::vector<std::uint64_t> seq;
+
+  IngestStore() {
+    namespace st = adit::storage;
+    store = std::make_unique<st::SqliteStore>(dir / "ingest.db");
+    const auto tasks = st::test::seed(*store, int(kAgents));
+    const auto mission =
+        st::test::expect_ok(store->create_mission({"m", "mine", 1, tasks, "b"}, "b"), "mission");
+    for (std::size_t k = 0; k < kAgents; ++k) {
+      adit::core::RobotInfo robot;
+      robot.robot_id = std::to_string(k);
+      robot.robot_id.insert(0, 1, 'r');
+      st::test::expect_ok(store->upsert_robot(robot), "robot");
+      robots.push_back(robot.robot_id);
+      assignments.push_back(std::to_string(k));
+      assignments.back().insert(0, 1, 'a');
+      st::test::expect_ok(
+          store->create_assignment(
+              {assignments.back(), mission, tasks[k], robot.robot_id, 1, int(k), 10.0}, "b"),
+          assignments.back());
+    }
+    seq.assign(kAgents, 0);
+  }
+};
+
+// Arg: rows per transaction (50: the period in one batch, 25: two batches, 1: 50 transactions).
+void BM_ProgressIngestStore(benchmark::State& state) {
+  IngestStore db;
+  const auto per_tx = static_cast<std::size_t>(state.range(0));
+  std::vector<adit::core::ProgressSample> period(kAgents);
+  std::size_t rows = 0;
+  const double process0 = cpu_s(CLOCK_PROCESS_CPUTIME_ID);
+  for (auto _ : state) {
+    for (std::size_t k = 0; k < kAgents; ++k) {
+      period[k] =
+          make_sample(db.robots[k], db.assignments[k], 1, db.seq[k]++, kSampleT0, 2.0 * double(k));
+    }
+    for (std::size_t i = 0; i < kAgents; i += per_tx) {
+      const auto n = std::min(per_tx, kAgents - i);
+      rows += db.store->append_progress(std::span(period).subspan(i, n)).stored;
+    }
+  }
+  const double process_cpu = cpu_s(CLOCK_PROCESS_CPUTIME_ID) - process0;
+  if (rows != kAgents * std::size_t(state.iterations()))
+    state.SkipWithError("rows were not stored");
+  state.counters["rows_per_process_cpu_s"] = double(rows) / process_cpu;
+  state.SetLabel(std::to_string(kAgents / per_tx) + " transaction(s) of " + std::to_string(per_tx) +
+                 " row(s) per period");
+}
+BENCHMARK(BM_ProgressIngestStore)
+    ->Name("ProgressIngest/store")
+    ->Arg(50)
+    ->Arg(25)
+    ->Arg(1)
+    ->Iterations(kPeriods)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->Unit(benchmark::kMillisecond);
+
+void BM_ProgressIngestOneAssignment(benchmark::State& state) {
+  IngestStore db;
+  std::vector<adit::core::ProgressSample> period(kAgents);
+  std::size_t rows = 0;
+  const double process0 = cpu_s(CLOCK_PROCESS_CPUTIME_ID);
+  for (auto _ : state) {
+    for (auto& p : period)
+      p = make_sample(db.robots[0], db.assignments[0], 1, db.seq[0]++, kSampleT0, 0.0);
+    rows += db.store->append_progress(period).stored;
+  }
+  const double process_cpu = cpu_s(CLOCK_PROCESS_CPUTIME_ID) - process0;
+  if (rows != kAgents * std::size_t(state.iterations()))
+    state.SkipWithError("rows were not stored");
+  state.counters["rows_per_process_cpu_s"] = double(rows) / process_cpu;
+  state.SetLabel("1 transaction of 50 rows of one assignment per period");
+}
+BENCHMARK(BM_ProgressIngestOneAssignment)
+    ->Name("ProgressIngest/store_one_assignment")
+    ->Iterations(kPeriods)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -9,4 +9,5 @@ target_include_directories(test_server PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../ma
 
 adit_add_bench(bench_server SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../bench/bench_server.cpp
   LIBS adit::server)
-target_include_directories(bench_server PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(bench_server PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+  ${CMAKE_CURRENT_SOURCE_DIR}/../mapping ${CMAKE_CURRENT_SOURCE_DIR}/../storage)
