@@ -26,6 +26,7 @@ using spdlog::level::warn;
 // A robot's state is stored at most this often (50 robots at 10 Hz would otherwise be 500
 // durable transactions a second for a "last seen" column).
 constexpr double kRobotPersistPeriodS = 5.0;
+constexpr std::size_t kRobotWritesPerStep = 2;
 // A robot sent home is offered tasks again once its battery is this far above the reserve.
 constexpr double kRechargeMargin = 0.2;
 // Due schedules are looked for this often, s.
@@ -332,6 +333,7 @@ void Coordinator::step(double now_s) {
     start_s_ = now_s_;
   }
   drain(now_s_);
+  persist_robots(now_s_);
   // A server that just started hears its fleet within a lease: no robot is judged lost and
   // nothing allocated before.
   const bool settled = now_s_ - start_s_ >= options_.lease_s;
@@ -364,17 +366,15 @@ void Coordinator::drain(double now_s) {
     const std::lock_guard lock(inbox_mutex_);
     batch.swap(inbox_);
   }
-  std::vector<core::ProgressSample> progress;
-  const auto flush_progress = [&] {
-    if (!progress.empty()) on_progress(std::move(progress));
-    progress.clear();
-  };
   for (Inbound& in : batch) {
+    // Progress is stored in one batch (one durable transaction per step for the whole fleet),
+    // before a result and before anything revokes an assignment (take_back), so that what
+    // arrived before either counts under the epoch it was sent with.
     if (auto* p = std::get_if<core::ProgressSample>(&in)) {
-      progress.push_back(std::move(*p));
+      pending_progress_.push_back(std::move(*p));
       continue;
     }
-    flush_progress();  // a result is stored after the progress that came before it
+    if (std::holds_alternative<core::TaskResult>(in)) flush_progress();
     std::visit(
         [&](const auto& record) {
           using T = std::decay_t<decltype(record)>;
@@ -401,6 +401,13 @@ void Coordinator::drain(double now_s) {
   flush_progress();
 }
 
+void Coordinator::flush_progress() {
+  if (pending_progress_.empty()) return;
+  std::vector<core::ProgressSample> batch;
+  batch.swap(pending_progress_);
+  on_progress(std::move(batch));
+}
+
 // ---- what arrives ---------------------------------------------------------------------
 
 void Coordinator::on_info(const core::RobotInfo& announced) {
@@ -422,15 +429,8 @@ void Coordinator::on_info(const core::RobotInfo& announced) {
 }
 
 void Coordinator::on_state(const core::RobotState& state, double now_s) {
-  const auto persisted = persisted_s_.find(state.robot_id);
-  const double last_persist = persisted == persisted_s_.end() ? -1e300 : persisted->second;
   if (const auto change = fleet_.heard(state, now_s)) on_fleet_change(*change);
   const FleetRobot* r = fleet_.find(state.robot_id);
-  if (r->info && now_s - last_persist >= kRobotPersistPeriodS) {
-    persisted_s_[state.robot_id] = now_s;
-    const auto seen = store_.record_robot_seen(state.robot_id, state.battery, state.pose);
-    if (!seen.ok()) spdlog::debug("robot {}: state not stored: {}", state.robot_id, seen.reason);
-  }
   // Reconciliation: a robot still working on an assignment the server took away is told so
   // again (the latched revoke may have been overwritten by a newer assignment of its own).
   if (!state.assignment_id.empty() && state.phase != core::TaskPhase::kDone &&
@@ -461,6 +461,27 @@ void Coordinator::on_state(const core::RobotState& state, double now_s) {
     log_.record(info, "server", "robot.recharged", "robot:" + state.robot_id,
                 "battery " + std::to_string(state.battery) + ": offered tasks again");
     replan_all();
+  }
+}
+
+void Coordinator::persist_robots(double now_s) {
+  // The stalest robots first, a few per step: 50 robots every 5 s are a write or two per step,
+  // never a burst of them in one.
+  std::vector<std::pair<double, const FleetRobot*>> due;
+  for (const auto& [id, r] : fleet_.robots()) {
+    if (!r.info || !r.state || !r.present) continue;
+    const auto it = persisted_s_.find(id);
+    const double last = it == persisted_s_.end() ? -1e300 : it->second;
+    if (now_s - last >= kRobotPersistPeriodS) due.emplace_back(last, &r);
+  }
+  std::sort(due.begin(), due.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first < b.first : a.second->robot_id < b.second->robot_id;
+  });
+  if (due.size() > kRobotWritesPerStep) due.resize(kRobotWritesPerStep);
+  for (const auto& [last, r] : due) {
+    persisted_s_[r->robot_id] = now_s;
+    const auto seen = store_.record_robot_seen(r->robot_id, r->state->battery, r->state->pose);
+    if (!seen.ok()) spdlog::debug("robot {}: state not stored: {}", r->robot_id, seen.reason);
   }
 }
 
@@ -848,6 +869,7 @@ void Coordinator::replan_all() {
 
 void Coordinator::take_back(const std::string& assignment_id, const std::string& reason,
                             bool exclude_robot) {
+  flush_progress();
   const auto it = open_.find(assignment_id);
   if (it == open_.end()) return;
   OpenAssignment& open = *it->second;

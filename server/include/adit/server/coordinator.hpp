@@ -117,10 +117,12 @@ class Coordinator {
   void on_info(const core::RobotInfo& info);
   void on_state(const core::RobotState& state, double now_s);
   void on_progress(std::vector<core::ProgressSample> batch);
+  void flush_progress();
   void on_result(const core::TaskResult& result, double now_s);
   void on_observed_map(const core::MapBlob& blob);
   void on_liveliness(const wire::LivelinessEvent& event);
   void on_fleet_change(const FleetChange& change);
+  void persist_robots(double now_s);
 
   [[nodiscard]] PlanningRobot planning_robot(const FleetRobot& r) const;
   [[nodiscard]] std::optional<PlanningTask> planning_task(const Mission& m,
@@ -161,6 +163,7 @@ class Coordinator {
   std::set<std::pair<std::string, std::uint64_t>> refused_;      // (assignment, epoch) logged
   std::set<std::pair<std::string, std::uint64_t>> reconciled_;   // revokes sent again
   std::set<std::string> unknown_reported_;                       // assignment ids logged
+  std::vector<core::ProgressSample> pending_progress_;           // drained, not stored yet
   std::set<std::int64_t> replan_;                                // missions to allocate
   std::map<std::string, double> persisted_s_;  // robot -> when its state was last stored
   std::uint64_t next_command_id_{1};
