@@ -87,8 +87,25 @@ double PlanningTask::base_duration_s() const {
   return std::isfinite(best) ? best : 0.0;
 }
 
-TaskAnchors::TaskAnchors(std::vector<PlanningTask> tasks, const GraphFor& graph_for)
+std::optional<mapping::Anchor> AnchorCache::anchor(const mapping::PathwayGraph& graph,
+                                                   const core::Vec3& p) const {
+  const Key key{&graph, p.x(), p.y(), p.z()};
+  {
+    const std::lock_guard lock(mutex_);
+    const auto it = anchors_.find(key);
+    if (it != anchors_.end()) return it->second;
+  }
+  auto a = graph.anchor(p);
+  const std::lock_guard lock(mutex_);
+  return anchors_.emplace(key, std::move(a)).first->second;
+}
+
+TaskAnchors::TaskAnchors(std::vector<PlanningTask> tasks, const GraphFor& graph_for,
+                         const AnchorCache* cache)
     : tasks_(std::move(tasks)) {
+  const auto anchor = [cache](const mapping::PathwayGraph& g, const core::Vec3& p) {
+    return cache != nullptr ? cache->anchor(g, p) : g.anchor(p);
+  };
   for (const PlanningTask& t : tasks_) t.validate();
   for (const core::PlatformKind kind : kPlatforms) {
     PerPlatform& p = platforms_[index_of(kind)];
@@ -102,8 +119,8 @@ TaskAnchors::TaskAnchors(std::vector<PlanningTask> tasks, const GraphFor& graph_
       const TaskGeometry* g = tasks_[t].for_platform(kind);
       if (g == nullptr) continue;
       p.extra_s[t] = std::max(0.0, g->duration_s - tasks_[t].base_duration_s());
-      p.entry[t] = p.graph->anchor(g->entry);
-      p.exit[t] = g->exit == g->entry ? p.entry[t] : p.graph->anchor(g->exit);
+      p.entry[t] = anchor(*p.graph, g->entry);
+      p.exit[t] = g->exit == g->entry ? p.entry[t] : anchor(*p.graph, g->exit);
     }
   }
 }
@@ -161,9 +178,9 @@ GraphFor only_used(const std::vector<PlanningRobot>& robots, const GraphFor& gra
 }  // namespace
 
 GraphTravelCost::GraphTravelCost(std::vector<PlanningRobot> robots, std::vector<PlanningTask> tasks,
-                                 const GraphFor& graph_for)
-    : GraphTravelCost(robots, std::make_shared<const TaskAnchors>(std::move(tasks),
-                                                                  only_used(robots, graph_for))) {}
+                                 const GraphFor& graph_for, const AnchorCache* cache)
+    : GraphTravelCost(robots, std::make_shared<const TaskAnchors>(
+                                  std::move(tasks), only_used(robots, graph_for), cache)) {}
 
 GraphTravelCost::GraphTravelCost(std::vector<PlanningRobot> robots,
                                  std::shared_ptr<const TaskAnchors> anchors)

@@ -319,6 +319,22 @@ TEST(MissionPlanner, ClosestTaskFirstByTraversableDistanceNotStraightLine) {
   EXPECT_EQ(straight.routes[0].task_ids, (std::vector<std::int64_t>{1, 2}));
 }
 
+TEST(MissionPlanner, AnAnchorCacheGivesTheSamePlanAsAnchoringAnew) {
+  const auto& site = u_site();
+  const std::vector<PlanningRobot> robots{robot("q", PlatformKind::kGround, kInA)};
+  const std::vector<PlanningTask> tasks{task(1, 1.5, 5.5, PlatformKind::kGround),
+                                        task(2, 12.0, 1.5, PlatformKind::kGround)};
+  const MissionPlan fresh = plan_mission(robots, tasks, site.graph_for(), open_routes());
+  const AnchorCache cache;
+  for (int round = 0; round < 2; ++round) {  // filled, then read back
+    const MissionPlan cached = plan_mission(robots, tasks, site.graph_for(), open_routes(), &cache);
+    ASSERT_EQ(cached.routes.size(), 1U);
+    EXPECT_EQ(cached.routes[0].task_ids, fresh.routes[0].task_ids);
+    EXPECT_EQ(cached.routes[0].distance_m, fresh.routes[0].distance_m);
+    EXPECT_EQ(cached.routes[0].home_m, fresh.routes[0].home_m);
+  }
+}
+
 TEST(MissionPlanner, TheTaskBehindTheWallGoesToTheRobotNearestByPath) {
   const auto& site = u_site();
   // q1 in drift A 4 m from task 1 through the wall; q2 in drift B, 10.5 m from it along B.

@@ -66,7 +66,8 @@ struct MissionPlan {
 [[nodiscard]] MissionPlan plan_mission(const std::vector<PlanningRobot>& robots,
                                        const std::vector<PlanningTask>& tasks,
                                        const GraphFor& graph_for,
-                                       const core::AllocationOptions& options);
+                                       const core::AllocationOptions& options,
+                                       const AnchorCache* cache = nullptr);
 
 /// As above over costs already built (e.g. kept by the caller for its logs: distance_m).
 [[nodiscard]] MissionPlan plan_mission(const GraphTravelCost& costs,

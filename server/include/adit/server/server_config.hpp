@@ -35,8 +35,8 @@ enum class LogLevel { kTrace, kDebug, kInfo, kWarn, kError };
 
 /// How the server treats its robots, in seconds.
 struct FleetConfig {
-  double lease_s{3.0};             ///< silence after which a robot loses its task; > refresh_s
-  double refresh_s{1.0};           ///< period of re-publishing the open assignments; > 0
+  double lease_s{3.0};    ///< silence after which a robot loses its task; > refresh_s
+  double refresh_s{1.0};  ///< period of re-publishing the open assignments; > 0
 };
 
 /// Where the log goes.

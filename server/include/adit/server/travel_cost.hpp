@@ -11,9 +11,11 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace adit::server {
@@ -74,11 +76,28 @@ using GraphFor = std::function<const mapping::PathwayGraph*(core::PlatformKind)>
 /// 2,000 tasks, and the one graph search per task row, cost far more than the robots'
 /// searches). Thread-safe (the rows are computed under a mutex, once each). The graphs must
 /// outlive it.
+/// Anchors of positions on pathway graphs, each computed once: a mission keeps one for its
+/// map version, so that planning again after a robot joins or a task fails does not anchor its
+/// tasks again. Thread-safe. The graphs must outlive it.
+class AnchorCache {
+ public:
+  /// `graph.anchor(p)`, computed on the first call for (graph, p).
+  [[nodiscard]] std::optional<mapping::Anchor> anchor(const mapping::PathwayGraph& graph,
+                                                      const core::Vec3& p) const;
+
+ private:
+  using Key = std::tuple<const mapping::PathwayGraph*, double, double, double>;
+  mutable std::mutex mutex_;
+  mutable std::map<Key, std::optional<mapping::Anchor>> anchors_;
+};
+
 class TaskAnchors {
  public:
   /// Validates every task (throws std::invalid_argument as PlanningTask::validate), then anchors
   /// each on the graph of every platform that may do it and that `graph_for` gives.
-  TaskAnchors(std::vector<PlanningTask> tasks, const GraphFor& graph_for);
+  /// With `cache`, anchors come from it (and are added to it).
+  TaskAnchors(std::vector<PlanningTask> tasks, const GraphFor& graph_for,
+              const AnchorCache* cache = nullptr);
 
   [[nodiscard]] const std::vector<PlanningTask>& tasks() const { return tasks_; }
   /// The graph of `kind` (nullptr: none).
@@ -128,7 +147,7 @@ class GraphTravelCost final : public core::TravelCost {
   GraphTravelCost(std::vector<PlanningRobot> robots, std::shared_ptr<const TaskAnchors> anchors);
   /// Anchors the tasks first, on the platforms the robots have only.
   GraphTravelCost(std::vector<PlanningRobot> robots, std::vector<PlanningTask> tasks,
-                  const GraphFor& graph_for);
+                  const GraphFor& graph_for, const AnchorCache* cache = nullptr);
 
   [[nodiscard]] std::optional<double> robot_to_task(std::size_t robot,
                                                     std::size_t task) const override;
