@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 
 namespace adit::mapping {
 namespace {
@@ -392,6 +393,57 @@ void OccupancyMap::fill_unknown_from(const OccupancyMap& prior) {
     }
   }
   tree_->updateInnerOccupancy();
+}
+
+OccupancyMap coarsened(const OccupancyMap& map, double resolution_m) {
+  check_resolution(resolution_m, "coarsened");
+  const double fine = map.resolution();
+  if (resolution_m <= fine) return map;
+  const octomap::OcTree& src = map.tree();
+  constexpr int kCentre = 32768;  // OctoMap's key of the voxel whose lowest corner is 0
+  // The coarse voxel index (centred on 0, as OctoMap keys) holding fine key k's centre.
+  const auto coarse_index = [&](int k) {
+    return static_cast<int>(std::floor((k - kCentre + 0.5) * fine / resolution_m));
+  };
+  // Coarse key (16 bits per axis) -> occupied.
+  std::unordered_map<std::uint64_t, bool> cells;
+  cells.reserve(src.getNumLeafNodes());
+  for (auto it = src.begin_leafs(), end = src.end_leafs(); it != end; ++it) {
+    const octomap::OcTreeKey lo = it.getIndexKey();
+    const int n = static_cast<int>(std::lround(it.getSize() / fine));
+    const bool occupied = src.isNodeOccupied(*it);
+    std::array<int, 3> first{};
+    std::array<int, 3> last{};
+    for (int a = 0; a < 3; ++a) {
+      first[a] = coarse_index(lo[a]) + kCentre;
+      last[a] = coarse_index(lo[a] + n - 1) + kCentre;
+    }
+    for (int z = first[2]; z <= last[2]; ++z) {
+      for (int y = first[1]; y <= last[1]; ++y) {
+        for (int x = first[0]; x <= last[0]; ++x) {
+          const std::uint64_t key = static_cast<std::uint64_t>(x) |
+                                    (static_cast<std::uint64_t>(y) << 16U) |
+                                    (static_cast<std::uint64_t>(z) << 32U);
+          const auto [cell, inserted] = cells.try_emplace(key, occupied);
+          if (!inserted && occupied) cell->second = true;
+        }
+      }
+    }
+  }
+  auto tree = std::make_unique<octomap::OcTree>(resolution_m);
+  tree->setOccupancyThres(src.getOccupancyThres());
+  tree->setClampingThresMin(src.getClampingThresMin());
+  tree->setClampingThresMax(src.getClampingThresMax());
+  for (const auto& [key, occupied] : cells) {
+    const octomap::OcTreeKey k(static_cast<octomap::key_type>(key & 0xFFFFU),
+                               static_cast<octomap::key_type>((key >> 16U) & 0xFFFFU),
+                               static_cast<octomap::key_type>(key >> 32U));
+    tree->setNodeValue(
+        k, occupied ? tree->getClampingThresMaxLog() : tree->getClampingThresMinLog(), true);
+  }
+  tree->updateInnerOccupancy();
+  tree->prune();
+  return OccupancyMap(std::move(tree));
 }
 
 }  // namespace adit::mapping

@@ -126,4 +126,13 @@ class OccupancyMap {
   std::unique_ptr<octomap::OcTree> tree_;
 };
 
+/// `map` at the coarser voxel edge `resolution_m` (m), e.g. for distances where metres suffice:
+/// a coarse voxel is occupied when the centre of any occupied fine voxel lies in it, else free
+/// when that of a free one does, else unknown, so a wall one fine voxel thick stays a wall (and
+/// walls grow by less than a coarse voxel). The result is pruned; its checksum depends only on
+/// `map` and `resolution_m`. A map at `resolution_m` or coarser comes back as a copy. Throws
+/// std::invalid_argument when `resolution_m` is not finite or outside [kMinResolution,
+/// kMaxResolution].
+[[nodiscard]] OccupancyMap coarsened(const OccupancyMap& map, double resolution_m);
+
 }  // namespace adit::mapping
