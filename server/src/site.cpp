@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <future>
 #include <set>
 #include <stdexcept>
 #include <utility>
@@ -288,17 +289,31 @@ void TaskDefinition::validate() const {
 }
 
 LoadedMap::LoadedMap(storage::MapVersionInfo info, core::MapBlob blob, mapping::OccupancyMap map,
-                     const GraphSource& graphs)
+                     const SiteOptions& options, const GraphSource& graphs)
     : info_(std::move(info)), blob_(std::move(blob)), map_(std::move(map)) {
   if (!map_.bounds()) {
     throw std::invalid_argument(version_name(info_.map_id, info_.version) +
                                 " holds no known voxel (an empty map)");
   }
-  for (const auto kind : kPlatforms) {
-    auto& checker = checkers_[index_of(kind)];
-    checker = std::make_unique<mapping::CollisionChecker>(map_, reference_limits(kind));
+  // Each platform writes its own slots only; the two run side by side.
+  const auto build = [&](core::PlatformKind kind) {
+    const double resolution = options.graph_resolution(kind);
+    if (resolution > map_.resolution()) {
+      graph_maps_[index_of(kind)] = mapping::coarsened(map_, resolution);
+    }
+    auto checker =
+        std::make_unique<mapping::CollisionChecker>(graph_map(kind), reference_limits(kind));
     graphs_[index_of(kind)] = std::make_unique<mapping::PathwayGraph>(graphs(*checker, kind));
-  }
+    checkers_[index_of(kind)] = std::move(checker);
+  };
+  auto aerial = std::async(std::launch::async, build, core::PlatformKind::kAerial);
+  build(core::PlatformKind::kGround);  // on a throw, the future's destructor waits for aerial
+  aerial.get();
+}
+
+const mapping::OccupancyMap& LoadedMap::graph_map(core::PlatformKind kind) const {
+  const auto& coarse = graph_maps_.at(index_of(kind));
+  return coarse ? *coarse : map_;
 }
 
 const mapping::PathwayGraph& LoadedMap::graph(core::PlatformKind kind) const {
@@ -314,11 +329,17 @@ const mapping::CollisionChecker& LoadedMap::checker(core::PlatformKind kind) con
 Site::Site(storage::SqliteStore& store, SiteOptions options)
     : store_(store), options_(std::move(options)) {
   options_.graph.validate();
-  if (!(options_.import_resolution_m >= mapping::OccupancyMap::kMinResolution &&
-        options_.import_resolution_m <= mapping::OccupancyMap::kMaxResolution)) {
-    throw std::invalid_argument("SiteOptions.import_resolution_m must be in [" +
-                                std::to_string(mapping::OccupancyMap::kMinResolution) + ", " +
-                                std::to_string(mapping::OccupancyMap::kMaxResolution) + "] m");
+  for (const auto& [name, value] :
+       {std::pair{"import_resolution_m", options_.import_resolution_m},
+        std::pair{"graph_resolution_m", options_.graph_resolution_m},
+        std::pair{"aerial_graph_resolution_m", options_.aerial_graph_resolution_m}}) {
+    if (!(value >= mapping::OccupancyMap::kMinResolution &&
+          value <= mapping::OccupancyMap::kMaxResolution)) {
+      throw std::invalid_argument(std::string("SiteOptions.") + name + " must be in [" +
+                                  std::to_string(mapping::OccupancyMap::kMinResolution) + ", " +
+                                  std::to_string(mapping::OccupancyMap::kMaxResolution) +
+                                  "] m, got " + std::to_string(value));
+    }
   }
   const std::lock_guard write(write_mutex_);
   storage::Page page{0, storage::Page::kMaxLimit};
@@ -367,30 +388,39 @@ std::shared_ptr<const LoadedMap> Site::load(const storage::MapVersionInfo& info)
           version_name(info.map_id, info.version) + " does not parse: " + e.what());
     }
   }();
-  const auto graphs = [&](const mapping::CollisionChecker& checker, core::PlatformKind kind) {
-    std::optional<storage::PathwayGraph> stored;
+  // The stored graphs read here; LoadedMap loads (or rebuilds) both platforms' at once.
+  std::array<std::optional<storage::PathwayGraph>, 2> stored;
+  for (const auto kind : kPlatforms) {
     try {
-      stored = store_.pathway_graph(info.map_id, info.version, kind);
+      stored[index_of(kind)] = store_.pathway_graph(info.map_id, info.version, kind);
     } catch (const storage::StorageError& e) {
       if (e.kind() != storage::StorageErrorKind::kCorrupt) throw;  // else: rebuilt below
     }
-    if (stored && stored->format == kGraphFormat) {
+  }
+  std::array<bool, 2> rebuilt{false, false};
+  const auto graphs = [&](const mapping::CollisionChecker& checker, core::PlatformKind kind) {
+    const auto& record = stored[index_of(kind)];
+    if (record && record->format == kGraphFormat) {
       try {
-        return mapping::PathwayGraph::from_bytes(stored->bytes, checker);
+        return mapping::PathwayGraph::from_bytes(record->bytes, checker);
       } catch (const std::invalid_argument&) {
-        // another checksum, platform or build: rebuilt below
+        // another checksum (map or graph resolution), platform or build: rebuilt below
       }
     }
-    auto graph = mapping::PathwayGraph::build(checker, options_.graph);
-    const auto r = store_.put_pathway_graph(to_record(graph, info, kind));
+    rebuilt[index_of(kind)] = true;
+    return mapping::PathwayGraph::build(checker, options_.graph);
+  };
+  auto loaded = std::make_shared<const LoadedMap>(info, *blob, std::move(map), options_, graphs);
+  for (const auto kind : kPlatforms) {
+    if (!rebuilt[index_of(kind)]) continue;
+    const auto r = store_.put_pathway_graph(to_record(loaded->graph(kind), info, kind));
     if (!r.ok()) {
       store_.append_event("server", "map.graph", "map:" + info.map_id,
                           std::string(core::to_string(kind)) + " graph of version " +
                               std::to_string(info.version) + " not stored: " + r.reason);
     }
-    return graph;
-  };
-  return std::make_shared<const LoadedMap>(info, *blob, std::move(map), graphs);
+  }
+  return loaded;
 }
 
 std::vector<storage::TaskRecord> Site::tasks_of(std::string_view map_id) const {
@@ -457,7 +487,7 @@ storage::Result<storage::MapVersionInfo> Site::import_map(const std::filesystem:
     }
   }
   auto loaded = std::make_shared<LoadedMap>(
-      info, blob, std::move(map),
+      info, blob, std::move(map), options_,
       [&](const mapping::CollisionChecker& checker, core::PlatformKind) {
         return mapping::PathwayGraph::build(checker, options_.graph);
       });

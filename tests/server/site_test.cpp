@@ -395,16 +395,25 @@ TEST_F(SiteTest, AMalformedSiteFileIsNamedAndStoresNothing) {
   EXPECT_EQ(site.current_map("drift"), nullptr);
 }
 
-// The generated `mine` scenario's site.json (written by adit-scenario generate): its map and
-// every task, each planned for its platform.
+// The aerial graph at 0.5 m: at 0.25 m it takes a minute to build on the `mine` scenario.
+SiteOptions fast_options() {
+  SiteOptions o;
+  o.aerial_graph_resolution_m = 0.5;
+  return o;
+}
+
+// The generated `mine` scenario's site.json (written by adit-scenario generate, 0.2 m): its map
+// and every task, each planned for its platform on the full map; the graphs over the map
+// coarsened (0.25 m ground, 0.5 m aerial) join every robot to a view of every task of its
+// platform.
 TEST_F(SiteTest, AGeneratedScenarioImportsAsASite) {
   sim::Scenario scenario = sim::generate_scenario("mine", 1);
-  scenario.map_resolution = 0.4;  // the graphs' build time grows with the voxels
+  ASSERT_LT(scenario.map_resolution, SiteOptions{}.graph_resolution_m);
   const fs::path folder = dir / "mine";
   sim::write_scenario(scenario, folder);
   ASSERT_TRUE(fs::exists(folder / "site.json"));
 
-  Site site(store, {});
+  Site site(store, fast_options());
   const auto r = site.import_site(folder, "ops");
   ASSERT_TRUE(r.ok()) << r.reason;
   ASSERT_EQ(r.value.maps.size(), 1U);
@@ -413,6 +422,8 @@ TEST_F(SiteTest, AGeneratedScenarioImportsAsASite) {
   const auto map = site.current_map("mine");
   ASSERT_NE(map, nullptr);
   EXPECT_DOUBLE_EQ(map->map().resolution(), scenario.map_resolution);
+  EXPECT_DOUBLE_EQ(map->graph_map(PlatformKind::kGround).resolution(), 0.25);
+  EXPECT_DOUBLE_EQ(map->graph_map(PlatformKind::kAerial).resolution(), 0.5);
   for (std::size_t i = 0; i < scenario.tasks.size(); ++i) {
     const auto& want = scenario.tasks[i];
     const auto t = store.task(r.value.task_ids[i]);
@@ -429,29 +440,78 @@ TEST_F(SiteTest, AGeneratedScenarioImportsAsASite) {
                    .view_plan))
         << want.name;
   }
-  // The ground graph joins every quadruped's start to a view of every ground task (the
-  // agent repairs views that do not stand on the coarse map's floor).
-  const auto& graph = map->graph(PlatformKind::kGround);
+  // Each platform's graph joins every robot's start to a view of every task of the platform.
+  for (const auto kind : {PlatformKind::kGround, PlatformKind::kAerial}) {
+    const auto& graph = map->graph(kind);
+    std::vector<Vec3> views;
+    std::vector<std::size_t> task_of;  // per view: index of its task
+    for (std::size_t i = 0; i < scenario.tasks.size(); ++i) {
+      if (scenario.tasks[i].platform != kind) continue;
+      const auto plan = site.view_plan(r.value.task_ids[i], kind);
+      ASSERT_TRUE(plan);
+      for (const auto& pose : *plan) {
+        views.push_back(pose.position);
+        task_of.push_back(i);
+      }
+    }
+    ASSERT_FALSE(views.empty()) << core::to_string(kind);
+    std::size_t robots = 0;
+    for (const auto& robot : scenario.robots) {
+      if (robot.limits.kind != kind) continue;
+      ++robots;
+      const auto d = graph.distances_from(robot.start.position, views);
+      std::set<std::size_t> reached;
+      for (std::size_t v = 0; v < d.size(); ++v) {
+        if (d[v]) reached.insert(task_of[v]);
+      }
+      EXPECT_EQ(reached, std::set<std::size_t>(task_of.begin(), task_of.end())) << robot.name;
+    }
+    EXPECT_GT(robots, 0U) << core::to_string(kind);
+  }
+}
+
+// Ground distances on the mine over the coarse graph (0.25 m, the default) agree with those
+// over the full-resolution graph (0.2 m) within a few percent: from every quadruped's start to
+// every ground view.
+TEST_F(SiteTest, CoarseGraphDistancesAgreeWithTheFullResolutionGraph) {
+  sim::Scenario scenario = sim::generate_scenario("mine", 1);
+  const fs::path folder = dir / "mine";
+  sim::write_scenario(scenario, folder);
+  Site coarse(store, fast_options());
+  const auto r = coarse.import_site(folder, "ops");
+  ASSERT_TRUE(r.ok()) << r.reason;
+  test::TempDir other;
+  storage::SqliteStore full_store(other / "site.db");
+  SiteOptions full_options = fast_options();
+  full_options.graph_resolution_m = scenario.map_resolution;
+  Site full(full_store, full_options);
+  ASSERT_TRUE(full.import_map(folder / "historical.bt", "mine", "ops").ok());
+  const auto coarse_map = coarse.current_map("mine");
+  const auto full_map = full.current_map("mine");
+  ASSERT_DOUBLE_EQ(full_map->graph_map(PlatformKind::kGround).resolution(),
+                   scenario.map_resolution);
   std::vector<Vec3> views;
-  std::vector<std::size_t> task_of;  // per view: index of its task
   for (std::size_t i = 0; i < scenario.tasks.size(); ++i) {
     if (scenario.tasks[i].platform != PlatformKind::kGround) continue;
-    const auto plan = site.view_plan(r.value.task_ids[i], PlatformKind::kGround);
+    const auto plan = coarse.view_plan(r.value.task_ids[i], PlatformKind::kGround);
     ASSERT_TRUE(plan);
-    for (const auto& pose : *plan) {
-      views.push_back(pose.position);
-      task_of.push_back(i);
-    }
+    for (const auto& pose : *plan) views.push_back(pose.position);
   }
+  std::size_t compared = 0;
   for (const auto& robot : scenario.robots) {
     if (robot.limits.kind != PlatformKind::kGround) continue;
-    const auto d = graph.distances_from(robot.start.position, views);
-    std::set<std::size_t> reached;
-    for (std::size_t v = 0; v < d.size(); ++v) {
-      if (d[v]) reached.insert(task_of[v]);
+    const auto want =
+        full_map->graph(PlatformKind::kGround).distances_from(robot.start.position, views);
+    const auto got =
+        coarse_map->graph(PlatformKind::kGround).distances_from(robot.start.position, views);
+    for (std::size_t v = 0; v < views.size(); ++v) {
+      if (!want[v] || !got[v]) continue;  // a view off the floor of one of the maps
+      EXPECT_NEAR(*got[v], *want[v], 0.03 * *want[v] + 0.5)
+          << robot.name << " to " << views[v].transpose();
+      ++compared;
     }
-    EXPECT_EQ(reached, std::set<std::size_t>(task_of.begin(), task_of.end())) << robot.name;
   }
+  EXPECT_GT(compared, views.size()) << "most views compared, from more than one robot";
 }
 
 // The real Jinchuan mine scan (a bare point cloud, .pcd) imported at 0.5 m (its point spacing

@@ -34,6 +34,22 @@ namespace adit::server {
 struct SiteOptions {
   /// Voxel edge for point clouds and meshes (.pcd .ply .obj), m; OctoMap files keep theirs.
   double import_resolution_m{0.1};
+  /// Voxel edge of the map the ground pathway graph and its checker are built over, m: each
+  /// map version coarsened to it (mapping::coarsened), a coarser map keeping its own. The
+  /// graphs rank tasks by traversable distance, where metres suffice (agents plan on the full
+  /// map); a passage narrower than a body plus about two such voxels may close on them. In
+  /// [OccupancyMap::kMinResolution, kMaxResolution].
+  double graph_resolution_m{0.25};
+  /// As graph_resolution_m, for the aerial graph, whose fine grid fills the drifts' volume
+  /// (the `mine` scenario, 0.2 m: 61 s to build and 30 s to load at 0.25 m, 0.7 s and 0.6 s
+  /// at 0.5 m). At 0.5 m a drone's pose within about 0.6 m of the floor or a wall gets no
+  /// anchor (unreachable), hence the default.
+  double aerial_graph_resolution_m{0.25};
+
+  /// graph_resolution_m or aerial_graph_resolution_m, by platform.
+  [[nodiscard]] double graph_resolution(core::PlatformKind kind) const {
+    return kind == core::PlatformKind::kAerial ? aerial_graph_resolution_m : graph_resolution_m;
+  }
   /// Pathway graph parameters (both platforms).
   mapping::GraphOptions graph;
 };
@@ -54,26 +70,35 @@ struct TaskDefinition {
   void validate() const;
 };
 
-/// The current version of one map, loaded once: occupancy, per platform checker + graph (each
-/// built with the platform's reference limits, server::reference_limits). Immutable;
-/// thread-safe.
+/// The current version of one map, loaded once: occupancy at full resolution (as stored and
+/// sent to agents), and per platform a checker + graph over graph_map(), the map coarsened to
+/// SiteOptions::graph_resolution (each built with the platform's reference limits,
+/// server::reference_limits). Immutable; thread-safe.
 class LoadedMap {
  public:
-  /// Graph of the map for a platform, given its checker (built or loaded by the Site).
+  /// Graph of the map for a platform, given its checker (built or loaded by the Site). Called
+  /// once per platform, for the two platforms at once on two threads: must be thread-safe.
   using GraphSource =
       std::function<mapping::PathwayGraph(const mapping::CollisionChecker&, core::PlatformKind)>;
 
-  /// Builds the checkers of `map` and gets each platform's graph from `graphs`; throws
-  /// std::invalid_argument when the map holds no known voxel.
+  /// Coarsens `map` per platform to `options`.graph_resolution (a coarser map is kept as it
+  /// is), builds the checkers over that and gets each platform's graph from `graphs`; throws
+  /// std::invalid_argument when the map holds no known voxel or a resolution is out of range
+  /// (mapping::coarsened).
   LoadedMap(storage::MapVersionInfo info, core::MapBlob blob, mapping::OccupancyMap map,
-            const GraphSource& graphs);
+            const SiteOptions& options, const GraphSource& graphs);
   LoadedMap(const LoadedMap&) = delete;
   LoadedMap& operator=(const LoadedMap&) = delete;
 
   [[nodiscard]] const storage::MapVersionInfo& info() const { return info_; }
   /// The stored bytes (`.bt`), as published to agents.
   [[nodiscard]] const core::MapBlob& blob() const { return blob_; }
+  /// The map at full resolution (view planning, change detection).
   [[nodiscard]] const mapping::OccupancyMap& map() const { return map_; }
+  /// The map a platform's checker and graph are built over: map() coarsened to the Site's
+  /// graph resolution for it, or map() itself when that is as coarse. The graph is bound to
+  /// this map's checksum (PathwayGraph::to_bytes), not to the stored blob's.
+  [[nodiscard]] const mapping::OccupancyMap& graph_map(core::PlatformKind kind) const;
   [[nodiscard]] const mapping::PathwayGraph& graph(core::PlatformKind kind) const;
   [[nodiscard]] const mapping::CollisionChecker& checker(core::PlatformKind kind) const;
 
@@ -82,6 +107,7 @@ class LoadedMap {
   storage::MapVersionInfo info_;
   core::MapBlob blob_;
   mapping::OccupancyMap map_;
+  std::array<std::optional<mapping::OccupancyMap>, 2> graph_maps_;      // nullopt: map_ itself
   std::array<std::unique_ptr<mapping::CollisionChecker>, 2> checkers_;  // by PlatformKind
   std::array<std::unique_ptr<mapping::PathwayGraph>, 2> graphs_;        // refer to checkers_
 };
@@ -101,10 +127,10 @@ struct SiteImport {
 class Site {
  public:
   /// Loads every map's latest version (maps observed by robots excepted) and its graphs from
-  /// the store; a graph that is missing or fails to load (e.g. built for another checksum) is
-  /// rebuilt and stored. Tasks without a plan on their map's current version for an allowed
-  /// platform are planned (an import cut short). Throws std::invalid_argument on bad options,
-  /// storage::StorageError when a stored map is corrupt.
+  /// the store; a graph that is missing or fails to load (e.g. built for another checksum, as
+  /// after a change of a graph resolution) is rebuilt and stored. Tasks without a plan on their
+  /// map's current version for an allowed platform are planned (an import cut short). Throws
+  /// std::invalid_argument on bad options, storage::StorageError when a stored map is corrupt.
   Site(storage::SqliteStore& store, SiteOptions options);
 
   /// Imports a map file (`.bt .ot .pcd .ply .obj`, mapping::import_map) as the next version of
