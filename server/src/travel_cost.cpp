@@ -87,6 +87,34 @@ double PlanningTask::base_duration_s() const {
   return std::isfinite(best) ? best : 0.0;
 }
 
+std::optional<mapping::Anchor> anchor_near(const mapping::PathwayGraph& graph,
+                                           const core::Vec3& p) {
+  if (auto a = graph.anchor(p)) return a;
+  // A server graph is built over a coarsened map (Site): a pose near a floor or wall may lie in
+  // a coarse voxel that is not valid. The nearest valid point within kAnchorReach is taken
+  // instead, nearest offsets first (a lattice of kAnchorStep), so the distance is off by at
+  // most that much.
+  static const std::vector<core::Vec3> offsets = [] {
+    std::vector<core::Vec3> out;
+    const int n = static_cast<int>(std::round(kAnchorReach / kAnchorStep));
+    for (int i = -n; i <= n; ++i) {
+      for (int j = -n; j <= n; ++j) {
+        for (int k = -n; k <= n; ++k) {
+          const core::Vec3 d(i * kAnchorStep, j * kAnchorStep, k * kAnchorStep);
+          if (d.norm() > 0.0 && d.norm() <= kAnchorReach + 1e-9) out.push_back(d);
+        }
+      }
+    }
+    std::stable_sort(out.begin(), out.end(),
+                     [](const core::Vec3& a, const core::Vec3& b) { return a.norm() < b.norm(); });
+    return out;
+  }();
+  for (const core::Vec3& d : offsets) {
+    if (auto a = graph.anchor(p + d)) return a;
+  }
+  return std::nullopt;
+}
+
 std::optional<mapping::Anchor> AnchorCache::anchor(const mapping::PathwayGraph& graph,
                                                    const core::Vec3& p) const {
   const Key key{&graph, p.x(), p.y(), p.z()};
@@ -95,7 +123,7 @@ std::optional<mapping::Anchor> AnchorCache::anchor(const mapping::PathwayGraph& 
     const auto it = anchors_.find(key);
     if (it != anchors_.end()) return it->second;
   }
-  auto a = graph.anchor(p);
+  auto a = anchor_near(graph, p);
   const std::lock_guard lock(mutex_);
   return anchors_.emplace(key, std::move(a)).first->second;
 }
@@ -104,7 +132,7 @@ TaskAnchors::TaskAnchors(std::vector<PlanningTask> tasks, const GraphFor& graph_
                          const AnchorCache* cache)
     : tasks_(std::move(tasks)) {
   const auto anchor = [cache](const mapping::PathwayGraph& g, const core::Vec3& p) {
-    return cache != nullptr ? cache->anchor(g, p) : g.anchor(p);
+    return cache != nullptr ? cache->anchor(g, p) : anchor_near(g, p);
   };
   for (const PlanningTask& t : tasks_) t.validate();
   for (const core::PlatformKind kind : kPlatforms) {
@@ -196,8 +224,8 @@ GraphTravelCost::GraphTravelCost(std::vector<PlanningRobot> robots,
     std::optional<mapping::Anchor> at;
     std::optional<mapping::Anchor> home;
     if (graph != nullptr) {
-      at = graph->anchor(r.position);
-      home = r.home == r.position ? at : graph->anchor(r.home);
+      at = anchor_near(*graph, r.position);
+      home = r.home == r.position ? at : anchor_near(*graph, r.home);
     }
     if (at) {
       to_task_m_.push_back(row_of(graph->distances_from(*at, anchors_->entry(r.platform))));

@@ -42,9 +42,10 @@ struct SiteOptions {
   double graph_resolution_m{0.25};
   /// As graph_resolution_m, for the aerial graph, whose fine grid fills the drifts' volume
   /// (the `mine` scenario, 0.2 m: 61 s to build and 30 s to load at 0.25 m, 0.7 s and 0.6 s
-  /// at 0.5 m). At 0.5 m a drone's pose within about 0.6 m of the floor or a wall gets no
-  /// anchor (unreachable), hence the default.
-  double aerial_graph_resolution_m{0.25};
+  /// at 0.5 m). A drone's pose within about 0.6 m of the floor or a wall lies in no valid
+  /// voxel of the 0.5 m map: the travel costs anchor it at the nearest valid point within
+  /// kAnchorReach (server::anchor_near).
+  double aerial_graph_resolution_m{0.5};
 
   /// graph_resolution_m or aerial_graph_resolution_m, by platform.
   [[nodiscard]] double graph_resolution(core::PlatformKind kind) const {

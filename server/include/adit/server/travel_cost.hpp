@@ -76,6 +76,17 @@ using GraphFor = std::function<const mapping::PathwayGraph*(core::PlatformKind)>
 /// 2,000 tasks, and the one graph search per task row, cost far more than the robots'
 /// searches). Thread-safe (the rows are computed under a mutex, once each). The graphs must
 /// outlive it.
+/// How far a position may be moved to join a graph, m: a server graph is over a map coarsened
+/// to up to 0.5 m (Site), whose voxels next to floors and walls may not be valid.
+inline constexpr double kAnchorReach = 0.75;
+/// Spacing of the positions tried within kAnchorReach, m.
+inline constexpr double kAnchorStep = 0.25;
+
+/// `graph.anchor(p)`, or when `p` does not join the graph, the anchor of the nearest point
+/// within kAnchorReach (on a lattice of kAnchorStep) that does; nullopt when none does.
+[[nodiscard]] std::optional<mapping::Anchor> anchor_near(const mapping::PathwayGraph& graph,
+                                                         const core::Vec3& p);
+
 /// Anchors of positions on pathway graphs, each computed once: a mission keeps one for its
 /// map version, so that planning again after a robot joins or a task fails does not anchor its
 /// tasks again. Thread-safe. The graphs must outlive it.
