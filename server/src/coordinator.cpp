@@ -91,6 +91,10 @@ void CoordinatorOptions::validate() const {
     throw std::invalid_argument("fleet refresh_s: " + std::to_string(refresh_s) +
                                 " is not a positive number of seconds");
   }
+  if (!std::isfinite(restart_silence_s) || restart_silence_s < 0.0) {
+    throw std::invalid_argument("fleet restart_silence_s: " + std::to_string(restart_silence_s) +
+                                " is not a number of seconds >= 0");
+  }
   if (!std::isfinite(allocation.priority_weight) || allocation.priority_weight < 0.0) {
     throw std::invalid_argument("allocation priority_weight: must be finite and >= 0");
   }
@@ -142,6 +146,7 @@ Coordinator::Coordinator(storage::SqliteStore& store, wire::Bus& bus, Site& site
       options_((options.validate(), std::move(options))),
       fleet_(options_.lease_s) {
   restore();
+  restored_open_ = !open_.empty();
   const auto queue = [this](auto record) {
     const std::lock_guard lock(inbox_mutex_);
     inbox_.emplace_back(std::move(record));
@@ -956,6 +961,7 @@ void Coordinator::finish_if_done(Mission& m) {
 }
 
 void Coordinator::refresh(double now_s) {
+  if (restored_open_ && now_s - start_s_ < options_.restart_silence_s) return;
   last_refresh_s_ = now_s;
   for (const auto& [aid, open] : open_) bus_.publish(open->published);
 }

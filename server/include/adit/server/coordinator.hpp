@@ -30,8 +30,13 @@ class Site;
 
 /// Settings of the Coordinator (the `[fleet]` and `[allocation]` sections of site.toml).
 struct CoordinatorOptions {
-  double lease_s{3.0};                 ///< a robot silent this long loses its task (> 0), s
-  double refresh_s{1.0};               ///< open assignments are re-published this often (> 0), s
+  double lease_s{3.0};    ///< a robot silent this long loses its task (> 0), s
+  double refresh_s{1.0};  ///< open assignments are re-published this often (> 0), s
+  /// After a restart with open assignments, the coordinator publishes nothing to the agents
+  /// for this long (s, >= 0; must exceed the agents' link timeout, 3 s by default): every agent
+  /// then sees its link lost and, at the first refresh, sends again all it sent of its current
+  /// assignment - the samples it sent while no server was up are lost on the wire otherwise.
+  double restart_silence_s{4.0};
   core::AllocationOptions allocation;  ///< objective, route ends, priority weight, budgets, seed
   /// A mission with more (idle robot, pending task) pairs than this dispatches each idle
   /// robot's nearest affordable task first (first_picks: one graph search per robot), then
@@ -171,6 +176,7 @@ class Coordinator {
   double now_s_{0.0};
   double last_schedules_s_{-1e300};
   std::map<std::int64_t, double> schedule_failed_due_;  // schedule -> due time that failed
+  bool restored_open_{false};  // the database held open assignments at construction
   bool started_{false};
   double start_s_{0.0};
 
