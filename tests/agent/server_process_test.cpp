@@ -157,6 +157,17 @@ TEST(ServerProcess, ThreeAgentsCompleteTheScheduledMineMissionOverDds) {
       420s);
   ASSERT_TRUE(ended) << f.logs();
   expect_complete_with_all_progress(f.store(), f.logs());
+  // The map each robot observed comes back and is stored as a version of its mission.
+  const auto observed_all = [&] {
+    for (const auto& a : f.store().mission_assignments(1, {}).items) {
+      const auto id =
+          adit::core::observed_map_id({"mine", a.assignment.robot_id, a.assignment.assignment_id});
+      const auto v = f.store().latest_map_version(id);
+      if (!v || v->provenance.mission != std::optional<std::int64_t>(1)) return false;
+    }
+    return true;
+  };
+  EXPECT_TRUE(f.wait_until(observed_all, 60s)) << f.logs();
   EXPECT_EQ(f.stop_server(), 0) << f.logs();
 }
 
