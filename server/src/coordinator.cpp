@@ -810,6 +810,7 @@ bool Coordinator::dispatch(Mission& m, std::int64_t task_id, const std::string& 
   }
   assignment->assignment_id = "m" + std::to_string(m.id) + "-t" + std::to_string(task_id) + "-" +
                               robot_id + "-" + std::to_string(++m.attempts);
+  assignment->epoch = raise_epoch(robot_id);
   storage::NewAssignment na;
   na.assignment_id = assignment->assignment_id;
   na.mission_id = m.id;
@@ -881,7 +882,7 @@ void Coordinator::take_back(const std::string& assignment_id, const std::string&
   const auto it = open_.find(assignment_id);
   if (it == open_.end()) return;
   OpenAssignment& open = *it->second;
-  const std::uint64_t new_epoch = open.published.epoch + 1;
+  const std::uint64_t new_epoch = raise_epoch(open.published.robot_id);
   const auto revoked = store_.revoke_assignment(assignment_id, new_epoch, reason, "server");
   if (!revoked.ok()) {
     log_.record(warn, "server", "assignment.revoke_failed", "assignment:" + assignment_id,
@@ -915,15 +916,13 @@ void Coordinator::send_home(const std::string& robot_id) {
   const double reserve = EnergyModel::for_platform(r->info->limits.kind).reserve;
   const std::string why = "battery " + std::to_string(r->state->battery) + " below the reserve " +
                           std::to_string(reserve);
-  std::uint64_t epoch = r->state->epoch;
   std::vector<std::string> held;
   for (const auto& [aid, open] : open_) {
     if (open->published.robot_id == robot_id) held.push_back(aid);
   }
-  for (const std::string& aid : held) {
-    epoch = std::max(epoch, open_.at(aid)->published.epoch + 1);
-    take_back(aid, why + ": sent home", false);
-  }
+  for (const std::string& aid : held) take_back(aid, why + ": sent home", false);
+  // Not older than anything the robot was sent (the agent refuses a command below it).
+  const std::uint64_t epoch = std::max(r->state->epoch, robot_epoch(robot_id));
   for (auto& [id, m] : missions_) m->unqueue(robot_id);
   core::Command home;
   home.robot_id = robot_id;
@@ -958,6 +957,29 @@ void Coordinator::finish_if_done(Mission& m) {
   const std::int64_t id = m.id;
   replan_.erase(id);
   missions_.erase(id);  // `m` is gone after this line
+}
+
+std::uint64_t Coordinator::robot_epoch(const std::string& robot_id) {
+  const auto it = robot_epoch_.find(robot_id);
+  if (it != robot_epoch_.end()) return it->second;
+  // Not known since the start: the highest epoch of any of its assignments in the database.
+  std::uint64_t highest = 0;
+  each_page<storage::TaskRun>(
+      [&](storage::Page p) { return store_.robot_runs(robot_id, false, p); },
+      [&](const storage::TaskRun& run) {
+        highest = std::max(highest, run.assignment.assignment.epoch);
+      });
+  for (const auto& [aid, open] : open_) {
+    if (open->published.robot_id == robot_id) highest = std::max(highest, open->published.epoch);
+  }
+  robot_epoch_[robot_id] = highest;
+  return highest;
+}
+
+std::uint64_t Coordinator::raise_epoch(const std::string& robot_id) {
+  const std::uint64_t next = robot_epoch(robot_id) + 1;
+  robot_epoch_[robot_id] = next;
+  return next;
 }
 
 void Coordinator::refresh(double now_s) {

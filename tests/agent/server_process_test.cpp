@@ -154,7 +154,7 @@ TEST(ServerProcess, ThreeAgentsCompleteTheScheduledMineMissionOverDds) {
         return s && *s != adit::storage::MissionStatus::kRunning &&
                *s != adit::storage::MissionStatus::kPlanned;
       },
-      420s);
+      240s);
   ASSERT_TRUE(ended) << f.logs();
   expect_complete_with_all_progress(f.store(), f.logs());
   // The map each robot observed comes back and is stored as a version of its mission.
@@ -184,7 +184,7 @@ TEST(ServerProcess, ASigkilledServerRestartsOnItsDatabaseAndTheMissionCompletes)
         const auto s = f.mission_status();
         return s && *s != adit::storage::MissionStatus::kRunning;
       },
-      420s);
+      240s);
   ASSERT_TRUE(ended) << f.logs();
   expect_complete_with_all_progress(f.store(), f.logs());
   // The schedule ran once: the restart did not start a second mission.

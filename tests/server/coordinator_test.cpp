@@ -73,6 +73,9 @@ class FakeAgent {
     subs_.push_back(bus_.subscribe_assignment([this](const core::Assignment& a) {
       if (a.robot_id != id_) return;
       const std::lock_guard lock(mutex_);
+      // Fenced by robot as adit-agent does: below the highest epoch accepted is ignored.
+      if (a.epoch < highest_epoch_) return;
+      highest_epoch_ = a.epoch;
       assignments_.push_back(a);
     }));
     subs_.push_back(bus_.subscribe_command([this](const core::Command& c) {
@@ -167,7 +170,7 @@ class FakeAgent {
   }
   /// From now on its states say it works on `a`, whatever the server sends (an agent that
   /// missed the revoke).
-  void insist_on(const core::Assignment& a) { insisted_ = a; }
+  void insist_on(std::optional<core::Assignment> a) { insisted_ = std::move(a); }
   const std::string& id() const { return id_; }
   void move_to(const Vec3& p) { pose_.position = p; }
   wire::InMemoryBus& bus() { return bus_; }
@@ -179,6 +182,7 @@ class FakeAgent {
   core::ViewPose pose_;
   double stamp_{0.0};
   std::optional<core::Assignment> insisted_;
+  std::uint64_t highest_epoch_{0};
   mutable std::mutex mutex_;
   std::vector<core::Assignment> assignments_;
   std::vector<core::Command> commands_;
@@ -401,6 +405,19 @@ TEST_F(CoordinatorTest, ARobotThatReturnsStillOnARevokedAssignmentIsToldAgain) {
     for (const auto& a : one.assignments()) n += a.revoked ? 1 : 0;
     return n > revokes_before;
   }));
+  // The task is offered to it again under a new assignment whose epoch is above the revoke's
+  // (an agent ignores anything below the highest epoch it accepted), and completes.
+  one.insist_on({});
+  ASSERT_TRUE(run_until([&] {
+    const auto c = one.current_assignment();
+    return c && c->assignment_id != held.assignment_id;
+  }));
+  const core::Assignment again = *one.current_assignment();
+  EXPECT_EQ(again.task_id, t);
+  EXPECT_GT(again.epoch, held.epoch + 1);
+  one.complete(again);
+  ASSERT_TRUE(run_until([&] { return coordinator_->missions().empty(); }));
+  EXPECT_EQ(store_->mission(1)->status, storage::MissionStatus::kCompleted);
 }
 
 TEST_F(CoordinatorTest, ADroneWithTooLittleBatteryForAFarTaskIsNotGivenIt) {

@@ -144,6 +144,11 @@ class Coordinator {
   void send_home(const std::string& robot_id);
   void finish_if_done(Mission& m);
   void refresh(double now_s);
+  // The highest epoch ever sent to a robot / the next one. The agent fences by robot, not by
+  // assignment: anything below the highest epoch it accepted is ignored, so every new
+  // assignment and every revoke for a robot carries an epoch above all before it.
+  std::uint64_t robot_epoch(const std::string& robot_id);
+  std::uint64_t raise_epoch(const std::string& robot_id);
   void run_schedules(double now_s);
   void refuse_report(const std::string& assignment_id, std::uint64_t epoch,
                      const std::string& what);
@@ -170,7 +175,8 @@ class Coordinator {
   std::set<std::string> unknown_reported_;                       // assignment ids logged
   std::vector<core::ProgressSample> pending_progress_;           // drained, not stored yet
   std::set<std::int64_t> replan_;                                // missions to allocate
-  std::map<std::string, double> persisted_s_;  // robot -> when its state was last stored
+  std::map<std::string, double> persisted_s_;         // robot -> when its state was last stored
+  std::map<std::string, std::uint64_t> robot_epoch_;  // see robot_epoch()
   std::uint64_t next_command_id_{1};
   double last_refresh_s_{-1e300};
   double now_s_{0.0};
