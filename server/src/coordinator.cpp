@@ -115,7 +115,6 @@ struct Coordinator::Mission {
   std::map<std::string, std::deque<std::int64_t>> queues;   // robot -> its next tasks
   std::set<std::pair<std::int64_t, std::string>> excluded;  // (task, robot) failed here
   std::size_t attempts{0};                                  // assignments made: numbers the next id
-  AnchorCache anchors;  // of its tasks' plans on its map version's graphs
 
   MissionTaskState& task(std::int64_t id) { return tasks.at(index.at(id)); }
   [[nodiscard]] bool queued_or_open() const {
@@ -694,7 +693,7 @@ MissionPlan Coordinator::plan(const Mission& m, const std::vector<PlanningRobot>
   const LoadedMap& map = *m.map;
   return plan_mission(
       robots, tasks, [&](core::PlatformKind k) { return &map.graph(k); }, options_.allocation,
-      &m.anchors);
+      &m.map->anchors());
 }
 
 void Coordinator::quick_start(Mission& m) {
@@ -712,7 +711,7 @@ void Coordinator::quick_start(Mission& m) {
   if (idle.empty() || idle.size() * tasks.size() <= options_.quick_start_pairs) return;
   const LoadedMap& map = *m.map;
   const GraphTravelCost costs(
-      idle, tasks, [&](core::PlatformKind k) { return &map.graph(k); }, &m.anchors);
+      idle, tasks, [&](core::PlatformKind k) { return &map.graph(k); }, &m.map->anchors());
   const std::vector<FirstPick> picks = first_picks(costs);
   for (const FirstPick& p : picks) dispatch(m, p.task_id, p.robot_id, p.distance_m, 0);
   spdlog::info("mission {}: {} robot(s) x {} task(s): {} first task(s) dispatched before the plan",

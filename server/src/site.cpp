@@ -326,6 +326,12 @@ const mapping::CollisionChecker& LoadedMap::checker(core::PlatformKind kind) con
 
 // ---- Site -----------------------------------------------------------------------------------
 
+void LoadedMap::warm(const core::PoseSequence& plan, core::PlatformKind kind) const {
+  if (plan.empty()) return;
+  (void)anchors_.anchor(graph(kind), plan.front().position);
+  (void)anchors_.anchor(graph(kind), plan.back().position);
+}
+
 Site::Site(storage::SqliteStore& store, SiteOptions options)
     : store_(store), options_(std::move(options)) {
   options_.graph.validate();
@@ -354,13 +360,16 @@ Site::Site(storage::SqliteStore& store, SiteOptions options)
       // Plans an import cut short did not store.
       for (const auto& t : tasks_of(id)) {
         for (const auto kind : kPlatforms) {
-          if (!allowed(t.task.platform, kind) || store_.view_plan(t.id, info->version, kind)) {
+          if (!allowed(t.task.platform, kind)) continue;
+          if (const auto stored = store_.view_plan(t.id, info->version, kind)) {
+            loaded->warm(stored->poses, kind);
             continue;
           }
           const auto poses = plan_view_poses(loaded->map(), core::Polygon(t.task.roi),
                                              t.task.camera, reference_limits(kind));
           if (poses.empty()) continue;
           const auto r = store_.put_view_plan(t.id, info->version, kind, poses);
+          if (r.ok()) loaded->warm(poses, kind);
           if (!r.ok()) {
             store_.append_event("server", "task.view_plan", "task:" + std::to_string(t.id),
                                 "not stored: " + r.reason);
@@ -523,6 +532,7 @@ storage::Result<storage::MapVersionInfo> Site::import_map(const std::filesystem:
       if (poses.empty()) continue;
       const auto r = store_.put_view_plan(task_id, info.version, kind, poses);
       if (!r.ok()) note("view plan of task " + std::to_string(task_id), r.reason);
+      if (r.ok()) loaded->warm(poses, kind);
     }
   }
   publish(std::move(loaded));
@@ -568,6 +578,7 @@ storage::Result<std::int64_t> Site::add_task(const TaskDefinition& task, std::st
     if (poses.empty()) continue;
     const auto r = store_.put_view_plan(added.value, map->info().version, kind, poses);
     if (!r.ok()) return refuse<std::int64_t>(r.outcome, r.reason);
+    map->warm(poses, kind);
   }
   return added;
 }
@@ -596,6 +607,7 @@ storage::Result<> Site::edit_task(std::int64_t id, const TaskDefinition& task,
     if (poses.empty()) continue;
     const auto r = store_.put_view_plan(id, map->info().version, kind, poses);
     if (!r.ok()) return r;
+    map->warm(poses, kind);
   }
   return updated;
 }

@@ -128,6 +128,11 @@ std::optional<mapping::Anchor> AnchorCache::anchor(const mapping::PathwayGraph& 
   return anchors_.emplace(key, std::move(a)).first->second;
 }
 
+std::size_t AnchorCache::size() const {
+  const std::lock_guard lock(mutex_);
+  return anchors_.size();
+}
+
 TaskAnchors::TaskAnchors(std::vector<PlanningTask> tasks, const GraphFor& graph_for,
                          const AnchorCache* cache)
     : tasks_(std::move(tasks)) {

@@ -319,23 +319,41 @@ BENCHMARK(BM_MissionStartEuclidean)
     ->Iterations(1);
 
 // What the Coordinator does first for a mission this large (quick_start): GraphTravelCost over
-// the idle robots (anchoring the tasks included: nothing kept) and first_picks, each robot's
-// nearest affordable task, dispatched before the whole plan. The time to the first dispatch.
+// the idle robots and first_picks, each robot's nearest affordable task, dispatched before the
+// whole plan: the time to the first dispatch. Arg 0: the tasks anchored in the same call
+// (nothing kept); arg 1: over an AnchorCache warmed beforehand, as the Site warms its map
+// version's cache when it plans each task (LoadedMap::anchors).
 void BM_MissionStartFirstPicks(benchmark::State& state) {
   const Mission m = mission(50, 2000);
   const test::SiteGraphs& site = network();
+  AnchorCache warmed;
+  if (state.range(0) == 1) {
+    for (const PlanningTask& t : m.tasks) {
+      for (const PlatformKind kind : {PlatformKind::kGround, PlatformKind::kAerial}) {
+        const TaskGeometry* g = t.for_platform(kind);
+        const auto* graph = site.graph_for()(kind);
+        if (g == nullptr || graph == nullptr) continue;
+        (void)warmed.anchor(*graph, g->entry);
+        (void)warmed.anchor(*graph, g->exit);
+      }
+    }
+  }
   std::size_t picked = 0;
   for (auto _ : state) {
-    const GraphTravelCost costs(m.robots, m.tasks, site.graph_for());
+    const GraphTravelCost costs(m.robots, m.tasks, site.graph_for(),
+                                state.range(0) == 1 ? &warmed : nullptr);
     const auto picks = first_picks(costs);
     picked = picks.size();
     benchmark::DoNotOptimize(picks);
   }
   state.counters["picked"] = static_cast<double>(picked);
-  state.SetLabel("anchoring + one search per robot + first picks, nothing kept");
+  state.SetLabel(state.range(0) == 1 ? "task anchors warmed (Site)"
+                                     : "anchoring + one search per robot + first picks");
 }
 BENCHMARK(BM_MissionStartFirstPicks)
     ->Name("MissionStart/first_dispatch")
+    ->Arg(0)
+    ->Arg(1)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
 

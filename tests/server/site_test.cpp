@@ -258,6 +258,12 @@ TEST_F(SiteTest, TasksAreValidatedAndPlannedPerAllowedPlatform) {
   ASSERT_TRUE(stored);
   EXPECT_EQ(stored->task.platform, PlatformKind::kAerial);
   EXPECT_EQ(stored->task.roi, aerial_only.roi);
+  // Its plan's ends are anchored on the version's aerial graph once, at definition: missions
+  // rank it without anchoring it again; a restarted site anchors it on load.
+  const auto plan = site.view_plan(id.value, PlatformKind::kAerial);
+  const std::size_t ends = plan->front().position == plan->back().position ? 1 : 2;
+  EXPECT_EQ(site.current_map("drift")->anchors().size(), ends);
+  EXPECT_EQ(Site(store, {}).current_map("drift")->anchors().size(), ends);
 }
 
 TEST_F(SiteTest, EditReplansAndDeleteHidesThePlans) {

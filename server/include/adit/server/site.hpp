@@ -9,6 +9,7 @@
 #include "adit/mapping/pathway_graph.hpp"
 #include "adit/storage/records.hpp"
 #include "adit/storage/sqlite_store.hpp"
+#include "adit/server/travel_cost.hpp"
 
 #include <array>
 #include <cstdint>
@@ -102,6 +103,11 @@ class LoadedMap {
   [[nodiscard]] const mapping::OccupancyMap& graph_map(core::PlatformKind kind) const;
   [[nodiscard]] const mapping::PathwayGraph& graph(core::PlatformKind kind) const;
   [[nodiscard]] const mapping::CollisionChecker& checker(core::PlatformKind kind) const;
+  /// Anchors on this version's graphs (of task plans, robots' positions), kept for the life of
+  /// the version: every mission on it ranks its tasks without anchoring them again.
+  [[nodiscard]] const AnchorCache& anchors() const { return anchors_; }
+  /// Anchors the first and last pose of a plan for `kind` into anchors() (when not empty).
+  void warm(const core::PoseSequence& plan, core::PlatformKind kind) const;
 
  private:
   friend class Site;  // sets info_ to the stored record before sharing the map
@@ -111,6 +117,7 @@ class LoadedMap {
   std::array<std::optional<mapping::OccupancyMap>, 2> graph_maps_;      // nullopt: map_ itself
   std::array<std::unique_ptr<mapping::CollisionChecker>, 2> checkers_;  // by PlatformKind
   std::array<std::unique_ptr<mapping::PathwayGraph>, 2> graphs_;        // refer to checkers_
+  AnchorCache anchors_;
 };
 
 /// What import_site stored.

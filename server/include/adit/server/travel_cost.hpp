@@ -95,6 +95,8 @@ class AnchorCache {
   /// `graph.anchor(p)`, computed on the first call for (graph, p).
   [[nodiscard]] std::optional<mapping::Anchor> anchor(const mapping::PathwayGraph& graph,
                                                       const core::Vec3& p) const;
+  /// Positions anchored so far (joined or not).
+  [[nodiscard]] std::size_t size() const;
 
  private:
   using Key = std::tuple<const mapping::PathwayGraph*, double, double, double>;
