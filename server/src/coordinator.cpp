@@ -184,7 +184,7 @@ void Coordinator::restore() {
   for (const storage::MissionRecord& r : records) {
     auto m = std::make_unique<Mission>();
     m->id = r.id;
-    m->map = site_.current_map(r.mission.map_id);
+    m->map = site_.map_version(r.mission.map_id, r.mission.map_version);
     m->map_version = r.mission.map_version;
     for (const std::int64_t id : r.mission.task_ids) {
       m->index[id] = m->tasks.size();

@@ -644,6 +644,31 @@ storage::Result<SiteImport> Site::import_site(const std::filesystem::path& dir,
   return out;
 }
 
+std::shared_ptr<const LoadedMap> Site::map_version(std::string_view map_id, std::uint64_t version) {
+  if (auto current = current_map(map_id); current && current->info().version == version) {
+    return current;
+  }
+  const std::lock_guard write(write_mutex_);
+  storage::Page page{0, storage::Page::kMaxLimit};
+  for (bool more = true; more; page.offset += page.limit) {
+    const auto versions = store_.map_versions(map_id, page);
+    more = versions.more;
+    for (const auto& info : versions.items) {
+      if (info.version != version) continue;
+      auto loaded = load(info);
+      for (const auto& t : tasks_of(map_id)) {
+        for (const auto kind : kPlatforms) {
+          if (!allowed(t.task.platform, kind)) continue;
+          if (const auto plan = store_.view_plan(t.id, version, kind))
+            loaded->warm(plan->poses, kind);
+        }
+      }
+      return loaded;
+    }
+  }
+  return nullptr;
+}
+
 std::shared_ptr<const LoadedMap> Site::current_map(std::string_view map_id) const {
   const std::lock_guard lock(mutex_);
   const auto it = maps_.find(map_id);

@@ -171,6 +171,23 @@ TEST_F(SiteTest, ImportStoresVersionsGraphsPerPlatformAndTheChangeAndReplansTask
   EXPECT_GT(*d2[0], *d[0] + 0.5);
 }
 
+TEST_F(SiteTest, AnOlderVersionLoadsOnRequestWithItsPlansAnchored) {
+  Site site(store, {});
+  ASSERT_TRUE(site.import_map(v1, "drift", "ops").ok());
+  const auto id = site.add_task(wall_task("drift"), "ops");
+  ASSERT_TRUE(id.ok()) << id.reason;
+  ASSERT_TRUE(site.import_map(v2, "drift", "ops").ok());
+  // A mission that started on version 1 (restored after version 2 was imported) gets it.
+  const auto old = Site(store, {}).map_version("drift", 1);
+  ASSERT_NE(old, nullptr);
+  EXPECT_EQ(old->info().version, 1U);
+  EXPECT_EQ(old->blob().checksum, store.map_blob("drift", 1)->checksum);
+  EXPECT_GT(old->anchors().size(), 0U) << "the task's version-1 plans are anchored";
+  EXPECT_EQ(site.map_version("drift", 2), site.current_map("drift"));
+  EXPECT_EQ(site.map_version("drift", 9), nullptr);
+  EXPECT_EQ(site.map_version("elsewhere", 1), nullptr);
+}
+
 TEST_F(SiteTest, AFileThatFailsToImportIsNamedAndStoresNothing) {
   Site site(store, {});
   ASSERT_TRUE(site.import_map(v1, "drift", "ops").ok());

@@ -177,6 +177,12 @@ class Site {
 
   /// The current version of a map; null when the map has none loaded.
   [[nodiscard]] std::shared_ptr<const LoadedMap> current_map(std::string_view map_id) const;
+  /// One version of a map: the current one, or an older one loaded from the store (with its
+  /// plans' anchors; kept while someone holds it, e.g. a mission restored after a newer
+  /// version was imported). Null when the store has no such version. Throws
+  /// storage::StorageError when its bytes are corrupt.
+  [[nodiscard]] std::shared_ptr<const LoadedMap> map_version(std::string_view map_id,
+                                                             std::uint64_t version);
   /// The task's view plan for `platform` on the current version of its map; nullopt when the
   /// task is deleted, not for that platform, or has no plan there.
   [[nodiscard]] std::optional<core::PoseSequence> view_plan(std::int64_t task_id,
