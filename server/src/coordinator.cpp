@@ -388,7 +388,7 @@ void Coordinator::drain(double now_s) {
           } else if constexpr (std::is_same_v<T, core::RobotState>) {
             on_state(record, now_s);
           } else if constexpr (std::is_same_v<T, core::TaskResult>) {
-            on_result(record, now_s);
+            on_result(record);
           } else if constexpr (std::is_same_v<T, core::CommandAck>) {
             if (record.code != core::ErrorCode::kOk) {
               log_.record(warn, record.robot_id, "command.refused",
@@ -556,8 +556,7 @@ void Coordinator::on_progress(std::vector<core::ProgressSample> batch) {
   }
 }
 
-void Coordinator::on_result(const core::TaskResult& result, double now_s) {
-  (void)now_s;
+void Coordinator::on_result(const core::TaskResult& result) {
   const auto stored = store_.record_result(result);
   using storage::Outcome;
   if (stored.outcome == Outcome::kStaleEpoch) {

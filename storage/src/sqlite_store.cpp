@@ -506,6 +506,20 @@ void check_task(const NewTask& task) {
   if (task.horizon < 1) throw std::invalid_argument("NewTask.horizon must be >= 1");
 }
 
+// Binds a task's definition to parameters 1..12 (map_id .. horizon) of an INSERT or UPDATE.
+void bind_task(Query& q, const NewTask& task, std::span<const std::uint8_t> roi) {
+  const auto& cam = task.camera;
+  q.bind(1, task.map_id).bind(2, task.name).bind(3, roi);
+  q.bind(4, cam.alpha_deg()).bind(5, cam.beta_deg()).bind(6, cam.d_view());
+  q.bind(7, cam.gamma_h()).bind(8, cam.gamma_v()).bind(9, task.priority);
+  if (task.platform) {
+    q.bind(10, static_cast<int>(*task.platform));
+  } else {
+    q.bind(10, std::nullopt);
+  }
+  q.bind(11, task.deviation_threshold).bind(12, task.horizon);
+}
+
 }  // namespace
 
 Result<std::int64_t> SqliteStore::add_task(const NewTask& task, std::string_view actor) {
@@ -519,21 +533,12 @@ Result<std::int64_t> SqliteStore::add_task(const NewTask& task, std::string_view
       return refuse<std::int64_t>(Outcome::kNotFound, "map " + task.map_id + " not found");
     }
     const double now = impl_->now();
-    const auto& cam = task.camera;
     Query q(
         c.prepare("INSERT INTO tasks (map_id, name, roi, alpha_deg, beta_deg, d_view, "
                   "gamma_h, gamma_v, priority, platform, deviation_threshold, horizon, "
                   "status, deleted_s, created_s, updated_s) "
                   "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, NULL, ?, ?)"));
-    q.bind(1, task.map_id).bind(2, task.name).bind(3, std::span<const std::uint8_t>(roi));
-    q.bind(4, cam.alpha_deg()).bind(5, cam.beta_deg()).bind(6, cam.d_view());
-    q.bind(7, cam.gamma_h()).bind(8, cam.gamma_v()).bind(9, task.priority);
-    if (task.platform) {
-      q.bind(10, static_cast<int>(*task.platform));
-    } else {
-      q.bind(10, std::nullopt);
-    }
-    q.bind(11, task.deviation_threshold).bind(12, task.horizon);
+    bind_task(q, task, roi);
     q.bind(13, static_cast<int>(TaskStatus::kActive)).bind(14, now).bind(15, now).run();
     Result<std::int64_t> r;
     r.value = c.last_insert_id();
@@ -573,21 +578,13 @@ Result<> SqliteStore::update_task(std::int64_t id, const NewTask& task, std::str
     if (!Query(c.prepare("SELECT 1 FROM maps WHERE map_id = ?")).bind(1, task.map_id).step()) {
       return refuse(Outcome::kNotFound, "map " + task.map_id + " not found");
     }
-    const auto& cam = task.camera;
     Query q(
         c.prepare("UPDATE tasks SET map_id = ?, name = ?, roi = ?, alpha_deg = ?, "
                   "beta_deg = ?, d_view = ?, gamma_h = ?, gamma_v = ?, priority = ?, "
                   "platform = ?, deviation_threshold = ?, horizon = ?, updated_s = ? "
                   "WHERE id = ? AND deleted_s IS NULL"));
-    q.bind(1, task.map_id).bind(2, task.name).bind(3, std::span<const std::uint8_t>(roi));
-    q.bind(4, cam.alpha_deg()).bind(5, cam.beta_deg()).bind(6, cam.d_view());
-    q.bind(7, cam.gamma_h()).bind(8, cam.gamma_v()).bind(9, task.priority);
-    if (task.platform) {
-      q.bind(10, static_cast<int>(*task.platform));
-    } else {
-      q.bind(10, std::nullopt);
-    }
-    q.bind(11, task.deviation_threshold).bind(12, task.horizon).bind(13, impl_->now());
+    bind_task(q, task, roi);
+    q.bind(13, impl_->now());
     q.bind(14, id).run();
     if (c.changes() == 0) {
       return refuse(Outcome::kNotFound, "task " + std::to_string(id) + " not found");

@@ -277,7 +277,6 @@ TEST_F(CoordinatorTest, TheClosestTaskByTraversableDistanceGoesFirstNotTheCloses
   const std::int64_t b = add_task("down-the-drift", wall_roi(18.0, 4.0, false));
   start_coordinator();
   FakeAgent& spot = agent("spot", quadruped(), Vec3(2.0, 2.0, 0.9));
-  battery_["spot"] = 1.0;
   const auto m = coordinator_->start_mission({"two", "u", {}, "test"});
   ASSERT_TRUE(m.ok()) << m.reason;
   ASSERT_TRUE(run_until([&] { return spot.current_assignment().has_value(); }));
@@ -307,8 +306,6 @@ TEST_F(CoordinatorTest, ATaskNeverGoesToAPlatformThatCannotDoItNorToTwoRobots) {
   start_coordinator();
   FakeAgent& spot = agent("spot", quadruped(), Vec3(2.0, 2.0, 0.9));
   FakeAgent& fly = agent("fly", drone(), Vec3(3.0, 2.0, 1.5));
-  battery_["spot"] = 1.0;
-  battery_["fly"] = 1.0;
   ASSERT_TRUE(coordinator_->start_mission({"mixed", "u", {}, "test"}).ok());
   std::map<std::int64_t, std::set<std::string>> holders;
   ASSERT_TRUE(run_until([&] {
@@ -334,12 +331,10 @@ TEST_F(CoordinatorTest, AnUnreachableTaskIsOfferedToTheNextRobotNotToTheOneThatF
   const std::int64_t t = add_task("wall", wall_roi(20.0, 4.0, false), PlatformKind::kGround);
   start_coordinator();
   FakeAgent& one = agent("one", quadruped(), Vec3(2.0, 2.0, 0.9));
-  battery_["one"] = 1.0;
   ASSERT_TRUE(coordinator_->start_mission({"m", "u", {t}, "test"}).ok());
   ASSERT_TRUE(run_until([&] { return one.current_assignment().has_value(); }));
   const core::Assignment failed = *one.current_assignment();
   FakeAgent& two = agent("two", quadruped(), Vec3(24.0, 2.0, 0.9));
-  battery_["two"] = 1.0;
   one.result(failed, core::ResultStatus::kUnreachable, "rockfall at x 12");
   ASSERT_TRUE(run_until([&] { return two.current_assignment().has_value(); }));
   EXPECT_EQ(two.current_assignment()->task_id, t);
@@ -354,7 +349,6 @@ TEST_F(CoordinatorTest, ASilentRobotLosesItsTaskAfterTheLeaseAndItsStaleReportsA
   start_coordinator(options);
   FakeAgent& one = agent("one", quadruped(), Vec3(2.0, 2.0, 0.9));
   FakeAgent& two = agent("two", quadruped(), Vec3(24.0, 2.0, 0.9));
-  battery_["one"] = battery_["two"] = 1.0;
   ASSERT_TRUE(coordinator_->start_mission({"m", "u", {t}, "test"}).ok());
   ASSERT_TRUE(run_until([&] {
     return one.current_assignment().has_value() || two.current_assignment().has_value();
@@ -387,7 +381,6 @@ TEST_F(CoordinatorTest, ARobotThatReturnsStillOnARevokedAssignmentIsToldAgain) {
   const std::int64_t t = add_task("wall", wall_roi(20.0, 4.0, false), PlatformKind::kGround);
   start_coordinator();
   FakeAgent& one = agent("one", quadruped(), Vec3(2.0, 2.0, 0.9));
-  battery_["one"] = 1.0;
   ASSERT_TRUE(coordinator_->start_mission({"m", "u", {t}, "test"}).ok());
   ASSERT_TRUE(run_until([&] { return one.current_assignment().has_value(); }));
   const core::Assignment held = *one.current_assignment();
@@ -443,12 +436,10 @@ TEST_F(CoordinatorTest, ARobotWhoseBatteryCrossesTheReserveGoesHomeAndItsTaskIsR
   const std::int64_t t = add_task("wall", wall_roi(20.0, 4.0, false), PlatformKind::kGround);
   start_coordinator();
   FakeAgent& one = agent("one", quadruped(), Vec3(2.0, 2.0, 0.9));
-  battery_["one"] = 1.0;
   ASSERT_TRUE(coordinator_->start_mission({"m", "u", {t}, "test"}).ok());
   ASSERT_TRUE(run_until([&] { return one.current_assignment().has_value(); }));
   const core::Assignment held = *one.current_assignment();
   FakeAgent& two = agent("two", quadruped(), Vec3(24.0, 2.0, 0.9));
-  battery_["two"] = 1.0;
   battery_["one"] = EnergyModel::quadruped().reserve * 0.5;
   ASSERT_TRUE(run_until([&] { return two.current_assignment().has_value(); }));
   EXPECT_EQ(two.current_assignment()->task_id, t);
@@ -570,7 +561,6 @@ TEST_F(CoordinatorTest, ARestartedCoordinatorRepublishesOpenAssignmentsWithTheir
   const std::int64_t t = add_task("wall", wall_roi(20.0, 4.0, false), PlatformKind::kGround);
   start_coordinator();
   FakeAgent& one = agent("one", quadruped(), Vec3(2.0, 2.0, 0.9));
-  battery_["one"] = 1.0;
   ASSERT_TRUE(coordinator_->start_mission({"m", "u", {t}, "test"}).ok());
   ASSERT_TRUE(run_until([&] { return one.current_assignment().has_value(); }));
   const core::Assignment held = *one.current_assignment();

@@ -123,7 +123,7 @@ class Coordinator {
   void on_state(const core::RobotState& state, double now_s);
   void on_progress(std::vector<core::ProgressSample> batch);
   void flush_progress();
-  void on_result(const core::TaskResult& result, double now_s);
+  void on_result(const core::TaskResult& result);
   void on_observed_map(const core::MapBlob& blob);
   void on_liveliness(const wire::LivelinessEvent& event);
   void on_fleet_change(const FleetChange& change);
