@@ -15,6 +15,15 @@ find_package(CLI11 2 REQUIRED)                        # CLI11::CLI11 (command li
 find_package(embree 3 REQUIRED)                       # embree (simulator ray casting)
 find_package(tomlplusplus 3 REQUIRED)                 # tomlplusplus::tomlplusplus (server config)
 find_package(spdlog 1.10 REQUIRED)                    # spdlog::spdlog (server log)
+find_package(OpenSSL REQUIRED)                        # OpenSSL::Crypto (webhook signatures)
+# cpp-httplib (REST API, its client in `adit`): Debian ships it as a compiled library whose
+# header must see the same feature macros it was built with (OpenSSL, zlib, brotli); its
+# pkg-config file carries them, so it is only ever used through adit::httplib.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib>=0.11)
+add_library(adit_httplib INTERFACE)
+target_link_libraries(adit_httplib INTERFACE PkgConfig::CPP_HTTPLIB)
+add_library(adit::httplib ALIAS adit_httplib)
 
 # OMPL: Debian's ${OMPL_LIBRARIES} lists boost libraries no package provides, so build our
 # own INTERFACE target from the library and include directories.

@@ -1,10 +1,13 @@
 # adit::server: the site coordinator behind adit-server (issue 12). It never depends on the
 # simulator (adit::sim): the scenario-driven test tool adit-dispatch lives in tools/.
 add_library(adit_server
+  src/api_json.cpp
   src/coordinator.cpp
   src/energy.cpp
   src/event_log.cpp
   src/fleet.cpp
+  src/http_api.cpp
+  src/json_reader.cpp
   src/logging.cpp
   src/mission_planner.cpp
   src/schedule.cpp
@@ -18,9 +21,9 @@ add_library(adit_server
 add_library(adit::server ALIAS adit_server)
 target_include_directories(adit_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(adit_server PUBLIC adit::core adit::wire adit::mapping adit::storage
-                                         spdlog::spdlog
-                                  PRIVATE tomlplusplus::tomlplusplus adit::cli
-                                          nlohmann_json::nlohmann_json adit::options)
+                                         spdlog::spdlog nlohmann_json::nlohmann_json
+                                  PRIVATE tomlplusplus::tomlplusplus adit::cli adit::httplib
+                                          adit::options)
 
 # adit-server: a thin main over run_server_cli.
 add_executable(adit-server main.cpp)

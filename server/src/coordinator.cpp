@@ -16,6 +16,17 @@
 #include <stdexcept>
 
 namespace adit::server {
+
+std::string_view to_string(MissionTaskState::Phase phase) {
+  switch (phase) {
+    case MissionTaskState::Phase::kPending: return "pending";
+    case MissionTaskState::Phase::kQueued: return "queued";
+    case MissionTaskState::Phase::kAssigned: return "assigned";
+    case MissionTaskState::Phase::kDone: return "done";
+    case MissionTaskState::Phase::kGivenUp: return "given_up";
+  }
+  return "unknown";
+}
 namespace {
 
 using Phase = MissionTaskState::Phase;

@@ -4,6 +4,7 @@
 #include "adit/core/polygon.hpp"
 #include "adit/mapping/map_change.hpp"
 #include "adit/mapping/map_import.hpp"
+#include "adit/server/api_json.hpp"
 #include "adit/server/view_planning.hpp"
 
 #include <nlohmann/json.hpp>
@@ -11,6 +12,7 @@
 #include <cmath>
 #include <fstream>
 #include <future>
+#include <iterator>
 #include <set>
 #include <stdexcept>
 #include <utility>
@@ -119,115 +121,14 @@ struct SiteMapEntry {
   std::vector<TaskDefinition> tasks;
 };
 
-// Typed access to site.json: every failure names the file and the JSON path.
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-
-  [[noreturn]] void fail(const std::string& path, const std::string& why) const {
-    throw std::invalid_argument(file_ + ": " + path + ": " + why);
-  }
-  const json* find(const json& object, const std::string& path, const char* key) const {
-    if (!object.is_object()) fail(path, "expected an object, got " + object.dump());
-    const auto it = object.find(key);
-    return it == object.end() || it->is_null() ? nullptr : &*it;
-  }
-  const json& field(const json& object, const std::string& path, const char* key) const {
-    const json* v = find(object, path, key);
-    if (v == nullptr) fail(path + "." + key, "missing");
-    return *v;
-  }
-  double number(const json& v, const std::string& path) const {
-    if (!v.is_number()) fail(path, "expected a number, got " + v.dump());
-    const double d = v.get<double>();
-    if (!std::isfinite(d)) fail(path, "expected a finite number");
-    return d;
-  }
-  double number(const json& object, const std::string& path, const char* key) const {
-    return number(field(object, path, key), path + "." + key);
-  }
-  int integer(const json& v, const std::string& path) const {
-    if (!v.is_number_integer()) fail(path, "expected an integer, got " + v.dump());
-    const auto i = v.get<std::int64_t>();
-    if (i < -1'000'000'000 || i > 1'000'000'000) fail(path, "expected |value| <= 1e9");
-    return static_cast<int>(i);
-  }
-  std::string text(const json& v, const std::string& path) const {
-    if (!v.is_string()) fail(path, "expected a string, got " + v.dump());
-    return v.get<std::string>();
-  }
-  const json& array(const json& object, const std::string& path, const char* key) const {
-    const json& v = field(object, path, key);
-    if (!v.is_array()) fail(path + "." + key, "expected an array, got " + v.dump());
-    return v;
-  }
-  core::Vec3 vec3(const json& v, const std::string& path) const {
-    if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() ||
-        !v[2].is_number()) {
-      fail(path, "expected [x, y, z] (three numbers), got " + v.dump());
-    }
-    const core::Vec3 p(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
-    if (!p.allFinite()) fail(path, "expected finite coordinates");
-    return p;
-  }
-  // Runs `make`, prefixing any std::invalid_argument it throws with the file and path.
-  template <typename F>
-  auto checked(const std::string& path, F&& make) const {
-    try {
-      return make();
-    } catch (const std::invalid_argument& e) {
-      fail(path, e.what());
-    }
-  }
-
- private:
-  std::string file_;
-};
-
-TaskDefinition read_task(const Reader& r, const json& j, const std::string& path,
-                         const std::string& map_id) {
-  TaskDefinition t;
-  t.map_id = map_id;
-  t.name = r.text(r.field(j, path, "name"), path + ".name");
-  const json& roi = r.array(j, path, "roi");
-  for (std::size_t i = 0; i < roi.size(); ++i) {
-    t.roi.push_back(r.vec3(roi[i], path + ".roi[" + std::to_string(i) + "]"));
-  }
-  if (const json* cam = r.find(j, path, "camera")) {
-    const std::string p = path + ".camera";
-    t.camera = r.checked(p, [&] {
-      return core::CameraModel(r.number(*cam, p, "alpha_deg"), r.number(*cam, p, "beta_deg"),
-                               r.number(*cam, p, "d_view"), r.number(*cam, p, "gamma_h"),
-                               r.number(*cam, p, "gamma_v"));
-    });
-  }
-  if (const json* v = r.find(j, path, "priority")) t.priority = r.integer(*v, path + ".priority");
-  if (const json* v = r.find(j, path, "platform")) {
-    const std::string name = r.text(*v, path + ".platform");
-    t.platform =
-        r.checked(path + ".platform", [&] { return core::platform_kind_from_string(name); });
-  }
-  if (const json* v = r.find(j, path, "deviation_threshold")) {
-    t.deviation_threshold = r.number(*v, path + ".deviation_threshold");
-  }
-  if (const json* v = r.find(j, path, "horizon")) t.horizon = r.integer(*v, path + ".horizon");
-  r.checked(path, [&] { t.validate(); });
-  return t;
-}
-
 std::vector<SiteMapEntry> read_site(const std::filesystem::path& dir) {
   const std::filesystem::path file = dir / "site.json";
-  const Reader r(file.string());
+  const JsonReader r(file.string());
   std::ifstream in(file);
   if (!in) {
     throw std::invalid_argument(file.string() + ": cannot be read (a site folder holds site.json)");
   }
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    r.fail("$", std::string("malformed JSON: ") + e.what());
-  }
+  const json j = r.parse(std::string(std::istreambuf_iterator<char>(in), {}));
   if (r.text(r.field(j, "$", "format"), "$.format") != "adit-site") {
     r.fail("$.format", "expected \"adit-site\"");
   }
@@ -258,7 +159,8 @@ std::vector<SiteMapEntry> read_site(const std::filesystem::path& dir) {
     if (r.find(maps[i], path, "tasks") != nullptr) {
       const json& tasks = r.array(maps[i], path, "tasks");
       for (std::size_t k = 0; k < tasks.size(); ++k) {
-        e.tasks.push_back(read_task(r, tasks[k], path + ".tasks[" + std::to_string(k) + "]", e.id));
+        e.tasks.push_back(
+            task_definition_of(r, tasks[k], path + ".tasks[" + std::to_string(k) + "]", e.id));
       }
     }
     out.push_back(std::move(e));

@@ -11,3 +11,8 @@ adit_add_bench(bench_server SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../bench/bench_s
   LIBS adit::server)
 target_include_directories(bench_server PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
   ${CMAKE_CURRENT_SOURCE_DIR}/../mapping ${CMAKE_CURRENT_SOURCE_DIR}/../storage)
+
+# The HTTP edge (issue 13): framework, routes and the OpenAPI document, over loopback HTTP.
+adit_add_test(test_api
+  SOURCES http_api_test.cpp
+  LIBS adit::server adit::httplib)

@@ -65,6 +65,9 @@ struct MissionTaskState {
   std::string reason;         ///< why it is pending again or was given up
 };
 
+/// Stable lower-case name ("pending", "queued", "assigned", "done", "given_up").
+[[nodiscard]] std::string_view to_string(MissionTaskState::Phase phase);
+
 /// A running mission's state (Coordinator::missions).
 struct MissionState {
   std::int64_t mission_id{0};
