@@ -254,6 +254,94 @@ storage::Result<std::int64_t> Coordinator::start_mission(const MissionRequest& r
   return start_locked(request);
 }
 
+storage::Result<> Coordinator::cancel_mission(std::int64_t mission_id, std::string_view actor) {
+  const std::lock_guard lock(mutex_);
+  const auto mit = missions_.find(mission_id);
+  if (mit == missions_.end()) {
+    storage::Result<> r;
+    r.outcome = storage::Outcome::kNotFound;
+    r.reason =
+        "mission " + std::to_string(mission_id) + " is not running (ended, or never started)";
+    return r;
+  }
+  const std::string why =
+      "mission " + std::to_string(mission_id) + " cancelled by " + std::string(actor);
+  std::vector<std::string> held;
+  for (const auto& [aid, open] : open_) {
+    if (open->mission_id == mission_id) held.push_back(aid);
+  }
+  for (const std::string& aid : held) static_cast<void>(revoke(aid, why, "the mission ends"));
+  std::size_t done = 0;
+  for (const MissionTaskState& t : mit->second->tasks) done += t.phase == Phase::kDone ? 1 : 0;
+  const auto set =
+      store_.set_mission_status(mission_id, storage::MissionStatus::kAborted, std::string(actor));
+  if (!set.ok()) {
+    log_.record(warn, "server", "mission.status_failed", mission_subject(mission_id), set.reason);
+  }
+  log_.record(warn, std::string(actor), "mission.end", mission_subject(mission_id),
+              "aborted: cancelled; " + std::to_string(done) + " task(s) completed before, " +
+                  std::to_string(mit->second->tasks.size() - done) + " not done");
+  replan_.erase(mission_id);
+  missions_.erase(mit);
+  // Robots that were queued tasks of it are free for the other missions now.
+  for (const auto& [id, m] : missions_) replan_.insert(id);
+  return {};
+}
+
+storage::Result<std::uint64_t> Coordinator::command_robot(const std::string& robot_id,
+                                                          core::CommandKind kind,
+                                                          std::string_view actor) {
+  const std::lock_guard lock(mutex_);
+  storage::Result<std::uint64_t> out;
+  const FleetRobot* r = fleet_.find(robot_id);
+  if (r == nullptr) {
+    out.outcome = storage::Outcome::kNotFound;
+    out.reason = "robot '" + robot_id + "' was never heard of by this server";
+    return out;
+  }
+  if (!r->present) {
+    out.outcome = storage::Outcome::kConflict;
+    out.reason = "robot '" + robot_id + "' is not present (" +
+                 std::string(to_string(r->availability)) + "): a command would not reach it";
+    return out;
+  }
+  const std::string who = std::string(actor);
+  const std::string name(core::to_string(kind));
+  std::vector<std::string> held;
+  for (const auto& [aid, open] : open_) {
+    if (open->published.robot_id == robot_id) held.push_back(aid);
+  }
+  switch (kind) {
+    case core::CommandKind::kAbort:
+      // Its task goes to another robot (this one is not offered it again in this mission).
+      for (const std::string& aid : held) take_back(aid, "aborted by " + who, true);
+      break;
+    case core::CommandKind::kReturnHome:
+      fleet_.set_held(robot_id, true);
+      for (const std::string& aid : held) take_back(aid, "sent home by " + who, false);
+      for (auto& [id, m] : missions_) m->unqueue(robot_id);
+      break;
+    case core::CommandKind::kResume:
+      if (fleet_.find(robot_id)->held) {
+        fleet_.set_held(robot_id, false);
+        for (const auto& [id, m] : missions_) replan_.insert(id);
+      }
+      break;
+    case core::CommandKind::kPause: break;
+  }
+  core::Command command;
+  command.robot_id = robot_id;
+  command.command_id = next_command_id_++;
+  command.kind = kind;
+  // Not older than anything the robot was sent (the agent refuses a command below it).
+  command.epoch = std::max(fleet_.find(robot_id)->state->epoch, robot_epoch(robot_id));
+  bus_.publish(command);
+  log_.record(info, who, "robot.command", "robot:" + robot_id,
+              name + " (command " + std::to_string(command.command_id) + ")");
+  out.value = command.command_id;
+  return out;
+}
+
 storage::Result<std::int64_t> Coordinator::start_locked(const MissionRequest& request) {
   using storage::Outcome;
   const auto refuse = [](Outcome o, std::string reason) {
@@ -885,11 +973,12 @@ void Coordinator::replan_all() {
   for (const auto& [id, m] : missions_) replan_.insert(id);
 }
 
-void Coordinator::take_back(const std::string& assignment_id, const std::string& reason,
-                            bool exclude_robot) {
+std::optional<Coordinator::Revoked> Coordinator::revoke(const std::string& assignment_id,
+                                                        const std::string& reason,
+                                                        std::string_view then) {
   flush_progress();
   const auto it = open_.find(assignment_id);
-  if (it == open_.end()) return;
+  if (it == open_.end()) return std::nullopt;
   OpenAssignment& open = *it->second;
   const std::uint64_t new_epoch = raise_epoch(open.published.robot_id);
   const auto revoked = store_.revoke_assignment(assignment_id, new_epoch, reason, "server");
@@ -901,21 +990,26 @@ void Coordinator::take_back(const std::string& assignment_id, const std::string&
   revoke.epoch = new_epoch;
   revoke.revoked = true;
   bus_.publish(revoke);
-  const std::string robot_id = open.published.robot_id;
-  const std::int64_t task_id = open.published.task_id;
-  const std::int64_t mission_id = open.mission_id;
+  Revoked out{open.published.robot_id, open.published.task_id, open.mission_id};
   open_.erase(it);
-  log_.record(warn, "server", "assignment.revoke", task_subject(task_id),
-              assignment_id + " taken from " + robot_id + " (epoch " + std::to_string(new_epoch) +
-                  "): " + reason + "; the task is offered again");
-  const auto mit = missions_.find(mission_id);
+  log_.record(warn, "server", "assignment.revoke", task_subject(out.task_id),
+              assignment_id + " taken from " + out.robot_id + " (epoch " +
+                  std::to_string(new_epoch) + "): " + reason + "; " + std::string(then));
+  return out;
+}
+
+void Coordinator::take_back(const std::string& assignment_id, const std::string& reason,
+                            bool exclude_robot) {
+  const auto revoked = revoke(assignment_id, reason, "the task is offered again");
+  if (!revoked) return;
+  const auto mit = missions_.find(revoked->mission_id);
   if (mit == missions_.end()) return;
-  MissionTaskState& t = mit->second->task(task_id);
+  MissionTaskState& t = mit->second->task(revoked->task_id);
   t.phase = Phase::kPending;
   t.robot_id.clear();
   t.reason = reason;
-  if (exclude_robot) mit->second->excluded.insert({task_id, robot_id});
-  replan_.insert(mission_id);
+  if (exclude_robot) mit->second->excluded.insert({revoked->task_id, revoked->robot_id});
+  replan_.insert(revoked->mission_id);
 }
 
 void Coordinator::send_home(const std::string& robot_id) {

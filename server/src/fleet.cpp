@@ -12,6 +12,7 @@ std::string_view to_string(RobotAvailability v) {
     case RobotAvailability::kLost: return "lost";
     case RobotAvailability::kLowBattery: return "low_battery";
     case RobotAvailability::kConflict: return "conflict";
+    case RobotAvailability::kHeld: return "held";
   }
   return "unknown";
 }
@@ -38,6 +39,8 @@ void Fleet::update(FleetRobot& r) {
     r.availability = RobotAvailability::kUnknown;
   } else if (r.sent_home) {
     r.availability = RobotAvailability::kLowBattery;
+  } else if (r.held) {
+    r.availability = RobotAvailability::kHeld;
   } else {
     r.availability = RobotAvailability::kAvailable;
   }
@@ -66,6 +69,12 @@ std::optional<FleetChange> Fleet::heard(const core::RobotState& state, double no
 void Fleet::conflict(const std::string& robot_id) {
   FleetRobot& r = entry(robot_id);
   r.conflict = true;
+  update(r);
+}
+
+void Fleet::set_held(const std::string& robot_id, bool held) {
+  FleetRobot& r = entry(robot_id);
+  r.held = held;
   update(r);
 }
 

@@ -450,6 +450,78 @@ TEST_F(CoordinatorTest, ARobotWhoseBatteryCrossesTheReserveGoesHomeAndItsTaskIsR
   EXPECT_GT(commands.back().epoch, held.epoch);  // not refused as stale by the agent
 }
 
+TEST_F(CoordinatorTest, ACancelledMissionRevokesItsAssignmentsAndIsStoredAborted) {
+  const std::int64_t a = add_task("near", wall_roi(6.0, 4.0, false), PlatformKind::kGround);
+  const std::int64_t b = add_task("far", wall_roi(20.0, 4.0, false), PlatformKind::kGround);
+  start_coordinator();
+  FakeAgent& one = agent("one", quadruped(), Vec3(2.0, 2.0, 0.9));
+  const auto started = coordinator_->start_mission({"m", "u", {a, b}, "test"});
+  ASSERT_TRUE(started.ok());
+  ASSERT_TRUE(run_until([&] { return one.current_assignment().has_value(); }));
+  const core::Assignment held = *one.current_assignment();
+
+  ASSERT_TRUE(coordinator_->cancel_mission(started.value, "alice").ok());
+  ASSERT_TRUE(run_until([&] { return one.revoked(held.assignment_id); }));
+  EXPECT_EQ(store_->mission(started.value)->status, storage::MissionStatus::kAborted);
+  EXPECT_EQ(stored(held.assignment_id).status, storage::AssignmentStatus::kRevoked);
+  EXPECT_TRUE(coordinator_->missions().empty());
+  // Nothing more is handed out for it, and a second cancel finds nothing running.
+  ASSERT_TRUE(run_until([] { return true; }));
+  EXPECT_EQ(one.assignment_ids().size(), 1u);
+  EXPECT_EQ(coordinator_->cancel_mission(started.value, "alice").outcome,
+            storage::Outcome::kNotFound);
+  EXPECT_EQ(coordinator_->cancel_mission(999, "alice").outcome, storage::Outcome::kNotFound);
+}
+
+TEST_F(CoordinatorTest, OperatorCommandsReachTheRobotAndHomeHoldsItUntilResumed) {
+  const std::int64_t t = add_task("wall", wall_roi(20.0, 4.0, false), PlatformKind::kGround);
+  start_coordinator();
+  EXPECT_EQ(coordinator_->command_robot("ghost", core::CommandKind::kPause, "alice").outcome,
+            storage::Outcome::kNotFound);
+  FakeAgent& one = agent("one", quadruped(), Vec3(2.0, 2.0, 0.9));
+  ASSERT_TRUE(coordinator_->start_mission({"m", "u", {t}, "test"}).ok());
+  ASSERT_TRUE(run_until([&] { return one.current_assignment().has_value(); }));
+  const core::Assignment first = *one.current_assignment();
+
+  const auto paused = coordinator_->command_robot("one", core::CommandKind::kPause, "alice");
+  ASSERT_TRUE(paused.ok()) << paused.reason;
+  ASSERT_TRUE(run_until([&] { return !one.commands().empty(); }));
+  EXPECT_EQ(one.commands().back().kind, core::CommandKind::kPause);
+  EXPECT_EQ(one.commands().back().command_id, paused.value);
+  EXPECT_FALSE(one.revoked(first.assignment_id));  // paused, still its task
+
+  ASSERT_TRUE(coordinator_->command_robot("one", core::CommandKind::kReturnHome, "alice").ok());
+  ASSERT_TRUE(run_until([&] { return one.revoked(first.assignment_id); }));
+  ASSERT_TRUE(run_until([] { return true; }));
+  EXPECT_EQ(one.assignment_ids().size(), 1u);  // held: not offered the task again
+  const auto fleet = coordinator_->fleet_snapshot();
+  ASSERT_EQ(fleet.size(), 1u);
+  EXPECT_EQ(fleet[0].availability, RobotAvailability::kHeld);
+
+  ASSERT_TRUE(coordinator_->command_robot("one", core::CommandKind::kResume, "alice").ok());
+  ASSERT_TRUE(run_until([&] { return one.assignment_ids().size() == 2; }));
+  EXPECT_EQ(one.current_assignment()->task_id, t);
+  EXPECT_GT(one.current_assignment()->epoch, first.epoch);
+
+  // Abort gives the task to another robot, never back to this one in the mission.
+  FakeAgent& two = agent("two", quadruped(), Vec3(24.0, 2.0, 0.9));
+  ASSERT_TRUE(coordinator_->command_robot("one", core::CommandKind::kAbort, "alice").ok());
+  ASSERT_TRUE(run_until([&] { return two.current_assignment().has_value(); }));
+  EXPECT_EQ(two.current_assignment()->task_id, t);
+  EXPECT_EQ(one.assignment_ids().size(), 2u);
+
+  // A robot that is gone is told nothing.
+  const auto lost = [&] {
+    for (const FleetRobot& r : coordinator_->fleet_snapshot()) {
+      if (r.robot_id == "one") return !r.present;
+    }
+    return false;
+  };
+  ASSERT_TRUE(run_until(lost, 1.0, {&one}));
+  EXPECT_EQ(coordinator_->command_robot("one", core::CommandKind::kPause, "alice").outcome,
+            storage::Outcome::kConflict);
+}
+
 TEST_F(CoordinatorTest, ALargeMissionDispatchesEachRobotsNearestTaskBeforeItsPlan) {
   const std::int64_t near_one =
       add_task("near-one", wall_roi(4.0, 4.0, false), PlatformKind::kGround);

@@ -15,6 +15,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <string_view>
 #include <variant>
 #include <vector>
 
@@ -101,6 +102,16 @@ class Coordinator {
   /// task of another map, or no task at all; nothing is stored then.
   storage::Result<std::int64_t> start_mission(const MissionRequest& request);
 
+  /// Cancels a running mission: its open assignments are revoked (their robots stop), its
+  /// queued tasks dropped, and it is stored kAborted. kNotFound when it is not running.
+  storage::Result<> cancel_mission(std::int64_t mission_id, std::string_view actor);
+  /// Sends a command to a robot and returns its id: pause / resume as they are; abort takes
+  /// its task back and offers it to the others; return-home takes its tasks back and holds it
+  /// (offered no task) until a resume. kNotFound for a robot never heard of, kConflict when
+  /// it is not present.
+  storage::Result<std::uint64_t> command_robot(const std::string& robot_id, core::CommandKind kind,
+                                               std::string_view actor);
+
   /// Handles everything that arrived, then the periodic work at server time `now_s` (Unix
   /// seconds; a smaller value than before counts as the one before): leases, battery, due
   /// schedules (each starts a mission, requested by "schedule:<id>"), allocation of pending
@@ -143,6 +154,15 @@ class Coordinator {
   bool dispatch(Mission& m, std::int64_t task_id, const std::string& robot_id, double distance_m,
                 int rank);
   void hand_out_next(const std::string& robot_id);
+  struct Revoked {
+    std::string robot_id;
+    std::int64_t task_id{0};
+    std::int64_t mission_id{0};
+  };
+  // Revokes an open assignment (stored, published with a raised epoch, forgotten, logged with
+  // `then` saying what follows); nullopt when it is not open.
+  std::optional<Revoked> revoke(const std::string& assignment_id, const std::string& reason,
+                                std::string_view then);
   void take_back(const std::string& assignment_id, const std::string& reason, bool exclude_robot);
   void send_home(const std::string& robot_id);
   void finish_if_done(Mission& m);

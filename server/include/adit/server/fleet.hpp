@@ -17,9 +17,10 @@ enum class RobotAvailability {
   kLost,        ///< silent past the lease
   kLowBattery,  ///< sent home: battery below the reserve
   kConflict,    ///< two live agents claim its id
+  kHeld,        ///< an operator sent it home; offered tasks again after a resume
 };
 
-/// Stable lower-case name ("available", "unknown", "lost", "low_battery", "conflict").
+/// Stable lower-case name ("available", "unknown", "lost", "low_battery", "conflict", "held").
 [[nodiscard]] std::string_view to_string(RobotAvailability v);
 
 /// What the server knows about one robot now.
@@ -32,6 +33,7 @@ struct FleetRobot {
   bool present{false};                    ///< a state arrived within the lease
   bool conflict{false};                   ///< two live agents claim the id (until it is lost)
   bool sent_home{false};                  ///< battery fell below the reserve; cleared on recharge
+  bool held{false};                       ///< an operator sent it home; cleared by a resume
   RobotAvailability availability{RobotAvailability::kUnknown};
 };
 
@@ -57,6 +59,8 @@ class Fleet {
   void conflict(const std::string& robot_id);
   /// Marks a robot sent home (or recharged: false).
   void set_sent_home(const std::string& robot_id, bool sent_home);
+  /// Marks a robot held by an operator (or resumed: false).
+  void set_held(const std::string& robot_id, bool held);
   /// Robots silent for >= lease at `now_s`, made not present (each reported once).
   std::vector<FleetChange> expire(double now_s);
   /// Restores the home pose of a robot known from the database (restart).
