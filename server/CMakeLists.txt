@@ -2,6 +2,9 @@
 # simulator (adit::sim): the scenario-driven test tool adit-dispatch lives in tools/.
 add_library(adit_server
   src/api_json.cpp
+  src/api_routes.cpp
+  src/api_routes_fleet.cpp
+  src/api_routes_maps.cpp
   src/coordinator.cpp
   src/energy.cpp
   src/event_log.cpp
@@ -19,6 +22,9 @@ add_library(adit_server
   src/view_planning.cpp
 )
 add_library(adit::server ALIAS adit_server)
+# GET /api/v1/health answers the version.
+set_property(SOURCE src/api_routes.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+             ADIT_VERSION="${PROJECT_VERSION}")
 target_include_directories(adit_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(adit_server PUBLIC adit::core adit::wire adit::mapping adit::storage
                                          spdlog::spdlog nlohmann_json::nlohmann_json

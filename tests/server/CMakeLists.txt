@@ -14,5 +14,6 @@ target_include_directories(bench_server PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
 
 # The HTTP edge (issue 13): framework, routes and the OpenAPI document, over loopback HTTP.
 adit_add_test(test_api
-  SOURCES http_api_test.cpp
-  LIBS adit::server adit::httplib)
+  SOURCES api_routes_test.cpp http_api_test.cpp
+  LIBS adit::server adit::httplib SQLite::SQLite3)
+target_include_directories(test_api PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../mapping)
