@@ -45,5 +45,6 @@ find_program(ADIT_FASTDDSGEN fastddsgen REQUIRED)
 if(ADIT_BUILD_TESTS)
   find_package(GTest REQUIRED)                        # GTest::gtest_main, GTest::gmock
   find_package(benchmark REQUIRED)                    # benchmark::benchmark
+  find_package(yaml-cpp 0.7 REQUIRED)                 # yaml-cpp (test of server/openapi.yaml)
   include(GoogleTest)
 endif()

@@ -13,7 +13,7 @@ PACKAGES=(
   libtomlplusplus-dev libspdlog-dev libcpp-httplib-dev libssl-dev zlib1g-dev libbrotli-dev
   pkg-config
   # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev iproute2 util-linux sqlite3
+  libgtest-dev libgmock-dev libbenchmark-dev libyaml-cpp-dev iproute2 util-linux sqlite3
 )
 
 missing=()
