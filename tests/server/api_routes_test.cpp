@@ -247,6 +247,7 @@ TEST_F(ApiRoutesTest, MapsAreListedShownAndImportedByUpload) {
   EXPECT_EQ(change.body["removed"], 0);
   EXPECT_EQ(change.body["to_version"], 2);
 
+  expect_error(get("/api/v1/maps/u/changes?from=1&to=3"), 404, "not_found", "");
   expect_error(get("/api/v1/maps/u/versions/3"), 404, "not_found", "v");
   expect_error(get("/api/v1/maps/nowhere"), 404, "not_found", "map");
   expect_error(get("/api/v1/maps/nowhere/versions"), 404, "not_found", "map");
