@@ -758,7 +758,6 @@ paths:
     get:
       summary: Every run of a task, newest first
       operationId: taskRuns
-      x-adit-later: true
       parameters:
         - $ref: "#/components/parameters/limit"
         - $ref: "#/components/parameters/after"
@@ -782,7 +781,6 @@ paths:
     get:
       summary: The progress samples of every run of a task between two times, by time
       operationId: taskSeries
-      x-adit-later: true
       parameters:
         - $ref: "#/components/parameters/since"
         - $ref: "#/components/parameters/until"
@@ -808,7 +806,6 @@ paths:
     get:
       summary: The view poses dropped in every run of a task, by plan index
       operationId: taskDroppedViews
-      x-adit-later: true
       parameters:
         - $ref: "#/components/parameters/limit"
         - $ref: "#/components/parameters/after"
@@ -832,7 +829,6 @@ paths:
     get:
       summary: A robot's runs, newest first
       operationId: robotRuns
-      x-adit-later: true
       parameters:
         - name: failures
           in: query
@@ -867,7 +863,6 @@ paths:
     get:
       summary: The progress samples of one assignment, by seq
       operationId: assignmentProgress
-      x-adit-later: true
       parameters:
         - $ref: "#/components/parameters/limit"
         - $ref: "#/components/parameters/after"
@@ -889,7 +884,6 @@ paths:
     get:
       summary: Samples (views) inside a region between two times, by time
       operationId: viewsIn
-      x-adit-later: true
       parameters:
         - $ref: "#/components/parameters/near"
         - $ref: "#/components/parameters/radius"
@@ -914,7 +908,6 @@ paths:
     get:
       summary: Runs with a sample inside a region between two times, by first match
       operationId: runsIn
-      x-adit-later: true
       parameters:
         - $ref: "#/components/parameters/near"
         - $ref: "#/components/parameters/radius"

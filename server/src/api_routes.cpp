@@ -1,5 +1,7 @@
 #include "adit/server/api_routes.hpp"
 
+#include "adit/server/api_history.hpp"
+
 #include "api_routes_internal.hpp"
 
 #include <unistd.h>
@@ -116,6 +118,7 @@ void add_api_routes(HttpApi& api, ApiContext context) {
   add_site_routes(api, ctx);
   api::add_map_routes(api, ctx);
   api::add_fleet_routes(api, ctx);
+  add_history_routes(api, ctx->store);
 }
 
 }  // namespace adit::server

@@ -141,9 +141,9 @@ TEST_F(OpenApiTest, EveryRouteServedIsDocumentedAndEveryDocumentedOneIsServed) {
     EXPECT_TRUE(served.count(op)) << op.first << " " << op.second
                                   << " is in server/openapi.yaml but not served";
   }
-  // The live events and the history are specified, not served yet.
+  // The live events are specified, not served yet.
   EXPECT_TRUE(later.count({"GET", "/api/v1/events"}));
-  EXPECT_EQ(later.size(), 8U);
+  EXPECT_EQ(later.size(), 1U);
 }
 
 TEST_F(OpenApiTest, EveryOperationDeclaresItsCapturesAndAnswersSuccessAndAuth) {

@@ -28,7 +28,7 @@ struct ApiContext {
   std::filesystem::path backup_dir;
 };
 
-/// Adds every route of the REST API but history and live events to `api` (before its
+/// Adds every route of the REST API but the live events to `api` (before its
 /// start). Throws std::invalid_argument on a context without a clock.
 void add_api_routes(HttpApi& api, ApiContext context);
 
