@@ -31,6 +31,14 @@ add_library(adit::octomap ALIAS adit_octomap)
 target_include_directories(adit_octomap SYSTEM INTERFACE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(adit_octomap INTERFACE octomap octomath)
 
+# cpp-httplib (Debian: header + compiled library): the pkg-config flags select the build the
+# library was compiled with (OpenSSL, zlib, brotli), which the header's layout depends on.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ADIT_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib>=0.11)
+add_library(adit_httplib INTERFACE)
+add_library(adit::httplib ALIAS adit_httplib)
+target_link_libraries(adit_httplib INTERFACE PkgConfig::ADIT_HTTPLIB Threads::Threads)
+
 find_program(ADIT_FASTDDSGEN fastddsgen REQUIRED)
 
 if(ADIT_BUILD_TESTS)

@@ -27,3 +27,6 @@ add_executable(adit-server main.cpp)
 target_link_libraries(adit-server PRIVATE adit::server adit::options)
 
 add_subdirectory(tools)
+
+# adit: the operator CLI (HTTP only; never links adit::server).
+add_subdirectory(cli)

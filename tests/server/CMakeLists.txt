@@ -11,3 +11,7 @@ adit_add_bench(bench_server SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../bench/bench_s
   LIBS adit::server)
 target_include_directories(bench_server PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
   ${CMAKE_CURRENT_SOURCE_DIR}/../mapping ${CMAKE_CURRENT_SOURCE_DIR}/../storage)
+
+# The adit CLI: in process against a fake server (httplib::Server on loopback); it links the
+# CLI library only, never adit::server.
+adit_add_test(test_adit_cli SOURCES adit_cli_test.cpp LIBS adit::cli_client adit::httplib)
