@@ -12,6 +12,11 @@ adit_add_bench(bench_server SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../bench/bench_s
 target_include_directories(bench_server PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
   ${CMAKE_CURRENT_SOURCE_DIR}/../mapping ${CMAKE_CURRENT_SOURCE_DIR}/../storage)
 
+# The HTTP edge (issue 13): framework, routes and the OpenAPI document, over loopback HTTP.
+adit_add_test(test_api
+  SOURCES http_api_test.cpp
+  LIBS adit::server adit::httplib)
+
 # The adit CLI: in process against a fake server (httplib::Server on loopback); it links the
 # CLI library only, never adit::server.
 adit_add_test(test_adit_cli SOURCES adit_cli_test.cpp LIBS adit::cli_client adit::httplib)
