@@ -193,6 +193,15 @@ int closed_port() {
   return ntohs(a.sin_port);
 }
 
+// The Task the server answers for a TaskDefinition body (api_json: `map` becomes `map_id`).
+json stored_task(json body, int id) {
+  body["map_id"] = body["map"];
+  body.erase("map");
+  body["id"] = id;
+  body["status"] = "active";
+  return body;
+}
+
 void reply(httplib::Response& res, int status, const json& body) {
   res.status = status;
   res.set_content(body.dump(), "application/json; charset=utf-8");
@@ -432,9 +441,7 @@ TEST(AditCli, UsageErrorsNameTheArgumentAndExit2) {
 TEST(AditCliServer, TaskAddSendsTheTaskDefinitionWithTheToken) {
   FakeServer fake;
   fake.post("/api/v1/tasks", [](const httplib::Request& req, httplib::Response& res) {
-    json t = json::parse(req.body);
-    t["id"] = 7;
-    reply(res, 201, t);
+    reply(res, 201, stored_task(json::parse(req.body), 7));
   });
   fake.start();
   const CliRun r = adit(
@@ -452,7 +459,7 @@ TEST(AditCliServer, TaskAddSendsTheTaskDefinitionWithTheToken) {
   EXPECT_EQ(requests[0].header("Authorization"), "Bearer s3cret");
   EXPECT_TRUE(contains(requests[0].header("Content-Type"), "application/json"));
   const json expected = {
-      {"map_id", "mine"},
+      {"map", "mine"},
       {"name", "north wall"},
       {"roi", {{21.9, -10, 0.3}, {21.9, -6, 0.3}, {21.9, -6, 2.3}}},
       {"camera",
@@ -836,8 +843,7 @@ TEST(AditCliServer, SiteImportUploadsMapsThenTasksAndStopsAtTheFirstRefusal) {
       reply(res, 409, error_body("conflict", "no platform gets a view pose of the ROI", "roi"));
       return;
     }
-    t["id"] = next_id++;
-    reply(res, 201, t);
+    reply(res, 201, stored_task(t, next_id++));
   });
   fake.start();
   const CliRun r = adit({"--server", fake.url(), "site", "import", dir.path().string()});
@@ -856,7 +862,7 @@ TEST(AditCliServer, SiteImportUploadsMapsThenTasksAndStopsAtTheFirstRefusal) {
   EXPECT_EQ(requests[0].param("format"), "bt");
   EXPECT_EQ(requests[0].body, std::string("octomap bytes\0x", 15));
   EXPECT_EQ(json::parse(requests[1].body),
-            (json{{"map_id", "mine"},
+            (json{{"map", "mine"},
                   {"name", "north wall"},
                   {"roi", {{21.9, -10, 0.3}, {21.9, -6, 0.3}, {21.9, -6, 2.3}}},
                   {"platform", "ground"},

@@ -175,9 +175,10 @@ std::vector<SiteMap> read_site(const std::filesystem::path& dir) {
   return out;
 }
 
-// The TaskDefinition JSON of a site.json task on map `map_id`: its fields as given.
+// The body of POST /tasks for a site.json task on map `map_id`: its fields as given (the
+// server checks them as it checks site.json's), and the map.
 json task_definition(const json& task, const std::string& map_id) {
-  json body = {{"map_id", map_id}};
+  json body = {{"map", map_id}};
   for (const char* key :
        {"name", "roi", "camera", "priority", "platform", "deviation_threshold", "horizon"}) {
     if (const auto it = task.find(key); it != task.end()) body[key] = *it;

@@ -38,13 +38,15 @@ const std::vector<std::string> kMissionStatuses = {"planned", "running", "comple
                                                    "failed"};
 
 void print_mission(Context& c, const json& m) {
-  c.out << "mission " << text(m, "id") << " '" << text(m, "name") << "': " << text(m, "status")
-        << ", map '" << text(m, "map_id") << "' version " << text(m, "map_version") << '\n';
+  c.out << "mission " << text_any(m, {"id", "mission_id"}) << " '" << text(m, "name")
+        << "': " << text(m, "status") << ", map '" << text(m, "map_id") << "' version "
+        << text(m, "map_version") << '\n';
   c.out << "  requested by " << text(m, "requested_by") << "; created "
         << format_time(number(m, "created_s")) << ", started "
         << format_time(number(m, "started_s")) << ", ended " << format_time(number(m, "ended_s"))
         << '\n';
-  if (const json* tasks = find(m, "tasks"); tasks != nullptr && tasks->is_array()) {
+  if (const json* tasks = find_any(m, {"tasks", "state.tasks"});
+      tasks != nullptr && tasks->is_array()) {
     Table t({">TASK", "PHASE", "ROBOT", "ASSIGNMENT", ">VIEWS", "REASON"});
     for (const auto& s : *tasks) {
       const auto visited = number(s, "views_visited");
@@ -141,9 +143,9 @@ void add_fleet_commands(CLI::App& app, Action& chosen) {
       const json m = c.api.post("/missions", body);
       if (print_json(c, m)) return kExitOk;
       const json* ids = find(m, "task_ids");
-      c.out << "mission " << text(m, "id") << " '" << text(m, "name") << "' started on map '"
-            << text(m, "map_id") << "' version " << text(m, "map_version") << ": "
-            << (ids && ids->is_array() ? std::to_string(ids->size()) : std::string("-"))
+      c.out << "mission " << text_any(m, {"id", "mission_id"}) << " '" << text(m, "name")
+            << "' started on map '" << text(m, "map_id") << "' version " << text(m, "map_version")
+            << ": " << (ids && ids->is_array() ? std::to_string(ids->size()) : std::string("-"))
             << " tasks\n";
       return kExitOk;
     }

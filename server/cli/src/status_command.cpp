@@ -139,10 +139,11 @@ class StatusModel {
   void load(const json& robots, const std::vector<json>& missions) {
     for (const auto& r : robots) robots_[text(r, "robot_id")] = r;
     for (const auto& m : missions) {
-      Mission& mission = missions_[id_of(m, "id")];
+      Mission& mission = missions_[find(m, "id") ? id_of(m, "id") : id_of(m, "mission_id")];
       mission.name = text(m, "name");
       mission.map = text(m, "map_id");
-      if (const json* tasks = find(m, "tasks"); tasks != nullptr && tasks->is_array()) {
+      if (const json* tasks = find_any(m, {"tasks", "state.tasks"});
+          tasks != nullptr && tasks->is_array()) {
         for (const auto& t : *tasks) {
           TaskRow& row = mission.tasks[id_of(t, "task_id")];
           row.robot = text(t, "robot_id", "");

@@ -109,7 +109,7 @@ void add_task_commands(CLI::App& app, Action& chosen) {
     const auto overlap = pair_of(add->overlap, "--overlap", "fractions in [0, 1) as H,V",
                                  [](double v) { return v >= 0.0 && v < 1.0; });
     json body = {
-        {"map_id", add->map},
+        {"map", add->map},
         {"name", add->name.empty() ? "task on " + add->map : add->name},
         {"roi", roi_json(roi)},
         {"camera",
