@@ -457,6 +457,7 @@ TEST(AditCliServer, TaskAddSendsTheTaskDefinitionWithTheToken) {
   const auto requests = fake.requests();
   ASSERT_EQ(requests.size(), 1u);
   EXPECT_EQ(requests[0].header("Authorization"), "Bearer s3cret");
+  EXPECT_NE(requests[0].header("X-Adit-Actor"), "<none>");  // writes name who asked
   EXPECT_TRUE(contains(requests[0].header("Content-Type"), "application/json"));
   const json expected = {
       {"map", "mine"},
@@ -675,8 +676,9 @@ TEST(AditCliServer, BackupWritesTheFileAndNeverOverwrites) {
   fake.start();
   TempDir dir;
   const auto file = dir / "site.db";
-  const CliRun r = adit({"--server", fake.url(), "backup", file.string()});
+  const CliRun r = adit({"--server", fake.url(), "--token", "t0k", "backup", file.string()});
   ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(fake.requests().at(0).header("Authorization"), "Bearer t0k");
   EXPECT_TRUE(contains(r.out, "backup written to " + file.string())) << r.out;
   std::ifstream in(file, std::ios::binary);
   const std::string written((std::istreambuf_iterator<char>(in)), {});
