@@ -19,3 +19,7 @@ adit_add_test(test_api
 target_include_directories(test_api PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../mapping)
 target_compile_definitions(test_api PRIVATE
   ADIT_OPENAPI_FILE="${PROJECT_SOURCE_DIR}/server/openapi.yaml")
+
+# The adit CLI: in process against a fake server (httplib::Server on loopback); it links the
+# CLI library only, never adit::server.
+adit_add_test(test_adit_cli SOURCES adit_cli_test.cpp LIBS adit::cli_client adit::httplib)
