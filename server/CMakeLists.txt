@@ -3,6 +3,7 @@
 add_library(adit_server
   src/coordinator.cpp
   src/energy.cpp
+  src/event_hub.cpp
   src/event_log.cpp
   src/fleet.cpp
   src/logging.cpp
@@ -18,9 +19,8 @@ add_library(adit_server
 add_library(adit::server ALIAS adit_server)
 target_include_directories(adit_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(adit_server PUBLIC adit::core adit::wire adit::mapping adit::storage
-                                         spdlog::spdlog
-                                  PRIVATE tomlplusplus::tomlplusplus adit::cli
-                                          nlohmann_json::nlohmann_json adit::options)
+                                         spdlog::spdlog nlohmann_json::nlohmann_json
+                                  PRIVATE tomlplusplus::tomlplusplus adit::cli adit::options)
 
 # adit-server: a thin main over run_server_cli.
 add_executable(adit-server main.cpp)
