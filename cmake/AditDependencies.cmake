@@ -15,6 +15,13 @@ find_package(CLI11 2 REQUIRED)                        # CLI11::CLI11 (command li
 find_package(embree 3 REQUIRED)                       # embree (simulator ray casting)
 find_package(tomlplusplus 3 REQUIRED)                 # tomlplusplus::tomlplusplus (server config)
 find_package(spdlog 1.10 REQUIRED)                    # spdlog::spdlog (server log)
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)    # OpenSSL::Crypto (webhook HMAC-SHA256)
+
+# cpp-httplib: Debian's is a compiled library built with OpenSSL, zlib and brotli, and its
+# classes' layout changes with the CPPHTTPLIB_*_SUPPORT macros: take them from its pkg-config
+# file, never include httplib.h without them (PkgConfig::httplib).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(httplib REQUIRED IMPORTED_TARGET cpp-httplib)
 
 # OMPL: Debian's ${OMPL_LIBRARIES} lists boost libraries no package provides, so build our
 # own INTERFACE target from the library and include directories.

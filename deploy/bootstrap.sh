@@ -10,7 +10,7 @@ PACKAGES=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libeigen3-dev libompl-dev liboctomap-dev libdynamicedt3d-dev libsqlite3-dev
   libnanoflann-dev liblzf-dev nlohmann-json3-dev libembree-dev libcli11-dev
-  libtomlplusplus-dev libspdlog-dev
+  libtomlplusplus-dev libspdlog-dev libcpp-httplib-dev libssl-dev pkgconf
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev iproute2 util-linux sqlite3
 )

@@ -15,12 +15,14 @@ add_library(adit_server
   src/site.cpp
   src/travel_cost.cpp
   src/view_planning.cpp
+  src/webhooks.cpp
 )
 add_library(adit::server ALIAS adit_server)
 target_include_directories(adit_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(adit_server PUBLIC adit::core adit::wire adit::mapping adit::storage
                                          spdlog::spdlog nlohmann_json::nlohmann_json
-                                  PRIVATE tomlplusplus::tomlplusplus adit::cli adit::options)
+                                  PRIVATE tomlplusplus::tomlplusplus adit::cli adit::options
+                                          PkgConfig::httplib OpenSSL::Crypto)
 
 # adit-server: a thin main over run_server_cli.
 add_executable(adit-server main.cpp)

@@ -1,10 +1,15 @@
 #include "adit/server/server_config.hpp"
 
+#include "adit/server/event_hub.hpp"
 #include "adit/server/schedule.hpp"
+#include "adit/server/webhooks.hpp"
+
+#include <arpa/inet.h>
 
 #include <toml++/toml.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -76,6 +81,33 @@ const std::vector<SectionDoc>& section_docs() {
         {"map", "a map id", "the map whose tasks are inspected (required)"},
         {"tasks", "a list of distinct task ids > 0",
          "the tasks inspected; unset: every active task of the map"}}},
+      {"api",
+       false,
+       {{"bind", "an IPv4 or IPv6 address, or localhost",
+         "address the HTTP API listens on; beyond loopback it needs a token"},
+        {"port", "an integer in 0..65535", "TCP port of the HTTP API; 0: any free port"},
+        {"token", "a non-empty string",
+         "bearer token every request needs (Authorization: Bearer ...); unset: none"},
+        {"token_env", "an environment variable's name",
+         "read the token from this variable at start (instead of token)"},
+        {"max_body_bytes", "an integer >= 1", "largest JSON request body, bytes"},
+        {"max_upload_bytes", "an integer >= 1", "largest map upload, bytes"},
+        {"threads", "an integer in 1..256", "threads answering requests"}}},
+      {"webhooks",
+       true,
+       {{"url", "http://host[:port]/path (plain HTTP)", "where the events are POSTed (required)"},
+        {"secret", "a non-empty string",
+         "HMAC-SHA256 key of the X-Adit-Signature header (it or secret_env required)"},
+        {"secret_env", "an environment variable's name",
+         "read the secret from this variable at start (instead of secret)"},
+        {"events",
+         "a list of event types (robot.state, progress, decision, task.finished, "
+         "robot.lost, mission.ended, map.changed)",
+         "the events POSTed; unset: task.finished, map.changed, robot.lost, mission.ended"},
+        {"max_attempts", "an integer in 1..100", "tries per event before it is given up"},
+        {"backoff_s", "a number in 0..3600",
+         "wait after the first failed try, s; doubled after each"},
+        {"timeout_s", "a number in (0, 600]", "connect and read timeout of each try, s"}}},
   };
   return docs;
 }
@@ -187,6 +219,85 @@ void check_schedules(const std::vector<ScheduleConfig>& schedules) {
   }
 }
 
+std::string quoted(const std::string& s) { return "'" + s + "'"; }
+
+bool is_loopback(const std::string& bind) {
+  if (bind == "localhost") return true;
+  in_addr v4{};
+  if (inet_pton(AF_INET, bind.c_str(), &v4) == 1) return (ntohl(v4.s_addr) >> 24U) == 127U;
+  in6_addr v6{};
+  if (inet_pton(AF_INET6, bind.c_str(), &v6) != 1) return false;
+  if (IN6_IS_ADDR_LOOPBACK(&v6)) return true;
+  return IN6_IS_ADDR_V4MAPPED(&v6) && v6.s6_addr[12] == 127;
+}
+
+bool is_address(const std::string& bind) {
+  in_addr v4{};
+  in6_addr v6{};
+  return bind == "localhost" || inet_pton(AF_INET, bind.c_str(), &v4) == 1 ||
+         inet_pton(AF_INET6, bind.c_str(), &v6) == 1;
+}
+
+void check_api(const ApiConfig& a) {
+  if (!is_address(a.bind)) {
+    bad("[api] bind", quoted(a.bind), "accepted: an IPv4 or IPv6 address, or localhost");
+  }
+  if (a.port < 0 || a.port > 65535) {
+    bad("[api] port", std::to_string(a.port), "accepted: an integer in 0..65535");
+  }
+  if (a.threads < 1 || a.threads > 256) {
+    bad("[api] threads", std::to_string(a.threads), "accepted: an integer in 1..256");
+  }
+  if (a.max_body_bytes < 1) bad("[api] max_body_bytes", "0", "accepted: an integer >= 1");
+  if (a.max_upload_bytes < 1) bad("[api] max_upload_bytes", "0", "accepted: an integer >= 1");
+  if (a.token.empty() && !is_loopback(a.bind)) {
+    bad("[api] bind", quoted(a.bind),
+        a.bind +
+            " is not a loopback address; set [api] token (or [api] token_env) to serve "
+            "beyond this machine");
+  }
+}
+
+// `at` names the hook in messages: "[[webhooks]] #2 ".
+void check_webhook(const WebhookConfig& w, const std::string& at) {
+  try {
+    (void)parse_http_url(w.url);
+  } catch (const std::invalid_argument& e) {
+    bad(at + "url", quoted(w.url), e.what());
+  }
+  if (w.secret.empty()) {
+    bad(at + "secret", "''", "accepted: a non-empty string (set secret or secret_env)");
+  }
+  if (w.events.empty()) bad(at + "events", "[]", "accepted: a non-empty list of event types");
+  std::set<std::string> seen;
+  const auto& known = server_event_types();
+  for (const auto& type : w.events) {
+    if (std::find(known.begin(), known.end(), type) == known.end()) {
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+      bad(at + "events", quoted(type), "unknown event type; accepted: " + list);
+    }
+    if (!seen.insert(type).second) bad(at + "events", quoted(type), "listed twice");
+  }
+  if (w.max_attempts < 1 || w.max_attempts > 100) {
+    bad(at + "max_attempts", std::to_string(w.max_attempts), "accepted: an integer in 1..100");
+  }
+  if (!std::isfinite(w.backoff_s) || w.backoff_s < 0.0 || w.backoff_s > 3600.0) {
+    bad(at + "backoff_s", number_text(w.backoff_s), "accepted: a number in 0..3600 (seconds)");
+  }
+  if (!std::isfinite(w.timeout_s) || w.timeout_s <= 0.0 || w.timeout_s > 600.0) {
+    bad(at + "timeout_s", number_text(w.timeout_s), "accepted: a number in (0, 600] (seconds)");
+  }
+}
+
+std::string webhook_at(std::size_t index) {
+  return "[[webhooks]] #" + std::to_string(index + 1) + " ";
+}
+
+void check_webhooks(const std::vector<WebhookConfig>& hooks) {
+  for (std::size_t i = 0; i < hooks.size(); ++i) check_webhook(hooks[i], webhook_at(i));
+}
+
 std::string_view to_string(core::AllocationObjective o) {
   return o == core::AllocationObjective::kMakespan ? "makespan" : "total";
 }
@@ -283,6 +394,15 @@ class Reader {
       list += (list.empty() ? "" : ", ") + std::string(n);
     }
     bad(name, show(node), "accepted: " + list);
+  }
+  /// The value of the environment variable named at `node` (refused when unset or empty).
+  [[nodiscard]] std::string from_env(const std::string& name, const toml::node& node) const {
+    const std::string var = text(name, node);
+    const char* value = var.empty() ? nullptr : std::getenv(var.c_str());
+    if (value == nullptr || *value == '\0') {
+      bad(name, show(node), "the environment variable '" + var + "' is not set (or empty)");
+    }
+    return value;
   }
   [[nodiscard]] const toml::array& list(const std::string& name, const toml::node& node) const {
     if (const auto* a = node.as_array()) return *a;
@@ -411,6 +531,87 @@ void read_log(Reader& r, const toml::table& t, ServerConfig& c) {
              });
 }
 
+void read_api(Reader& r, const toml::table& t, ServerConfig& c) {
+  auto& a = c.api;
+  constexpr auto kMax = std::numeric_limits<std::int64_t>::max();
+  r.each_key(t, doc_of("api"), "[api]",
+             [&](const std::string& key, const std::string& name, const toml::node& n) {
+               if (key == "bind") {
+                 a.bind = r.text(name, n);
+               } else if (key == "port") {
+                 a.port = static_cast<int>(r.integer(name, n, 0, 65535, "an integer in 0..65535"));
+               } else if (key == "token" || key == "token_env") {
+                 if (t.contains(key == "token" ? "token_env" : "token")) {
+                   bad(name, "(not shown)", "set one of [api] token and [api] token_env, not both");
+                 }
+                 if (key == "token") {
+                   a.token = r.text(name, n);
+                   if (a.token.empty()) bad(name, "''", "accepted: a non-empty string");
+                 } else {
+                   a.token = r.from_env(name, n);
+                   a.token_env = r.text(name, n);
+                 }
+               } else if (key == "max_body_bytes") {
+                 a.max_body_bytes =
+                     static_cast<std::size_t>(r.integer(name, n, 1, kMax, "an integer >= 1"));
+               } else if (key == "max_upload_bytes") {
+                 a.max_upload_bytes =
+                     static_cast<std::size_t>(r.integer(name, n, 1, kMax, "an integer >= 1"));
+               } else {
+                 a.threads = static_cast<int>(r.integer(name, n, 1, 256, "an integer in 1..256"));
+               }
+             });
+}
+
+void read_webhooks(Reader& r, const toml::node& node, ServerConfig& c) {
+  const auto* array = node.as_array();
+  if (array == nullptr || !array->is_array_of_tables()) {
+    throw std::invalid_argument(r.where(node) + "webhooks: expected [[webhooks]] tables, got " +
+                                type_name(node));
+  }
+  const SectionDoc& doc = doc_of("webhooks");
+  for (const auto& entry : *array) {
+    const auto& table = *entry.as_table();
+    WebhookConfig w;
+    const std::string prefix = "[[webhooks]] #" + std::to_string(c.webhooks.size() + 1);
+    r.each_key(table, doc, prefix,
+               [&](const std::string& key, const std::string& name, const toml::node& n) {
+                 if (key == "url") {
+                   w.url = r.text(name, n);
+                 } else if (key == "secret" || key == "secret_env") {
+                   if (table.contains(key == "secret" ? "secret_env" : "secret")) {
+                     bad(name, "(not shown)", "set one of secret and secret_env, not both");
+                   }
+                   if (key == "secret") {
+                     w.secret = r.text(name, n);
+                   } else {
+                     w.secret = r.from_env(name, n);
+                     w.secret_env = r.text(name, n);
+                   }
+                 } else if (key == "events") {
+                   w.events.clear();
+                   for (const auto& type : r.list(name, n)) w.events.push_back(r.text(name, type));
+                 } else if (key == "max_attempts") {
+                   w.max_attempts =
+                       static_cast<int>(r.integer(name, n, 1, 100, "an integer in 1..100"));
+                 } else if (key == "backoff_s") {
+                   w.backoff_s = r.number(name, n);
+                 } else {
+                   w.timeout_s = r.number(name, n);
+                 }
+               });
+    const char* missing = !table.contains("url") ? "'url'"
+                          : !table.contains("secret") && !table.contains("secret_env")
+                              ? "'secret' or 'secret_env'"
+                              : nullptr;
+    if (missing != nullptr) {
+      throw std::invalid_argument(r.where(table) + prefix + ": missing key " + missing +
+                                  "; required: url, and secret or secret_env");
+    }
+    c.webhooks.push_back(std::move(w));
+  }
+}
+
 void read_schedules(Reader& r, const toml::node& node, ServerConfig& c) {
   const auto* array = node.as_array();
   if (array == nullptr || !array->is_array_of_tables()) {
@@ -479,7 +680,17 @@ void ServerConfig::validate() const {
   check_fleet(fleet);
   check_priority_weight(allocation.priority_weight);
   check_schedules(schedules);
+  check_api(api);
+  check_webhooks(webhooks);
 }
+
+const std::vector<std::string>& default_webhook_events() {
+  static const std::vector<std::string> types{"task.finished", "map.changed", "robot.lost",
+                                              "mission.ended"};
+  return types;
+}
+
+void WebhookConfig::validate() const { check_webhook(*this, "[[webhooks]] "); }
 
 ServerConfig parse_server_config(std::string_view text, const std::string& source,
                                  const std::filesystem::path& base_dir) {
@@ -503,7 +714,8 @@ ServerConfig parse_server_config(std::string_view text, const std::string& sourc
                                   ": unknown section; accepted: " + accepted_sections());
     }
     if (section->array_of_tables) {
-      read_schedules(reader, node, config);
+      if (name == "schedules") read_schedules(reader, node, config);
+      if (name == "webhooks") read_webhooks(reader, node, config);
       continue;
     }
     const auto* table = node.as_table();
@@ -517,6 +729,7 @@ ServerConfig parse_server_config(std::string_view text, const std::string& sourc
     if (name == "fleet") read_fleet(reader, *table, config);
     if (name == "allocation") read_allocation(reader, *table, config);
     if (name == "log") read_log(reader, *table, config);
+    if (name == "api") read_api(reader, *table, config);
   }
   // What spans keys (lease_s against refresh_s, the DDS profile's needs, unique names).
   try {
@@ -582,6 +795,36 @@ std::string to_toml(const ServerConfig& c) {
     }
     root.insert("schedules", std::move(schedules));
   }
+  toml::table api{{"bind", c.api.bind},
+                  {"port", c.api.port},
+                  {"max_body_bytes", static_cast<std::int64_t>(c.api.max_body_bytes)},
+                  {"max_upload_bytes", static_cast<std::int64_t>(c.api.max_upload_bytes)},
+                  {"threads", c.api.threads}};
+  if (!c.api.token_env.empty()) {
+    api.insert("token_env", c.api.token_env);
+  } else if (!c.api.token.empty()) {
+    api.insert("token", c.api.token);
+  }
+  root.insert("api", std::move(api));
+  if (!c.webhooks.empty()) {
+    toml::array hooks;
+    for (const auto& w : c.webhooks) {
+      toml::array events;
+      for (const auto& e : w.events) events.push_back(e);
+      toml::table t{{"url", w.url},
+                    {"events", std::move(events)},
+                    {"max_attempts", w.max_attempts},
+                    {"backoff_s", w.backoff_s},
+                    {"timeout_s", w.timeout_s}};
+      if (!w.secret_env.empty()) {
+        t.insert("secret_env", w.secret_env);
+      } else {
+        t.insert("secret", w.secret);
+      }
+      hooks.push_back(std::move(t));
+    }
+    root.insert("webhooks", std::move(hooks));
+  }
   std::ostringstream os;
   os << root << '\n';
   return os.str();
@@ -598,7 +841,22 @@ std::string summary(const ServerConfig& c) {
      << c.allocation.priority_weight << ", " << c.allocation.search_iterations
      << " search iterations, seed " << c.allocation.seed << "; log " << to_string(c.log.level)
      << (c.log.file.empty() ? "" : " to " + c.log.file.string()) << "; " << c.schedules.size()
-     << " schedule(s)";
+     << " schedule(s); api " << c.api.bind << ":" << c.api.port << " "
+     << (c.api.token.empty() ? "without token" : "with token") << ", " << c.api.threads
+     << " threads, body <= " << c.api.max_body_bytes << " B, upload <= " << c.api.max_upload_bytes
+     << " B; " << c.webhooks.size() << " webhook(s)";
+  for (const auto& w : c.webhooks) {
+    // The URL without its query (it may carry a key); never the secret.
+    std::string url = w.url;
+    try {
+      url = loggable_url(parse_http_url(w.url));
+    } catch (const std::invalid_argument&) {
+      url = "(bad URL)";
+    }
+    os << " " << url << " [";
+    for (std::size_t i = 0; i < w.events.size(); ++i) os << (i ? "," : "") << w.events[i];
+    os << "]";
+  }
   return os.str();
 }
 
