@@ -15,7 +15,7 @@ find_package(CLI11 2 REQUIRED)                        # CLI11::CLI11 (command li
 find_package(embree 3 REQUIRED)                       # embree (simulator ray casting)
 find_package(tomlplusplus 3 REQUIRED)                 # tomlplusplus::tomlplusplus (server config)
 find_package(spdlog 1.10 REQUIRED)                    # spdlog::spdlog (server log)
-find_package(OpenSSL REQUIRED)                        # OpenSSL::Crypto (webhook signatures)
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)    # OpenSSL::Crypto (webhook HMAC-SHA256)
 # cpp-httplib (REST API, its client in `adit`): Debian ships it as a compiled library whose
 # header must see the same feature macros it was built with (OpenSSL, zlib, brotli); its
 # pkg-config file carries them, so it is only ever used through adit::httplib.

@@ -8,6 +8,7 @@ add_library(adit_server
   src/api_routes_maps.cpp
   src/coordinator.cpp
   src/energy.cpp
+  src/event_hub.cpp
   src/event_log.cpp
   src/fleet.cpp
   src/http_api.cpp
@@ -21,6 +22,7 @@ add_library(adit_server
   src/site.cpp
   src/travel_cost.cpp
   src/view_planning.cpp
+  src/webhooks.cpp
 )
 add_library(adit::server ALIAS adit_server)
 # GET /api/v1/health answers the version.
@@ -30,7 +32,7 @@ target_include_directories(adit_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 target_link_libraries(adit_server PUBLIC adit::core adit::wire adit::mapping adit::storage
                                          spdlog::spdlog nlohmann_json::nlohmann_json
                                   PRIVATE tomlplusplus::tomlplusplus adit::cli adit::httplib
-                                          adit::options)
+                                          adit::options OpenSSL::Crypto)
 
 # adit-server: a thin main over run_server_cli.
 add_executable(adit-server main.cpp)
