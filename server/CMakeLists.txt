@@ -1,6 +1,7 @@
 # adit::server: the site coordinator behind adit-server (issue 12). It never depends on the
 # simulator (adit::sim): the scenario-driven test tool adit-dispatch lives in tools/.
 add_library(adit_server
+  src/api_events.cpp
   src/api_history.cpp
   src/api_json.cpp
   src/api_routes.cpp

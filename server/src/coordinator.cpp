@@ -1,5 +1,8 @@
 #include "adit/server/coordinator.hpp"
 
+#include "adit/server/api_json.hpp"
+#include "adit/server/event_hub.hpp"
+
 #include "adit/server/energy.hpp"
 #include "adit/server/event_log.hpp"
 #include "adit/server/mission_planner.hpp"
@@ -40,6 +43,8 @@ constexpr double kRobotPersistPeriodS = 5.0;
 constexpr std::size_t kRobotWritesPerStep = 2;
 // A robot sent home is offered tasks again once its battery is this far above the reserve.
 constexpr double kRechargeMargin = 0.2;
+// robot.state is published on a change, else at most this often per robot, s.
+constexpr double kRobotStatePeriod_s = 1.0;
 // Due schedules are looked for this often, s.
 constexpr double kSchedulePeriodS = 1.0;
 // Time spent at each view pose of a plan, s (camera settling and capture), in the travel
@@ -148,12 +153,13 @@ struct Coordinator::Mission {
 };
 
 Coordinator::Coordinator(storage::SqliteStore& store, wire::Bus& bus, Site& site, EventLog& log,
-                         CoordinatorOptions options)
+                         CoordinatorOptions options, EventHub* hub)
     : store_(store),
       bus_(bus),
       site_(site),
       log_(log),
       options_((options.validate(), std::move(options))),
+      hub_(hub),
       fleet_(options_.lease_s) {
   restore();
   restored_open_ = !open_.empty();
@@ -281,6 +287,8 @@ storage::Result<> Coordinator::cancel_mission(std::int64_t mission_id, std::stri
   log_.record(warn, std::string(actor), "mission.end", mission_subject(mission_id),
               "aborted: cancelled; " + std::to_string(done) + " task(s) completed before, " +
                   std::to_string(mit->second->tasks.size() - done) + " not done");
+  publish_mission_ended(mission_id, storage::MissionStatus::kAborted, done,
+                        mit->second->tasks.size() - done, "cancelled by " + std::string(actor));
   replan_.erase(mission_id);
   missions_.erase(mit);
   // Robots that were queued tasks of it are free for the other missions now.
@@ -556,6 +564,7 @@ void Coordinator::on_state(const core::RobotState& state, double now_s) {
                       std::to_string(a->assignment.epoch) + ": revoke sent again");
     }
   }
+  publish_robot_state(*r);
   if (!r->info) return;
   const double reserve = EnergyModel::for_platform(r->info->limits.kind).reserve;
   if (!r->sent_home && state.battery < reserve) {
@@ -599,6 +608,16 @@ void Coordinator::on_fleet_change(const FleetChange& change) {
     case FleetChange::Kind::kLost: {
       log_.record(warn, "server", "robot.lost", "robot:" + change.robot_id,
                   "no state for " + std::to_string(options_.lease_s) + " s (its lease)");
+      if (const FleetRobot* r = fleet_.find(change.robot_id)) {
+        nlohmann::json lost = {
+            {"robot_id", change.robot_id},
+            {"last_heard_s", r->last_heard_s},
+            {"lease_s", options_.lease_s},
+            {"pose", r->state ? json_of(r->state->pose) : nlohmann::json()},
+            {"battery", r->state ? nlohmann::json(r->state->battery) : nlohmann::json()}};
+        publish("robot.lost", std::move(lost));
+        publish_robot_state(*r);
+      }
       std::vector<std::string> held;
       for (const auto& [aid, open] : open_) {
         if (open->published.robot_id == change.robot_id) held.push_back(aid);
@@ -639,6 +658,16 @@ void Coordinator::on_progress(std::vector<core::ProgressSample> batch) {
     }
   }
   const storage::ProgressBatchResult r = store_.append_progress(batch);
+  if (hub_ != nullptr) {
+    for (const core::ProgressSample& s : batch) {
+      const auto it = open_.find(s.assignment_id);
+      if (it == open_.end() || s.epoch != it->second->published.epoch) continue;
+      nlohmann::json e = json_of(s);
+      e["mission_id"] = it->second->mission_id;
+      e["task_id"] = it->second->published.task_id;
+      publish("progress", std::move(e));
+    }
+  }
   if (r.stale > 0 || r.unknown > 0) {
     for (const core::ProgressSample& s : batch) {
       if (open_.count(s.assignment_id)) continue;
@@ -677,6 +706,11 @@ void Coordinator::on_result(const core::TaskResult& result) {
   if (it == open_.end()) return;
   const std::int64_t mission_id = it->second->mission_id;
   open_.erase(it);
+  {
+    nlohmann::json e = json_of(result);
+    e["mission_id"] = mission_id;
+    publish("task.finished", std::move(e));
+  }
   const auto mit = missions_.find(mission_id);
   if (mit == missions_.end()) return;
   Mission& m = *mit->second;
@@ -1057,9 +1091,50 @@ void Coordinator::finish_if_done(Mission& m) {
   log_.record(given_up == 0 ? info : warn, "server", "mission.end", mission_subject(m.id),
               std::string(storage::to_string(status)) + ": " + std::to_string(done) +
                   " task(s) completed, " + std::to_string(given_up) + " given up");
+  publish_mission_ended(m.id, status, done, given_up, "every task reached a final state");
   const std::int64_t id = m.id;
   replan_.erase(id);
   missions_.erase(id);  // `m` is gone after this line
+}
+
+void Coordinator::publish(std::string type, nlohmann::json data) {
+  if (hub_ != nullptr) hub_->publish(std::move(type), std::move(data), now_s_);
+}
+
+void Coordinator::publish_robot_state(const FleetRobot& r) {
+  if (hub_ == nullptr) return;
+  Published now{std::string(to_string(r.availability)),
+                r.state ? std::string(core::to_string(r.state->phase)) : std::string(),
+                r.state ? r.state->assignment_id : std::string(), now_s_};
+  Published& last = published_state_[r.robot_id];
+  const bool changed = now.availability != last.availability || now.phase != last.phase ||
+                       now.assignment_id != last.assignment_id;
+  if (!changed && now_s_ - last.at_s < kRobotStatePeriod_s) return;
+  last = now;
+  nlohmann::json e = {{"robot_id", r.robot_id},
+                      {"availability", now.availability},
+                      {"present", r.present},
+                      {"platform", r.info ? nlohmann::json(core::to_string(r.info->limits.kind))
+                                          : nlohmann::json()}};
+  if (r.state) {
+    e["battery"] = r.state->battery;
+    e["pose"] = json_of(r.state->pose);
+    e["phase"] = now.phase;
+    e["mode"] = core::to_string(r.state->mode);
+    e["assignment_id"] =
+        now.assignment_id.empty() ? nlohmann::json() : nlohmann::json(now.assignment_id);
+  }
+  publish("robot.state", std::move(e));
+}
+
+void Coordinator::publish_mission_ended(std::int64_t mission_id, storage::MissionStatus status,
+                                        std::size_t completed, std::size_t not_done,
+                                        std::string_view why) {
+  publish("mission.ended", {{"mission_id", mission_id},
+                            {"status", storage::to_string(status)},
+                            {"completed", completed},
+                            {"not_done", not_done},
+                            {"reason", why}});
 }
 
 std::uint64_t Coordinator::robot_epoch(const std::string& robot_id) {

@@ -1,9 +1,11 @@
 #include "adit/server/event_log.hpp"
 
+#include "adit/server/event_hub.hpp"
 #include "adit/storage/sqlite_store.hpp"
 
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -12,8 +14,9 @@ namespace adit::server {
 
 EventLog::EventLog(storage::SqliteStore& store) : EventLog(store, spdlog::default_logger()) {}
 
-EventLog::EventLog(storage::SqliteStore& store, std::shared_ptr<spdlog::logger> logger)
-    : store_(store), logger_(std::move(logger)) {
+EventLog::EventLog(storage::SqliteStore& store, std::shared_ptr<spdlog::logger> logger,
+                   EventHub* hub)
+    : store_(store), logger_(std::move(logger)), hub_(hub) {
   if (!logger_) throw std::invalid_argument("EventLog: the logger must not be null");
 }
 
@@ -28,13 +31,26 @@ void EventLog::record(spdlog::level::level_enum level, std::string_view actor,
   if (!subject.empty()) line.append(" ").append(subject);
   if (!detail.empty()) line.append(": ").append(detail);
   const std::lock_guard lock(mutex_);
+  std::int64_t id = 0;
   try {
-    store_.append_event(actor, action, subject, detail);
+    id = store_.append_event(actor, action, subject, detail);
   } catch (const storage::StorageError& e) {
     logger_->error("{} (not stored: {})", line, e.what());
     throw;
   }
   logger_->log(level, "{}", line);
+  if (hub_ != nullptr) {
+    hub_->publish(
+        "decision",
+        {{"id", id},
+         {"level", std::string(spdlog::level::to_string_view(level).data(),
+                               spdlog::level::to_string_view(level).size())},
+         {"actor", actor},
+         {"action", action},
+         {"subject", subject},
+         {"detail", detail}},
+        std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
+  }
 }
 
 }  // namespace adit::server

@@ -1,15 +1,23 @@
 #include "adit/server/server_app.hpp"
 
+#include "adit/server/api_events.hpp"
+#include "adit/server/api_routes.hpp"
+#include "adit/server/event_hub.hpp"
 #include "adit/server/event_log.hpp"
+#include "adit/server/http_api.hpp"
 #include "adit/server/logging.hpp"
 #include "adit/server/schedule.hpp"
 #include "adit/server/site.hpp"
+#include "adit/server/webhooks.hpp"
 #include "adit/storage/sqlite_store.hpp"
 #include "adit/wire/dds_bus.hpp"
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <csignal>
 #include <set>
 #include <string>
@@ -55,6 +63,28 @@ void sync_schedules(const ServerConfig& config, storage::SqliteStore& store, Eve
   }
 }
 
+HttpOptions http_options(const ApiConfig& c) {
+  HttpOptions o;
+  o.bind = c.bind;
+  o.port = c.port;
+  o.token = c.token;
+  o.max_body_bytes = c.max_body_bytes;
+  o.max_upload_bytes = c.max_upload_bytes;
+  o.threads = static_cast<std::size_t>(c.threads);
+  return o;
+}
+
+// Written whole or not at all (renamed into place): a reader never sees half a number.
+void write_port_file(const std::filesystem::path& file, int port) {
+  const std::filesystem::path partial = file.string() + ".partial";
+  {
+    std::ofstream out(partial, std::ios::trunc);
+    out << port << '\n';
+    if (!out) throw std::runtime_error("cannot write the port file " + partial.string());
+  }
+  std::filesystem::rename(partial, file);
+}
+
 std::string signal_name(int signal) {
   return signal == SIGINT ? "SIGINT" : signal == SIGTERM ? "SIGTERM" : "a signal";
 }
@@ -65,20 +95,35 @@ int run_server(const ServerConfig& config, const wire::ShutdownSignal& shutdown)
   config.validate();
   const auto logger = setup_logging(config.log);
   storage::SqliteStore store(config.database);
-  EventLog events(store, logger);
+  EventHub hub;
+  EventLog events(store, logger, &hub);
   {
     wire::BusOptions bus_options;
     bus_options.name = config.dds.name;
     wire::DdsBus bus(config.dds, bus_options);
     // The configuration is logged once, with the stored start event.
     events.record(spdlog::level::info, "server", "server.start", "", summary(config));
-    Site site(store, SiteOptions{});
+    Site site(store, SiteOptions{}, &hub);
     sync_schedules(config, store, events);
-    Coordinator coordinator(store, bus, site, events, coordinator_options(config));
-    logger->info("adit-server ready on DDS domain {}", config.dds.domain_id);
+    Coordinator coordinator(store, bus, site, events, coordinator_options(config), &hub);
+    WebhookDispatcher webhooks(hub, config.webhooks);
+    HttpApi api(http_options(config.api));
+    std::filesystem::path backup_dir = config.database.parent_path();
+    if (backup_dir.empty()) backup_dir = std::filesystem::temp_directory_path();
+    add_api_routes(api, ApiContext{store, site, coordinator, events, unix_now, backup_dir});
+    // Half the request threads at most hold live streams: the rest answer requests.
+    add_event_routes(api, hub,
+                     std::max<std::size_t>(1, static_cast<std::size_t>(config.api.threads) / 2));
+    const int port = api.start();
+    if (!config.api.port_file.empty()) write_port_file(config.api.port_file, port);
+    logger->info("adit-server ready on DDS domain {}, HTTP API on http://{}:{}/api/v1",
+                 config.dds.domain_id, config.api.bind, port);
     while (!shutdown.wait_for(kTick)) coordinator.step(unix_now());
     events.record(spdlog::level::info, "server", "server.stop", "",
                   "on " + signal_name(shutdown.signal_number()));
+    hub.close();  // ends every live stream
+    api.stop();
+    webhooks.stop();
   }  // the bus deletes its participant here
   logger->info("adit-server stopped ({})", signal_name(shutdown.signal_number()));
   return 0;

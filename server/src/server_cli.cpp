@@ -19,7 +19,11 @@ struct Overrides {
   std::string db;
   int domain{0};
   std::string log_level;
+  int port{0};
+  std::string port_file;
   CLI::Option* db_option{nullptr};
+  CLI::Option* port_option{nullptr};
+  CLI::Option* port_file_option{nullptr};
   CLI::Option* domain_option{nullptr};
   CLI::Option* level_option{nullptr};
 
@@ -34,6 +38,14 @@ struct Overrides {
         app.add_option("--log-level", log_level, "lowest level logged; overrides [log] level")
             ->check(cli::one_of({"trace", "debug", "info", "warn", "error"}))
             ->type_name("LEVEL");
+    port_option =
+        app.add_option("--port", port, "HTTP API port (0: any free one); overrides [api] port")
+            ->check(cli::integer_in(0, 65535))
+            ->default_str("")
+            ->type_name("N");
+    port_file_option = app.add_option("--port-file", port_file,
+                                      "write the HTTP API's port to this file once it listens")
+                           ->type_name("PATH");
   }
 
   void apply(ServerConfig& c) const {
@@ -43,6 +55,11 @@ struct Overrides {
     }
     if (domain_option->count() > 0) c.dds.domain_id = domain;
     if (level_option->count() > 0) c.log.level = log_level_from_string(log_level);
+    if (port_option->count() > 0) c.api.port = port;
+    if (port_file_option->count() > 0) {
+      if (port_file.empty()) throw std::invalid_argument("--port-file: accepted: a file path");
+      c.api.port_file = port_file;
+    }
   }
 };
 
@@ -60,6 +77,7 @@ ServerConfig resolve(const std::string& file, const Overrides& overrides) {
   }
   c.database = std::filesystem::absolute(c.database);
   if (!c.log.file.empty()) c.log.file = std::filesystem::absolute(c.log.file);
+  if (!c.api.port_file.empty()) c.api.port_file = std::filesystem::absolute(c.api.port_file);
   if (!c.dds.profile_file.empty()) {
     c.dds.profile_file = std::filesystem::absolute(c.dds.profile_file).string();
   }

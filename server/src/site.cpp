@@ -5,6 +5,7 @@
 #include "adit/mapping/map_change.hpp"
 #include "adit/mapping/map_import.hpp"
 #include "adit/server/api_json.hpp"
+#include "adit/server/event_hub.hpp"
 #include "adit/server/view_planning.hpp"
 
 #include <nlohmann/json.hpp>
@@ -234,8 +235,8 @@ void LoadedMap::warm(const core::PoseSequence& plan, core::PlatformKind kind) co
   (void)anchors_.anchor(graph(kind), plan.back().position);
 }
 
-Site::Site(storage::SqliteStore& store, SiteOptions options)
-    : store_(store), options_(std::move(options)) {
+Site::Site(storage::SqliteStore& store, SiteOptions options, EventHub* hub)
+    : store_(store), options_(std::move(options)), hub_(hub) {
   options_.graph.validate();
   for (const auto& [name, value] :
        {std::pair{"import_resolution_m", options_.import_resolution_m},
@@ -422,8 +423,12 @@ storage::Result<storage::MapVersionInfo> Site::import_map(const std::filesystem:
     if (!r.ok()) note(std::string(core::to_string(kind)) + " graph", r.reason);
   }
   if (change) {
-    const auto r = store_.put_map_change(to_record(*change, map_id, latest->version, info.version));
+    const storage::MapChange record = to_record(*change, map_id, latest->version, info.version);
+    const auto r = store_.put_map_change(record);
     if (!r.ok()) note("change", r.reason);
+    if (r.ok() && hub_ != nullptr && (record.added + record.removed + record.changed) > 0) {
+      hub_->publish("map.changed", json_of(record), stored.value.created_s);
+    }
   } else if (latest) {
     note("change from version " + std::to_string(latest->version),
          "the versions differ in resolution");

@@ -326,7 +326,7 @@ TEST(ServerConfig, TheApiDefaultsToLoopbackWithoutATokenAndNoWebhooks) {
   EXPECT_TRUE(c.api.token_env.empty());
   EXPECT_EQ(c.api.max_body_bytes, 1024U * 1024U);
   EXPECT_EQ(c.api.max_upload_bytes, 512U * 1024U * 1024U);
-  EXPECT_EQ(c.api.threads, 8);
+  EXPECT_EQ(c.api.threads, 32);
   EXPECT_TRUE(c.webhooks.empty());
   const WebhookConfig w;
   EXPECT_EQ(w.events, (std::vector<std::string>{"task.finished", "map.changed", "robot.lost",

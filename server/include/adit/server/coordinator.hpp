@@ -7,6 +7,8 @@
 #include "adit/storage/records.hpp"
 #include "adit/wire/bus.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <cstdint>
 #include <deque>
 #include <map>
@@ -25,6 +27,7 @@ class SqliteStore;
 
 namespace adit::server {
 
+class EventHub;
 class EventLog;
 class LoadedMap;
 class Site;
@@ -91,8 +94,11 @@ class Coordinator {
  public:
   /// Subscribes on `bus` and restores running missions from `store`. Throws
   /// std::invalid_argument on bad options.
+  /// With a `hub` (it outlives the coordinator), live events are published to it:
+  /// robot.state (on a change of availability, phase or assignment, else at most 1 Hz per
+  /// robot), progress, task.finished, robot.lost and mission.ended (server/openapi.yaml).
   Coordinator(storage::SqliteStore& store, wire::Bus& bus, Site& site, EventLog& log,
-              CoordinatorOptions options);
+              CoordinatorOptions options, EventHub* hub = nullptr);
   ~Coordinator();
   Coordinator(const Coordinator&) = delete;
   Coordinator& operator=(const Coordinator&) = delete;
@@ -142,6 +148,10 @@ class Coordinator {
   void on_liveliness(const wire::LivelinessEvent& event);
   void on_fleet_change(const FleetChange& change);
   void persist_robots(double now_s);
+  void publish(std::string type, nlohmann::json data);
+  void publish_robot_state(const FleetRobot& r);
+  void publish_mission_ended(std::int64_t mission_id, storage::MissionStatus status,
+                             std::size_t completed, std::size_t not_done, std::string_view why);
 
   [[nodiscard]] PlanningRobot planning_robot(const FleetRobot& r) const;
   [[nodiscard]] std::optional<PlanningTask> planning_task(const Mission& m,
@@ -185,6 +195,7 @@ class Coordinator {
   Site& site_;
   EventLog& log_;
   CoordinatorOptions options_;
+  EventHub* hub_;
 
   std::mutex inbox_mutex_;
   std::deque<Inbound> inbox_;
@@ -200,6 +211,11 @@ class Coordinator {
   std::set<std::int64_t> replan_;                                // missions to allocate
   std::map<std::string, double> persisted_s_;         // robot -> when its state was last stored
   std::map<std::string, std::uint64_t> robot_epoch_;  // see robot_epoch()
+  struct Published {  // what robot.state last said of a robot, and when
+    std::string availability, phase, assignment_id;
+    double at_s{-1e300};
+  };
+  std::map<std::string, Published> published_state_;
   std::uint64_t next_command_id_{1};
   double last_refresh_s_{-1e300};
   double now_s_{0.0};

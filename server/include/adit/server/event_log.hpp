@@ -17,14 +17,19 @@ class SqliteStore;
 
 namespace adit::server {
 
+class EventHub;
+
 /// The log line and the stored event of each decision. Thread-safe: records from several
 /// threads are stored and logged in the same order. `store` outlives it.
 class EventLog {
  public:
   /// Logs to spdlog's default logger (see setup_logging).
   explicit EventLog(storage::SqliteStore& store);
-  /// Logs to `logger` (not null, else std::invalid_argument).
-  EventLog(storage::SqliteStore& store, std::shared_ptr<spdlog::logger> logger);
+  /// Logs to `logger` (not null, else std::invalid_argument); with a `hub` (outliving the
+  /// log), every record is also published as a live `decision` event {id (the stored
+  /// event's), level, actor, action, subject, detail}.
+  EventLog(storage::SqliteStore& store, std::shared_ptr<spdlog::logger> logger,
+           EventHub* hub = nullptr);
 
   /// Stores the event (SqliteStore::append_event) and logs "actor action subject: detail" at
   /// `level`. The event is stored whatever the logger's level. Throws std::invalid_argument
@@ -36,6 +41,7 @@ class EventLog {
  private:
   storage::SqliteStore& store_;
   std::shared_ptr<spdlog::logger> logger_;
+  EventHub* hub_;
   std::mutex mutex_;
 };
 

@@ -64,7 +64,11 @@ struct ApiConfig {
   std::string token_env;          ///< the environment variable `token` was read from, if any
   std::size_t max_body_bytes{std::size_t{1} << 20U};      ///< largest JSON body; >= 1
   std::size_t max_upload_bytes{std::size_t{512} << 20U};  ///< largest map upload; >= 1
-  int threads{8};                                         ///< request threads, 1..256
+  int threads{
+      32};  ///< request threads, 1..256 (a live event stream or a kept-alive client holds one)
+  /// Where the port is written once the API listens (adit-server --port-file; not a TOML
+  /// key): how a script that asked for port 0 learns the one given.
+  std::filesystem::path port_file;
 };
 
 /// The event types a webhook gets when its configuration names none.

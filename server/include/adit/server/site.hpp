@@ -31,6 +31,8 @@
 
 namespace adit::server {
 
+class EventHub;
+
 /// How the Site imports maps and builds graphs.
 struct SiteOptions {
   /// Voxel edge for point clouds and meshes (.pcd .ply .obj), m; OctoMap files keep theirs.
@@ -139,7 +141,9 @@ class Site {
   /// after a change of a graph resolution) is rebuilt and stored. Tasks without a plan on their
   /// map's current version for an allowed platform are planned (an import cut short). Throws
   /// std::invalid_argument on bad options, storage::StorageError when a stored map is corrupt.
-  Site(storage::SqliteStore& store, SiteOptions options);
+  /// With a `hub` (outliving the Site), an imported version that changed the map publishes a
+  /// live `map.changed` event (the stored MapChange).
+  Site(storage::SqliteStore& store, SiteOptions options, EventHub* hub = nullptr);
 
   /// Imports a map file (`.bt .ot .pcd .ply .obj`, mapping::import_map) as the next version of
   /// `map_id` (stored as `.bt`, provenance the file), with its graph per platform, the change
@@ -195,6 +199,7 @@ class Site {
 
   storage::SqliteStore& store_;
   SiteOptions options_;
+  EventHub* hub_;
   std::mutex write_mutex_;    // serialises changes
   mutable std::mutex mutex_;  // guards maps_
   std::map<std::string, std::shared_ptr<const LoadedMap>, std::less<>> maps_;
