@@ -1,5 +1,6 @@
 # adit::storage: the server's SQLite database (schema, migrations, repositories, history).
 add_library(adit_storage
+  src/keyset.cpp
   src/records.cpp
   src/rows.cpp
   src/schema.cpp

@@ -15,22 +15,6 @@ void require_text(std::string_view value, std::string_view field) {
   if (value.empty()) throw std::invalid_argument(std::string(field) + " must not be empty");
 }
 
-void check_page(const Page& page) {
-  if (page.limit == 0 || page.limit > Page::kMaxLimit) {
-    throw std::invalid_argument("Page.limit must be in 1.." + std::to_string(Page::kMaxLimit) +
-                                " (got " + std::to_string(page.limit) + ")");
-  }
-  if (page.offset > static_cast<std::size_t>(std::numeric_limits<std::int64_t>::max())) {
-    throw std::invalid_argument("Page.offset too large");
-  }
-}
-
-void bind_page(Query& q, int index, const Page& page) {
-  check_page(page);
-  q.bind(index, static_cast<std::int64_t>(page.limit + 1));
-  q.bind(index + 1, static_cast<std::int64_t>(page.offset));
-}
-
 std::vector<std::uint8_t> pack(std::span<const double> values) {
   std::vector<std::uint8_t> out(values.size() * sizeof(double));
   if (!values.empty()) std::memcpy(out.data(), values.data(), out.size());
@@ -166,12 +150,11 @@ std::optional<core::TaskResult> result_row(const Query& q, int c, const Assignme
   return r;
 }
 
-std::vector<core::DroppedView> dropped_views(Connection& c, std::string_view assignment_id) {
-  Query q(
-      c.prepare("SELECT d.plan_index, d.reason, d.detail FROM assignments a"
-                " JOIN dropped_views d ON d.assignment = a.id WHERE a.assignment_id = ? ORDER BY "
-                "d.position"));
-  q.bind(1, assignment_id);
+std::vector<core::DroppedView> dropped_views(Connection& c, std::int64_t assignment_row) {
+  Query q(c.prepare(
+      "SELECT plan_index, reason, detail FROM dropped_views WHERE assignment = ? ORDER BY "
+      "position"));
+  q.bind(1, assignment_row);
   std::vector<core::DroppedView> out;
   while (q.step()) {
     out.push_back(core::DroppedView{static_cast<std::uint32_t>(q.int64(0)),

@@ -66,6 +66,8 @@ class Query {
   /// Steps a statement that returns no row (throws if it does).
   void run();
 
+  /// Columns of the result rows.
+  [[nodiscard]] int columns() const { return sqlite3_column_count(stmt_); }
   [[nodiscard]] bool is_null(int col) const;
   [[nodiscard]] std::int64_t int64(int col) const;
   [[nodiscard]] std::uint64_t uint64(int col) const {

@@ -362,23 +362,26 @@ std::optional<MapVersionInfo> SqliteStore::latest_map_version(std::string_view m
 }
 
 PageOf<MapVersionInfo> SqliteStore::map_versions(std::string_view map_id, Page page) const {
-  static const std::string sql =
-      select(kMapInfoColumns, "map_versions WHERE map_id = ? ORDER BY version LIMIT ? OFFSET ?");
-  internal::check_page(page);
+  static constexpr internal::Keyset key{"map_versions", "version", "i"};
+  static const auto sql =
+      internal::paged_sql(key, kMapInfoColumns, "map_versions", "map_id = ?1", 2);
+  const auto cursor = internal::check_page(page, key);
   return impl_->read([&](Connection& c) {
-    Query q(c.prepare(sql.c_str()));
+    Query q(c.prepare(sql.get(cursor)));
     q.bind(1, map_id);
-    internal::bind_page(q, 2, page);
-    return internal::collect<MapVersionInfo>(q, page, map_info_row);
+    internal::bind_page(q, 2, page, cursor);
+    return internal::collect<MapVersionInfo>(q, page, key, map_info_row);
   });
 }
 
 PageOf<std::string> SqliteStore::maps(Page page) const {
-  internal::check_page(page);
+  static constexpr internal::Keyset key{"maps", "map_id", "s"};
+  static const auto sql = internal::paged_sql(key, "map_id", "maps", "", 1);
+  const auto cursor = internal::check_page(page, key);
   return impl_->read([&](Connection& c) {
-    Query q(c.prepare("SELECT map_id FROM maps ORDER BY map_id LIMIT ? OFFSET ?"));
-    internal::bind_page(q, 1, page);
-    return internal::collect<std::string>(q, page, [](const Query& r) { return r.text(0); });
+    Query q(c.prepare(sql.get(cursor)));
+    internal::bind_page(q, 1, page, cursor);
+    return internal::collect<std::string>(q, page, key, [](const Query& r) { return r.text(0); });
   });
 }
 
@@ -557,14 +560,15 @@ std::optional<TaskRecord> SqliteStore::task(std::int64_t id) const {
 }
 
 PageOf<TaskRecord> SqliteStore::tasks(Page page, bool include_deleted) const {
-  static const std::string sql =
-      select(kTaskColumns, "tasks WHERE ?1 OR deleted_s IS NULL ORDER BY id LIMIT ?2 OFFSET ?3");
-  internal::check_page(page);
+  static constexpr internal::Keyset key{"tasks", "id", "i"};
+  static const auto sql =
+      internal::paged_sql(key, kTaskColumns, "tasks", "?1 OR deleted_s IS NULL", 2);
+  const auto cursor = internal::check_page(page, key);
   return impl_->read([&](Connection& c) {
-    Query q(c.prepare(sql.c_str()));
+    Query q(c.prepare(sql.get(cursor)));
     q.bind(1, include_deleted ? 1 : 0);
-    internal::bind_page(q, 2, page);
-    return internal::collect<TaskRecord>(q, page, task_row);
+    internal::bind_page(q, 2, page, cursor);
+    return internal::collect<TaskRecord>(q, page, key, task_row);
   });
 }
 
@@ -751,12 +755,13 @@ std::optional<RobotRecord> SqliteStore::robot(std::string_view robot_id) const {
 }
 
 PageOf<RobotRecord> SqliteStore::robots(Page page) const {
-  static const std::string sql = select(kRobotColumns, "robots ORDER BY robot_id LIMIT ? OFFSET ?");
-  internal::check_page(page);
+  static constexpr internal::Keyset key{"robots", "robot_id", "s"};
+  static const auto sql = internal::paged_sql(key, kRobotColumns, "robots", "", 1);
+  const auto cursor = internal::check_page(page, key);
   return impl_->read([&](Connection& c) {
-    Query q(c.prepare(sql.c_str()));
-    internal::bind_page(q, 1, page);
-    return internal::collect<RobotRecord>(q, page, robot_row);
+    Query q(c.prepare(sql.get(cursor)));
+    internal::bind_page(q, 1, page, cursor);
+    return internal::collect<RobotRecord>(q, page, key, robot_row);
   });
 }
 
@@ -771,14 +776,15 @@ std::int64_t SqliteStore::append_event(std::string_view actor, std::string_view 
 }
 
 PageOf<Event> SqliteStore::events(double from_s, double to_s, Page page) const {
-  internal::check_page(page);
+  static constexpr internal::Keyset key{"events", "stamp_s, id", "ri"};
+  static const auto sql = internal::paged_sql(key, "id, stamp_s, actor, action, subject, detail",
+                                              "events", "stamp_s BETWEEN ?1 AND ?2", 3);
+  const auto cursor = internal::check_page(page, key);
   return impl_->read([&](Connection& c) {
-    Query q(
-        c.prepare("SELECT id, stamp_s, actor, action, subject, detail FROM events "
-                  "WHERE stamp_s BETWEEN ? AND ? ORDER BY stamp_s, id LIMIT ? OFFSET ?"));
+    Query q(c.prepare(sql.get(cursor)));
     q.bind(1, from_s).bind(2, to_s);
-    internal::bind_page(q, 3, page);
-    return internal::collect<Event>(q, page, [](const Query& r) {
+    internal::bind_page(q, 3, page, cursor);
+    return internal::collect<Event>(q, page, key, [](const Query& r) {
       return Event{r.int64(0), r.real(1), r.text(2), r.text(3), r.text(4), r.text(5)};
     });
   });

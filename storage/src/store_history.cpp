@@ -2,7 +2,11 @@
 
 #include "store_impl.hpp"
 
+#include <algorithm>
+#include <queue>
 #include <string>
+#include <tuple>
+#include <vector>
 
 namespace adit::storage {
 
@@ -15,77 +19,97 @@ namespace {
 constexpr int kFirstFailure = static_cast<int>(AssignmentStatus::kUnreachable);
 constexpr int kLastFailure = static_cast<int>(AssignmentStatus::kRefused);
 
-TaskRun run_row(const Query& q) {
+// Runs with their results, newest first; the key (created_s, row id) ends each row.
+constexpr internal::Keyset kTaskRunsKey{"task_runs", "a.created_s, a.id", "ri", true};
+constexpr internal::Keyset kRobotRunsKey{"robot_runs", "a.created_s, a.id", "ri", true};
+
+internal::PagedSql runs_sql(const internal::Keyset& key, std::string_view where) {
+  return internal::paged_sql(
+      key, std::string(internal::kAssignmentColumns) + ", " + internal::kResultColumns,
+      "assignments a LEFT JOIN results r ON r.assignment = a.id", where, 2);
+}
+
+// A run with its result and the result's dropped views (read only when it has some: the
+// stored count is exact, record_result checks it).
+TaskRun run_row(Connection& c, const Query& q) {
   TaskRun run;
   run.assignment = internal::assignment_row(q, 0);
   run.result = internal::result_row(q, 12, run.assignment);
+  if (run.result && run.result->views_dropped > 0) {
+    run.result->dropped = internal::dropped_views(c, q.int64(q.columns() - 1));
+  }
   return run;
 }
 
-// Runs with their results; `where` filters and orders, binding ?1 and LIMIT ?2 OFFSET ?3.
-std::string runs_sql(std::string_view where) {
-  return std::string("SELECT ") + internal::kAssignmentColumns + ", " + internal::kResultColumns +
-         " FROM assignments a LEFT JOIN results r ON r.assignment = a.id WHERE " +
-         std::string(where) + " ORDER BY a.created_s DESC, a.id DESC LIMIT ?2 OFFSET ?3";
-}
-
-// Spatial filter shared by views_in and runs_in: the R*Tree finds the segments whose bounds
-// (32-bit, rounded outwards) meet the box and time range, then each sample of them is tested
-// exactly. The unary + keeps SQLite on the rowid range of the segment rather than on every
-// row of its assignment.
+// Spatial filter of runs_in: the R*Tree finds the segments whose bounds (32-bit, rounded
+// outwards) meet the box and time range, then each sample of them is tested exactly. The
+// unary + keeps SQLite on the rowid range of the segment rather than on every row of its
+// assignment.
 constexpr const char* kSpatialFrom =
-    " FROM progress_rtree t JOIN progress_segments g ON g.id = t.id"
+    "progress_rtree t JOIN progress_segments g ON g.id = t.id"
     " JOIN progress p ON p.id BETWEEN g.first_id AND g.last_id AND +p.assignment = g.assignment"
-    " JOIN assignments a ON a.id = g.assignment"
-    " WHERE t.max_x >= ?1 AND t.min_x <= ?4 AND t.max_y >= ?2 AND t.min_y <= ?5"
+    " JOIN assignments a ON a.id = g.assignment";
+constexpr const char* kSpatialWhere =
+    "t.max_x >= ?1 AND t.min_x <= ?4 AND t.max_y >= ?2 AND t.min_y <= ?5"
     " AND t.max_z >= ?3 AND t.min_z <= ?6 AND t.max_t >= ?7 AND t.min_t <= ?8"
     " AND p.x BETWEEN ?1 AND ?4 AND p.y BETWEEN ?2 AND ?5 AND p.z BETWEEN ?3 AND ?6"
     " AND p.stamp_s BETWEEN ?7 AND ?8"
     " AND (?9 IS NULL OR (p.x - ?10) * (p.x - ?10) + (p.y - ?11) * (p.y - ?11)"
     " + (p.z - ?12) * (p.z - ?12) <= ?9 * ?9)";
 
-// Reads the dropped views of each run with a result (a second query per run of the page).
-PageOf<TaskRun> with_dropped_views(Connection& c, PageOf<TaskRun> runs) {
-  for (auto& run : runs.items) {
-    if (run.result) run.result->dropped = internal::dropped_views(c, run.result->assignment_id);
-  }
-  return runs;
-}
+// The exact test of a sample of a segment (parameters as kSpatialWhere, the segment's
+// first and last row and assignment ?13 ?14 ?15).
+constexpr const char* kSegmentWhere =
+    "a.id = ?15 AND p.id BETWEEN ?13 AND ?14 AND +p.assignment = a.id"
+    " AND p.x BETWEEN ?1 AND ?4 AND p.y BETWEEN ?2 AND ?5 AND p.z BETWEEN ?3 AND ?6"
+    " AND p.stamp_s BETWEEN ?7 AND ?8"
+    " AND (?9 IS NULL OR (p.x - ?10) * (p.x - ?10) + (p.y - ?11) * (p.y - ?11)"
+    " + (p.z - ?12) * (p.z - ?12) <= ?9 * ?9)";
 
-void bind_spatial(Query& q, const SpatialQuery& s) {
+// Binds the bounding box and time range to ?1..?8, from `from_s` when that is later.
+void bind_bounds(Query& q, const SpatialQuery& s, double from_s) {
   const Box& b = s.bounds();
-  const core::Vec3 c = 0.5 * (b.min + b.max);
   q.bind(1, b.min.x()).bind(2, b.min.y()).bind(3, b.min.z());
   q.bind(4, b.max.x()).bind(5, b.max.y()).bind(6, b.max.z());
-  q.bind(7, s.from_s()).bind(8, s.to_s()).bind(9, s.radius());
-  q.bind(10, c.x()).bind(11, c.y()).bind(12, c.z());
+  q.bind(7, std::max(s.from_s(), from_s)).bind(8, s.to_s());
+}
+
+// Binds the whole region and time range to ?1..?12 (radius and centre from ?9).
+void bind_spatial(Query& q, const SpatialQuery& s) {
+  bind_bounds(q, s, s.from_s());
+  const Box& b = s.bounds();
+  const core::Vec3 c = 0.5 * (b.min + b.max);
+  q.bind(9, s.radius()).bind(10, c.x()).bind(11, c.y()).bind(12, c.z());
 }
 
 }  // namespace
 
 PageOf<TaskRun> SqliteStore::task_runs(std::int64_t task_id, Page page) const {
-  static const std::string sql = runs_sql("a.task_id = ?1");
-  internal::check_page(page);
+  static const auto sql = runs_sql(kTaskRunsKey, "a.task_id = ?1");
+  const auto cursor = internal::check_page(page, kTaskRunsKey);
   return impl_->read([&](Connection& c) {
-    Query q(c.prepare(sql.c_str()));
+    Query q(c.prepare(sql.get(cursor)));
     q.bind(1, task_id);
-    internal::bind_page(q, 2, page);
-    return with_dropped_views(c, internal::collect<TaskRun>(q, page, run_row));
+    internal::bind_page(q, 2, page, cursor);
+    return internal::collect<TaskRun>(q, page, kTaskRunsKey,
+                                      [&](const Query& r) { return run_row(c, r); });
   });
 }
 
 PageOf<DroppedViewHit> SqliteStore::task_dropped_views(std::int64_t task_id, Page page) const {
-  static const std::string sql =
-      "SELECT a.assignment_id, a.robot_id, r.recorded_s, d.plan_index, d.reason, d.detail"
-      " FROM assignments a JOIN results r ON r.assignment = a.id"
-      " JOIN dropped_views d ON d.assignment = a.id WHERE a.task_id = ?"
-      " ORDER BY d.plan_index, r.recorded_s, a.id LIMIT ? OFFSET ?";
-  internal::check_page(page);
+  static constexpr internal::Keyset key{"task_dropped_views",
+                                        "d.plan_index, r.recorded_s, a.id, d.position", "irii"};
+  static const auto sql = internal::paged_sql(
+      key, "a.assignment_id, a.robot_id, r.recorded_s, d.plan_index, d.reason, d.detail",
+      "assignments a JOIN results r ON r.assignment = a.id"
+      " JOIN dropped_views d ON d.assignment = a.id",
+      "a.task_id = ?1", 2);
+  const auto cursor = internal::check_page(page, key);
   return impl_->read([&](Connection& c) {
-    Query q(c.prepare(sql.c_str()));
+    Query q(c.prepare(sql.get(cursor)));
     q.bind(1, task_id);
-    internal::bind_page(q, 2, page);
-    return internal::collect<DroppedViewHit>(q, page, [](const Query& r) {
+    internal::bind_page(q, 2, page, cursor);
+    return internal::collect<DroppedViewHit>(q, page, key, [](const Query& r) {
       return DroppedViewHit{
           r.text(0), r.text(1), r.real(2),
           core::DroppedView{static_cast<std::uint32_t>(r.int64(3)),
@@ -96,78 +120,140 @@ PageOf<DroppedViewHit> SqliteStore::task_dropped_views(std::int64_t task_id, Pag
 
 PageOf<TaskRun> SqliteStore::robot_runs(std::string_view robot_id, bool failures_only,
                                         Page page) const {
-  static const std::string sql =
-      runs_sql("a.robot_id = ?1 AND (?4 = 0 OR a.status BETWEEN " + std::to_string(kFirstFailure) +
-               " AND " + std::to_string(kLastFailure) + ")");
-  internal::check_page(page);
+  static const auto sql =
+      runs_sql(kRobotRunsKey, "a.robot_id = ?1 AND (?6 = 0 OR a.status BETWEEN " +
+                                  std::to_string(kFirstFailure) + " AND " +
+                                  std::to_string(kLastFailure) + ")");
+  const auto cursor = internal::check_page(page, kRobotRunsKey);
   return impl_->read([&](Connection& c) {
-    Query q(c.prepare(sql.c_str()));
-    q.bind(1, robot_id).bind(4, failures_only ? 1 : 0);
-    internal::bind_page(q, 2, page);
-    return with_dropped_views(c, internal::collect<TaskRun>(q, page, run_row));
+    Query q(c.prepare(sql.get(cursor)));
+    q.bind(1, robot_id).bind(6, failures_only ? 1 : 0);
+    internal::bind_page(q, 2, page, cursor);
+    return internal::collect<TaskRun>(q, page, kRobotRunsKey,
+                                      [&](const Query& r) { return run_row(c, r); });
   });
 }
 
 PageOf<core::ProgressSample> SqliteStore::task_series(std::int64_t task_id, double from_s,
                                                       double to_s, Page page) const {
-  static const std::string sql =
-      std::string("SELECT ") + internal::kProgressColumns +
-      " FROM progress p JOIN assignments a ON a.id = p.assignment"
-      " WHERE p.task_id = ? AND p.stamp_s BETWEEN ? AND ? ORDER BY p.stamp_s, p.id"
-      " LIMIT ? OFFSET ?";
+  static constexpr internal::Keyset key{"task_series", "p.stamp_s, p.id", "ri"};
+  static const auto sql = internal::paged_sql(
+      key, internal::kProgressColumns, "progress p JOIN assignments a ON a.id = p.assignment",
+      "p.task_id = ?1 AND p.stamp_s BETWEEN ?2 AND ?3", 4);
   internal::check_times(from_s, to_s, "task_series");
-  internal::check_page(page);
+  const auto cursor = internal::check_page(page, key);
   return impl_->read([&](Connection& c) {
-    Query q(c.prepare(sql.c_str()));
+    Query q(c.prepare(sql.get(cursor)));
     q.bind(1, task_id).bind(2, from_s).bind(3, to_s);
-    internal::bind_page(q, 4, page);
+    internal::bind_page(q, 4, page, cursor);
     return internal::collect<core::ProgressSample>(
-        q, page, [](const Query& r) { return internal::progress_row(r, 0); });
+        q, page, key, [](const Query& r) { return internal::progress_row(r, 0); });
   });
 }
 
 PageOf<core::ProgressSample> SqliteStore::assignment_progress(std::string_view assignment_id,
                                                               Page page) const {
-  static const std::string sql = std::string("SELECT ") + internal::kProgressColumns +
-                                 " FROM assignments a JOIN progress p ON p.assignment = a.id"
-                                 " WHERE a.assignment_id = ? ORDER BY p.seq LIMIT ? OFFSET ?";
-  internal::check_page(page);
+  static constexpr internal::Keyset key{"assignment_progress", "p.seq", "i"};
+  static const auto sql = internal::paged_sql(
+      key, internal::kProgressColumns, "assignments a JOIN progress p ON p.assignment = a.id",
+      "a.assignment_id = ?1", 2);
+  const auto cursor = internal::check_page(page, key);
   return impl_->read([&](Connection& c) {
-    Query q(c.prepare(sql.c_str()));
+    Query q(c.prepare(sql.get(cursor)));
     q.bind(1, assignment_id);
-    internal::bind_page(q, 2, page);
+    internal::bind_page(q, 2, page, cursor);
     return internal::collect<core::ProgressSample>(
-        q, page, [](const Query& r) { return internal::progress_row(r, 0); });
+        q, page, key, [](const Query& r) { return internal::progress_row(r, 0); });
   });
 }
 
 PageOf<ViewHit> SqliteStore::views_in(const SpatialQuery& query, Page page) const {
-  static const std::string sql = std::string("SELECT a.mission_id, a.task_id, ") +
-                                 internal::kProgressColumns + kSpatialFrom +
-                                 " ORDER BY p.stamp_s, p.id LIMIT ?13 OFFSET ?14";
-  internal::check_page(page);
+  // By time: the segments meeting the region in the order of their earliest time (R*Tree
+  // bounds are rounded outwards: never later than their samples), each sample of them tested
+  // exactly, until the page is full and the next segment starts after its last item - a few
+  // segments per page rather than every match of the whole history sorted.
+  static constexpr internal::Keyset key{"views_in", "p.stamp_s, p.id", "ri"};
+  static const std::string segments_sql =
+      "SELECT g.first_id, g.last_id, g.assignment, t.min_t FROM progress_rtree t"
+      " JOIN progress_segments g ON g.id = t.id"
+      " WHERE t.max_x >= ?1 AND t.min_x <= ?4 AND t.max_y >= ?2 AND t.min_y <= ?5"
+      " AND t.max_z >= ?3 AND t.min_z <= ?6 AND t.max_t >= ?7 AND t.min_t <= ?8"
+      " ORDER BY t.min_t, g.id";
+  static const std::string samples_sql = std::string("SELECT a.mission_id, a.task_id, ") +
+                                         internal::kProgressColumns +
+                                         ", p.stamp_s, p.id FROM assignments a JOIN progress p"
+                                         " WHERE " +
+                                         kSegmentWhere;
+  static const std::string samples_after_sql = samples_sql + " AND (p.stamp_s, p.id) > (?16, ?17)";
+  const auto cursor = internal::check_page(page, key);
+  const double after_s = cursor.empty() ? query.from_s() : std::get<double>(cursor.values[0]);
+  const std::size_t wanted = page.offset + page.limit + 1;  // to learn whether more follow
+  struct Found {
+    double stamp_s;
+    std::int64_t id;
+    ViewHit hit;
+  };
   return impl_->read([&](Connection& c) {
-    Query q(c.prepare(sql.c_str()));
-    bind_spatial(q, query);
-    internal::bind_page(q, 13, page);
-    return internal::collect<ViewHit>(q, page, [](const Query& r) {
-      return ViewHit{r.int64(0), r.int64(1), internal::progress_row(r, 2)};
+    struct Segment {
+      std::int64_t first, last, assignment;
+      double min_t;
+    };
+    std::vector<Segment> segments;
+    {
+      Query q(c.prepare(segments_sql.c_str()));
+      bind_bounds(q, query, after_s);
+      while (q.step()) segments.push_back({q.int64(0), q.int64(1), q.int64(2), q.real(3)});
+    }
+    std::vector<Found> found;
+    std::priority_queue<std::pair<double, std::int64_t>> kept;  // the `wanted` smallest keys
+    for (const Segment& g : segments) {
+      if (kept.size() == wanted && g.min_t > kept.top().first) break;
+      Query q(c.prepare(cursor.empty() ? samples_sql.c_str() : samples_after_sql.c_str()));
+      bind_spatial(q, query);
+      q.bind(13, g.first).bind(14, g.last).bind(15, g.assignment);
+      if (!cursor.empty()) {
+        q.bind(16, std::get<double>(cursor.values[0]));
+        q.bind(17, std::get<std::int64_t>(cursor.values[1]));
+      }
+      while (q.step()) {
+        const std::int64_t id = q.int64(q.columns() - 1);
+        found.push_back({q.real(q.columns() - 2), id,
+                         ViewHit{q.int64(0), q.int64(1), internal::progress_row(q, 2)}});
+        kept.emplace(found.back().stamp_s, id);
+        if (kept.size() > wanted) kept.pop();
+      }
+    }
+    std::sort(found.begin(), found.end(), [](const Found& a, const Found& b) {
+      return std::tie(a.stamp_s, a.id) < std::tie(b.stamp_s, b.id);
     });
+    PageOf<ViewHit> out;
+    for (std::size_t k = page.offset; k < found.size() && out.items.size() < page.limit; ++k) {
+      out.items.push_back(std::move(found[k].hit));
+    }
+    if (found.size() > page.offset + page.limit) {
+      const Found& last = found[page.offset + page.limit - 1];
+      out.more = true;
+      out.next = internal::encode_cursor(key, {last.stamp_s, last.id});
+    }
+    return out;
   });
 }
 
 PageOf<RunHit> SqliteStore::runs_in(const SpatialQuery& query, Page page) const {
-  static const std::string sql =
-      std::string(
-          "SELECT a.mission_id, a.task_id, a.assignment_id, a.robot_id, count(*), "
-          "min(p.stamp_s) AS first_s, max(p.stamp_s)") +
-      kSpatialFrom + " GROUP BY a.id ORDER BY first_s, a.id LIMIT ?13 OFFSET ?14";
-  internal::check_page(page);
+  // Aggregated by run (every matching sample counts), ordered by first match then row id:
+  // the page after a cursor keeps the runs whose (first match, row id) comes after it.
+  static constexpr internal::Keyset key{"runs_in", "min(p.stamp_s), a.id", "ri"};
+  static const auto sql = internal::paged_sql(
+      key,
+      "a.mission_id, a.task_id, a.assignment_id, a.robot_id, count(*), min(p.stamp_s), "
+      "max(p.stamp_s)",
+      kSpatialFrom, kSpatialWhere, 13, "a.id");
+  const auto cursor = internal::check_page(page, key);
   return impl_->read([&](Connection& c) {
-    Query q(c.prepare(sql.c_str()));
+    Query q(c.prepare(sql.get(cursor)));
     bind_spatial(q, query);
-    internal::bind_page(q, 13, page);
-    return internal::collect<RunHit>(q, page, [](const Query& r) {
+    internal::bind_page(q, 13, page, cursor);
+    return internal::collect<RunHit>(q, page, key, [](const Query& r) {
       return RunHit{
           r.int64(0), r.int64(1), r.text(2), r.text(3), static_cast<std::size_t>(r.int64(4)),
           r.real(5),  r.real(6)};

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "adit/storage/sqlite_store.hpp"
+#include "keyset.hpp"
 #include "sqlite.hpp"
 
 #include <atomic>
@@ -78,26 +79,6 @@ void require_text(std::string_view value, std::string_view field);
 /// Throws std::invalid_argument naming `what` when a time bound is NaN or from_s > to_s.
 void check_times(double from_s, double to_s, std::string_view what);
 
-/// Throws std::invalid_argument unless the page limit is in 1..Page::kMaxLimit.
-void check_page(const Page& page);
-
-/// Binds LIMIT (page.limit + 1, to learn whether more follow) and OFFSET at `index`, +1.
-void bind_page(Query& q, int index, const Page& page);
-
-/// Steps `q` to the end of the page, converting each row with `row(q)`.
-template <typename T, typename Row>
-PageOf<T> collect(Query& q, const Page& page, Row&& row) {
-  PageOf<T> out;
-  while (q.step()) {
-    if (out.items.size() == page.limit) {
-      out.more = true;
-      break;
-    }
-    out.items.push_back(row(q));
-  }
-  return out;
-}
-
 /// A failure result with a reason.
 template <typename T = std::monostate>
 Result<T> refuse(Outcome outcome, std::string reason) {
@@ -156,9 +137,9 @@ inline constexpr const char* kResultColumns =
 [[nodiscard]] std::optional<core::TaskResult> result_row(const Query& q, int first,
                                                          const AssignmentRecord& a);
 
-/// The dropped views of the result of `assignment_id`, in the order dropped.
+/// The dropped views of the result of an assignment (its row id), in the order dropped.
 [[nodiscard]] std::vector<core::DroppedView> dropped_views(Connection& c,
-                                                           std::string_view assignment_id);
+                                                           std::int64_t assignment_row);
 
 }  // namespace internal
 }  // namespace adit::storage

@@ -192,22 +192,22 @@ std::optional<MissionRecord> SqliteStore::mission(std::int64_t id) const {
 }
 
 PageOf<MissionRecord> SqliteStore::missions(const MissionQuery& query, Page page) const {
-  static const std::string sql =
-      std::string("SELECT ") + kMissionColumns +
-      " FROM missions WHERE created_s BETWEEN ?1 AND ?2 AND (?3 IS NULL OR status = ?3) "
-      "ORDER BY created_s, id LIMIT ?4 OFFSET ?5";
+  static constexpr internal::Keyset key{"missions", "created_s, id", "ri"};
+  static const auto sql =
+      internal::paged_sql(key, kMissionColumns, "missions",
+                          "created_s BETWEEN ?1 AND ?2 AND (?3 IS NULL OR status = ?3)", 4);
   internal::check_times(query.from_s, query.to_s, "MissionQuery");
-  internal::check_page(page);
+  const auto cursor = internal::check_page(page, key);
   return impl_->read([&](Connection& c) {
-    Query q(c.prepare(sql.c_str()));
+    Query q(c.prepare(sql.get(cursor)));
     q.bind(1, query.from_s).bind(2, query.to_s);
     if (query.status) {
       q.bind(3, static_cast<int>(*query.status));
     } else {
       q.bind(3, std::nullopt);
     }
-    internal::bind_page(q, 4, page);
-    return internal::collect<MissionRecord>(q, page,
+    internal::bind_page(q, 4, page, cursor);
+    return internal::collect<MissionRecord>(q, page, key,
                                             [&](const Query& r) { return mission_row(c, r); });
   });
 }
@@ -316,32 +316,32 @@ std::optional<AssignmentRecord> SqliteStore::assignment(std::string_view assignm
 }
 
 PageOf<AssignmentRecord> SqliteStore::open_assignments(Page page) const {
-  static const std::string sql = std::string("SELECT ") + internal::kAssignmentColumns +
-                                 " FROM assignments a WHERE a.status IN (?1, ?2) "
-                                 "ORDER BY a.id LIMIT ?3 OFFSET ?4";
-  internal::check_page(page);
+  static constexpr internal::Keyset key{"open_assignments", "a.id", "i"};
+  static const auto sql = internal::paged_sql(key, internal::kAssignmentColumns, "assignments a",
+                                              "a.status IN (?1, ?2)", 3);
+  const auto cursor = internal::check_page(page, key);
   return impl_->read([&](Connection& c) {
-    Query q(c.prepare(sql.c_str()));
+    Query q(c.prepare(sql.get(cursor)));
     q.bind(1, static_cast<int>(AssignmentStatus::kPending));
     q.bind(2, static_cast<int>(AssignmentStatus::kActive));
-    internal::bind_page(q, 3, page);
+    internal::bind_page(q, 3, page, cursor);
     return internal::collect<AssignmentRecord>(
-        q, page, [](const Query& r) { return internal::assignment_row(r, 0); });
+        q, page, key, [](const Query& r) { return internal::assignment_row(r, 0); });
   });
 }
 
 PageOf<AssignmentRecord> SqliteStore::mission_assignments(std::int64_t mission_id,
                                                           Page page) const {
-  static const std::string sql = std::string("SELECT ") + internal::kAssignmentColumns +
-                                 " FROM assignments a WHERE a.mission_id = ? "
-                                 "ORDER BY a.rank, a.id LIMIT ? OFFSET ?";
-  internal::check_page(page);
+  static constexpr internal::Keyset key{"mission_assignments", "a.rank, a.id", "ii"};
+  static const auto sql = internal::paged_sql(key, internal::kAssignmentColumns, "assignments a",
+                                              "a.mission_id = ?1", 2);
+  const auto cursor = internal::check_page(page, key);
   return impl_->read([&](Connection& c) {
-    Query q(c.prepare(sql.c_str()));
+    Query q(c.prepare(sql.get(cursor)));
     q.bind(1, mission_id);
-    internal::bind_page(q, 2, page);
+    internal::bind_page(q, 2, page, cursor);
     return internal::collect<AssignmentRecord>(
-        q, page, [](const Query& r) { return internal::assignment_row(r, 0); });
+        q, page, key, [](const Query& r) { return internal::assignment_row(r, 0); });
   });
 }
 

@@ -116,15 +116,15 @@ std::optional<ScheduleRecord> SqliteStore::schedule(std::int64_t id) const {
 }
 
 PageOf<ScheduleRecord> SqliteStore::schedules(Page page, bool include_deleted) const {
-  static const std::string sql =
-      std::string("SELECT ") + kScheduleColumns +
-      " FROM schedules WHERE ?1 OR deleted_s IS NULL ORDER BY id LIMIT ?2 OFFSET ?3";
-  internal::check_page(page);
+  static constexpr internal::Keyset key{"schedules", "id", "i"};
+  static const auto sql =
+      internal::paged_sql(key, kScheduleColumns, "schedules", "?1 OR deleted_s IS NULL", 2);
+  const auto cursor = internal::check_page(page, key);
   return impl_->read([&](Connection& c) {
-    Query q(c.prepare(sql.c_str()));
+    Query q(c.prepare(sql.get(cursor)));
     q.bind(1, include_deleted ? 1 : 0);
-    internal::bind_page(q, 2, page);
-    return internal::collect<ScheduleRecord>(q, page,
+    internal::bind_page(q, 2, page, cursor);
+    return internal::collect<ScheduleRecord>(q, page, key,
                                              [&](const Query& r) { return schedule_row(c, r); });
   });
 }

@@ -1,5 +1,5 @@
 adit_add_test(test_storage OWN_MAIN
-  SOURCES main.cpp store_contract_test.cpp migration_test.cpp corruption_test.cpp crash_test.cpp
+  SOURCES main.cpp store_contract_test.cpp keyset_test.cpp migration_test.cpp corruption_test.cpp crash_test.cpp
   LIBS adit::storage SQLite::SQLite3)
 # The durability test opens internal::Connection directly (storage/src/sqlite.hpp).
 target_include_directories(test_storage PRIVATE ${PROJECT_SOURCE_DIR}/storage/src)

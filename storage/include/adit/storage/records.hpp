@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -40,18 +41,29 @@ struct Result {
   [[nodiscard]] bool ok() const { return outcome == Outcome::kOk; }
 };
 
-/// One page of a list: `limit` items after skipping `offset` (every list has a stable order).
+/// One page of a list (every list has a stable order): `limit` items after the cursor
+/// `after` (keyset paging: the `next` of the page before), or after skipping `offset` items.
 struct Page {
   static constexpr std::size_t kMaxLimit = 10000;
-  std::size_t offset{0};
+  Page() = default;
+  /// `limit` items after skipping `skip`, or (with a non-empty `cursor`, `skip` 0) after it.
+  Page(std::size_t skip, std::size_t max_items, std::string cursor = {})
+      : offset(skip), limit(max_items), after(std::move(cursor)) {}
+  std::size_t offset{0};   ///< items to skip; must be 0 with a cursor, else std::invalid_argument
   std::size_t limit{100};  ///< 1..kMaxLimit, else std::invalid_argument
+  /// Cursor: the `next` of the page before, from the same query; empty: from the start. A
+  /// text the store did not make for that query throws std::invalid_argument.
+  std::string after;
 };
 
-/// Items of one page and whether more follow.
+/// Items of one page, whether more follow, and the cursor to the next page.
 template <typename T>
 struct PageOf {
   std::vector<T> items;
   bool more{false};  ///< true when a later page holds further items
+  /// When `more`: the cursor after the last item (pass it as Page::after); empty otherwise.
+  /// Printable, URL-safe ([A-Za-z0-9_.~-]); opaque to callers.
+  std::string next;
 };
 
 // ---- maps -------------------------------------------------------------------------------
