@@ -270,8 +270,24 @@ CREATE TABLE schedule_tasks (
 ) WITHOUT ROWID;
 )sql";
 
+// v5: the spatial index of progress holds each segment's assignment and row range itself
+// (R*Tree auxiliary columns), so a spatial query reads them with the bounds, without a
+// lookup per segment: progress_segments and the R*Tree become one table, progress_index.
+// The bounds move over as stored (already 32-bit, rounded outwards).
+constexpr const char* kMigration5 = R"sql(
+CREATE VIRTUAL TABLE progress_index USING rtree(id, min_x, max_x, min_y, max_y, min_z, max_z,
+                                                min_t, max_t, +assignment, +first_id,
+                                                +last_id);
+INSERT INTO progress_index
+  SELECT t.id, t.min_x, t.max_x, t.min_y, t.max_y, t.min_z, t.max_z, t.min_t, t.max_t,
+         g.assignment, g.first_id, g.last_id
+  FROM progress_rtree t JOIN progress_segments g ON g.id = t.id;
+DROP TABLE progress_rtree;
+DROP TABLE progress_segments;
+)sql";
+
 constexpr std::array<const char*, SqliteStore::kSchemaVersion> kMigrations{
-    kMigration1, kMigration2, kMigration3, kMigration4};
+    kMigration1, kMigration2, kMigration3, kMigration4, kMigration5};
 
 [[noreturn]] void refuse(StorageErrorKind kind, const std::string& why) {
   throw StorageError(kind, why);

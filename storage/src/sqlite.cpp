@@ -176,7 +176,14 @@ Connection::Connection(const std::filesystem::path& path, bool read_only, int bu
     }
     exec("PRAGMA foreign_keys=ON");
     exec("PRAGMA synchronous=FULL");
-    exec("PRAGMA cache_size=-65536");  // KiB: hot index pages stay in memory
+    if (read_only) {
+      // Queries read the file through one shared mapping (no copy into each connection's
+      // cache): many readers cost no more memory than one.
+      exec("PRAGMA mmap_size=" + std::to_string(kReaderMmapBytes));
+      exec("PRAGMA cache_size=-8192");  // KiB
+    } else {
+      exec("PRAGMA cache_size=-65536");  // KiB: hot index pages stay in memory
+    }
   } catch (...) {
     sqlite3_close(db_);
     throw;
@@ -217,8 +224,8 @@ std::int64_t Connection::last_insert_id() const { return sqlite3_last_insert_row
 
 int Connection::changes() const { return sqlite3_changes(db_); }
 
-Transaction::Transaction(Connection& connection) : connection_(connection) {
-  connection_.exec("BEGIN IMMEDIATE");
+Transaction::Transaction(Connection& connection, Mode mode) : connection_(connection) {
+  connection_.exec(mode == Mode::kWrite ? "BEGIN IMMEDIATE" : "BEGIN");
 }
 
 Transaction::~Transaction() {

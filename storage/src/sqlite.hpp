@@ -111,10 +111,16 @@ class Connection {
   std::map<const char*, std::unique_ptr<Statement>> statements_;
 };
 
-/// A write transaction: BEGIN IMMEDIATE on construction, ROLLBACK unless commit() ran.
+/// Bytes of the database file a read-only connection maps into memory (PRAGMA mmap_size;
+/// SQLite caps it at its compile-time limit, Debian's 2 GiB).
+inline constexpr std::int64_t kReaderMmapBytes = std::int64_t{1} << 30;
+
+/// A transaction: BEGIN IMMEDIATE (write) or BEGIN (read: one snapshot for every statement
+/// until commit) on construction, ROLLBACK unless commit() ran.
 class Transaction {
  public:
-  explicit Transaction(Connection& connection);
+  enum class Mode { kWrite, kRead };
+  explicit Transaction(Connection& connection, Mode mode = Mode::kWrite);
   ~Transaction();
   Transaction(const Transaction&) = delete;
   Transaction& operator=(const Transaction&) = delete;

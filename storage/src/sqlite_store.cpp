@@ -165,6 +165,31 @@ std::optional<std::string> SqliteStore::Impl::blob_too_large(std::string_view wh
          std::to_string(options.max_blob_bytes) + " bytes (StoreOptions::max_blob_bytes)";
 }
 
+void internal::ReaderPool::add(std::unique_ptr<Connection> connection) {
+  const std::lock_guard lock(mutex_);
+  idle_.push_back(connection.get());
+  all_.push_back(std::move(connection));
+}
+
+internal::ReaderPool::Lease::Lease(ReaderPool& pool) : pool_(pool) {
+  std::unique_lock lock(pool_.mutex_);
+  const std::uint64_t ticket = pool_.next_ticket_++;
+  pool_.freed_.wait(lock, [&] { return ticket == pool_.serving_ && !pool_.idle_.empty(); });
+  ++pool_.serving_;
+  connection_ = pool_.idle_.back();
+  pool_.idle_.pop_back();
+  lock.unlock();
+  pool_.freed_.notify_all();  // the next ticket may find another idle connection
+}
+
+internal::ReaderPool::Lease::~Lease() {
+  {
+    const std::lock_guard lock(pool_.mutex_);
+    pool_.idle_.push_back(connection_);
+  }
+  pool_.freed_.notify_all();
+}
+
 SqliteStore::SqliteStore(StoreOptions options) : impl_(std::make_unique<Impl>()) {
   if (options.path.empty()) throw std::invalid_argument("StoreOptions.path must not be empty");
   if (options.read_connections == 0) {
@@ -191,10 +216,8 @@ SqliteStore::SqliteStore(StoreOptions options) : impl_(std::make_unique<Impl>())
     internal::open_schema(*impl_->writer, !in_memory);
     if (!in_memory) {
       for (std::size_t i = 0; i < impl_->options.read_connections; ++i) {
-        auto reader = std::make_unique<Impl::Reader>();
-        reader->connection =
-            std::make_unique<Connection>(path, true, impl_->options.busy_timeout_ms);
-        impl_->readers.push_back(std::move(reader));
+        impl_->readers.add(
+            std::make_unique<Connection>(path, true, impl_->options.busy_timeout_ms));
       }
     }
   } catch (const StorageError& e) {

@@ -1,5 +1,6 @@
 #include "adit/storage/sqlite_store.hpp"
 
+#include "schema.hpp"
 #include "store_impl.hpp"
 
 #include <algorithm>
@@ -46,9 +47,9 @@ TaskRun run_row(Connection& c, const Query& q) {
 // unary + keeps SQLite on the rowid range of the segment rather than on every row of its
 // assignment.
 constexpr const char* kSpatialFrom =
-    "progress_rtree t JOIN progress_segments g ON g.id = t.id"
-    " JOIN progress p ON p.id BETWEEN g.first_id AND g.last_id AND +p.assignment = g.assignment"
-    " JOIN assignments a ON a.id = g.assignment";
+    "progress_index t"
+    " JOIN progress p ON p.id BETWEEN t.first_id AND t.last_id AND +p.assignment = t.assignment"
+    " JOIN assignments a ON a.id = t.assignment";
 constexpr const char* kSpatialWhere =
     "t.max_x >= ?1 AND t.min_x <= ?4 AND t.max_y >= ?2 AND t.min_y <= ?5"
     " AND t.max_z >= ?3 AND t.min_z <= ?6 AND t.max_t >= ?7 AND t.min_t <= ?8"
@@ -174,11 +175,10 @@ PageOf<ViewHit> SqliteStore::views_in(const SpatialQuery& query, Page page) cons
   // segments per page rather than every match of the whole history sorted.
   static constexpr internal::Keyset key{"views_in", "p.stamp_s, p.id", "ri"};
   static const std::string segments_sql =
-      "SELECT g.first_id, g.last_id, g.assignment, t.min_t FROM progress_rtree t"
-      " JOIN progress_segments g ON g.id = t.id"
-      " WHERE t.max_x >= ?1 AND t.min_x <= ?4 AND t.max_y >= ?2 AND t.min_y <= ?5"
+      "SELECT t.first_id, t.last_id, t.assignment, t.min_t FROM progress_index t WHERE t.max_x >= "
+      "?1 AND t.min_x <= ?4 AND t.max_y >= ?2 AND t.min_y <= ?5"
       " AND t.max_z >= ?3 AND t.min_z <= ?6 AND t.max_t >= ?7 AND t.min_t <= ?8"
-      " ORDER BY t.min_t, g.id";
+      " ORDER BY t.min_t, t.id";
   static const std::string samples_sql = std::string("SELECT a.mission_id, a.task_id, ") +
                                          internal::kProgressColumns +
                                          ", p.stamp_s, p.id FROM assignments a JOIN progress p"
@@ -205,6 +205,7 @@ PageOf<ViewHit> SqliteStore::views_in(const SpatialQuery& query, Page page) cons
       while (q.step()) segments.push_back({q.int64(0), q.int64(1), q.int64(2), q.real(3)});
     }
     std::vector<Found> found;
+    found.reserve(wanted + internal::kSegmentRows);
     std::priority_queue<std::pair<double, std::int64_t>> kept;  // the `wanted` smallest keys
     for (const Segment& g : segments) {
       if (kept.size() == wanted && g.min_t > kept.top().first) break;
@@ -223,15 +224,19 @@ PageOf<ViewHit> SqliteStore::views_in(const SpatialQuery& query, Page page) cons
         if (kept.size() > wanted) kept.pop();
       }
     }
-    std::sort(found.begin(), found.end(), [](const Found& a, const Found& b) {
-      return std::tie(a.stamp_s, a.id) < std::tie(b.stamp_s, b.id);
+    // Sorted by key through their indices (moving the samples themselves costs more).
+    std::vector<std::size_t> order(found.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return std::tie(found[a].stamp_s, found[a].id) < std::tie(found[b].stamp_s, found[b].id);
     });
     PageOf<ViewHit> out;
+    out.items.reserve(std::min(page.limit, found.size()));
     for (std::size_t k = page.offset; k < found.size() && out.items.size() < page.limit; ++k) {
-      out.items.push_back(std::move(found[k].hit));
+      out.items.push_back(std::move(found[order[k]].hit));
     }
     if (found.size() > page.offset + page.limit) {
-      const Found& last = found[page.offset + page.limit - 1];
+      const Found& last = found[order[page.offset + page.limit - 1]];
       out.more = true;
       out.next = internal::encode_cursor(key, {last.stamp_s, last.id});
     }

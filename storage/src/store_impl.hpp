@@ -4,8 +4,9 @@
 #include "keyset.hpp"
 #include "sqlite.hpp"
 
-#include <atomic>
+#include <condition_variable>
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -15,18 +16,47 @@
 
 namespace adit::storage {
 
-/// State behind SqliteStore: the writer connection, the read pool, options and clock.
-struct SqliteStore::Impl {
-  struct Reader {
-    std::mutex mutex;
-    std::unique_ptr<internal::Connection> connection;
+namespace internal {
+
+/// Read-only connections handed out first come, first served: a query waits its turn while
+/// all are busy (never overtaken by later ones, so no query starves under load).
+class ReaderPool {
+ public:
+  /// Takes ownership of the connections.
+  void add(std::unique_ptr<internal::Connection> connection);
+  [[nodiscard]] bool empty() const { return all_.empty(); }
+
+  /// A connection held for the lifetime of the lease.
+  class Lease {
+   public:
+    explicit Lease(ReaderPool& pool);
+    ~Lease();
+    Lease(const Lease&) = delete;
+    Lease& operator=(const Lease&) = delete;
+    [[nodiscard]] internal::Connection& connection() const { return *connection_; }
+
+   private:
+    ReaderPool& pool_;
+    internal::Connection* connection_;
   };
 
+ private:
+  std::vector<std::unique_ptr<internal::Connection>> all_;
+  std::mutex mutex_;
+  std::condition_variable freed_;
+  std::vector<internal::Connection*> idle_;
+  std::uint64_t next_ticket_{0};  // taken by each caller in arrival order
+  std::uint64_t serving_{0};      // the ticket whose turn it is
+};
+
+}  // namespace internal
+
+/// State behind SqliteStore: the writer connection, the read pool, options and clock.
+struct SqliteStore::Impl {
   StoreOptions options;
   std::mutex write_mutex;
   std::unique_ptr<internal::Connection> writer;
-  std::vector<std::unique_ptr<Reader>> readers;  // empty for ":memory:"
-  mutable std::atomic<std::size_t> next_reader{0};
+  internal::ReaderPool readers;  // empty for ":memory:"
 
   /// Now on the configured clock, s.
   [[nodiscard]] double now() const;
@@ -45,22 +75,24 @@ struct SqliteStore::Impl {
     return result;
   }
 
-  /// Runs `f(connection)` on a free read connection (or the writer for ":memory:").
+  /// Runs `f(connection)` in one read transaction (every statement of it sees the same
+  /// committed state) on a read connection, in turn, or on the writer for ":memory:".
   template <typename F>
   auto read(F&& f) {
     if (readers.empty()) {
       const std::lock_guard lock(write_mutex);
-      return f(*writer);
+      return read_on(*writer, f);
     }
-    const std::size_t start = next_reader.fetch_add(1) % readers.size();
-    for (std::size_t i = 0; i < readers.size(); ++i) {
-      Reader& r = *readers[(start + i) % readers.size()];
-      std::unique_lock lock(r.mutex, std::try_to_lock);
-      if (lock.owns_lock()) return f(*r.connection);
-    }
-    Reader& r = *readers[start];
-    const std::lock_guard lock(r.mutex);
-    return f(*r.connection);
+    const internal::ReaderPool::Lease lease(readers);
+    return read_on(lease.connection(), f);
+  }
+
+  template <typename F>
+  static auto read_on(internal::Connection& c, F& f) {
+    internal::Transaction tx(c, internal::Transaction::Mode::kRead);
+    auto result = f(c);
+    tx.commit();
+    return result;
   }
 
   /// Appends an audit event inside the current write transaction; returns its id.

@@ -93,15 +93,10 @@ struct Segment {
   }
 
   void store(Connection& c, std::int64_t assignment) const {
-    Query(
-        c.prepare("INSERT INTO progress_segments (assignment, first_id, last_id) VALUES (?, ?, ?)"))
-        .bind(1, assignment)
-        .bind(2, first_id)
-        .bind(3, last_id)
-        .run();
-    Query q(c.prepare("INSERT INTO progress_rtree VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)"));
-    q.bind(1, c.last_insert_id()).bind(2, lo.x()).bind(3, hi.x()).bind(4, lo.y());
-    q.bind(5, hi.y()).bind(6, lo.z()).bind(7, hi.z()).bind(8, t_lo).bind(9, t_hi).run();
+    Query q(c.prepare("INSERT INTO progress_index VALUES (NULL, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+    q.bind(1, lo.x()).bind(2, hi.x()).bind(3, lo.y()).bind(4, hi.y()).bind(5, lo.z());
+    q.bind(6, hi.z()).bind(7, t_lo).bind(8, t_hi).bind(9, assignment).bind(10, first_id);
+    q.bind(11, last_id).run();
   }
 };
 

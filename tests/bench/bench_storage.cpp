@@ -1,7 +1,9 @@
 // Storage benchmarks: progress ingest (batched vs one row per transaction) and history
-// queries on a database of 1,000 missions x 20 tasks with 2 million progress rows.
+// queries on a database of 1,000 missions x 20 tasks with 2 million progress rows, from one
+// thread and from 20 concurrent clients (p50/p99 latency).
 //
 //   build/tests/bench/bench_storage --benchmark_min_time=0.5
+//   build/tests/bench/bench_storage --benchmark_filter='TaskRuns|ViewsNearPoint'
 
 #include "adit/storage/sqlite_store.hpp"
 #include "storage_fixture.hpp"
@@ -16,6 +18,7 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace adit::storage {
@@ -186,6 +189,78 @@ void BM_ViewsNearPoint(benchmark::State& state) {
   });
 }
 BENCHMARK(BM_ViewsNearPoint)->UseRealTime();
+
+// ---- concurrent readers ------------------------------------------------------------------
+
+constexpr int kQueriesPerClient = 50;  // per client and iteration
+
+// `clients` threads at once (range(0)), each its own seeded stream of `query(db, rng)` back to
+// back, as many API clients: p50/p99 latency over every query of every client, ms, and the
+// queries per second they got through together.
+template <typename Query>
+void concurrent(benchmark::State& state, Query&& query) {
+  HistoryDb& db = history();
+  const auto clients = static_cast<int>(state.range(0));
+  std::vector<double> ms;
+  std::size_t rows = 0;
+  double wall_s = 0.0;
+  for (auto _ : state) {
+    std::vector<std::vector<double>> per_client(static_cast<std::size_t>(clients));
+    std::vector<std::size_t> per_client_rows(static_cast<std::size_t>(clients), 0);
+    const auto t0 = Clock::now();
+    std::vector<std::thread> threads;
+    for (int k = 0; k < clients; ++k) {
+      threads.emplace_back([&, k] {
+        std::mt19937 rng(1000 + static_cast<unsigned>(k) +
+                         static_cast<unsigned>(state.iterations()) * 100);
+        auto& out = per_client[static_cast<std::size_t>(k)];
+        for (int i = 0; i < kQueriesPerClient; ++i) {
+          const auto q0 = Clock::now();
+          per_client_rows[static_cast<std::size_t>(k)] += query(db, rng);
+          out.push_back(std::chrono::duration<double, std::milli>(Clock::now() - q0).count());
+        }
+      });
+    }
+    for (auto& t : threads) t.join();
+    wall_s += std::chrono::duration<double>(Clock::now() - t0).count();
+    for (std::size_t k = 0; k < per_client.size(); ++k) {
+      ms.insert(ms.end(), per_client[k].begin(), per_client[k].end());
+      rows += per_client_rows[k];
+    }
+  }
+  std::sort(ms.begin(), ms.end());
+  state.counters["clients"] = clients;
+  state.counters["p50_ms"] = ms[ms.size() / 2];
+  state.counters["p99_ms"] = ms[std::min(ms.size() - 1, ms.size() * 99 / 100)];
+  state.counters["queries_per_s"] = static_cast<double>(ms.size()) / wall_s;
+  state.counters["rows"] = static_cast<double>(rows) / static_cast<double>(ms.size());
+}
+
+// One page (limit 100, the API's default) of the runs of a random task, newest first.
+void BM_ConcurrentTaskRuns(benchmark::State& state) {
+  concurrent(state, [](HistoryDb& db, std::mt19937& rng) {
+    const auto task = db.tasks[std::uniform_int_distribution<std::size_t>(0, kTasks - 1)(rng)];
+    return db.store->task_runs(task, {0, 100}).items.size();
+  });
+}
+BENCHMARK(BM_ConcurrentTaskRuns)->Arg(1)->Arg(20)->Iterations(3)->UseRealTime();
+
+// One page (limit range(1)) of the samples within 2 m of a random point on the inspected
+// line over the whole history, by time.
+void BM_ConcurrentViewsNearPoint(benchmark::State& state) {
+  const auto limit = static_cast<std::size_t>(state.range(1));
+  concurrent(state, [limit](HistoryDb& db, std::mt19937& rng) {
+    const double x = std::uniform_real_distribution<double>(0, 10.0 * kTasks)(rng);
+    return db.store->views_in(SpatialQuery::near({x, 3, 1}, 2.0, 0, 1e18), {0, limit}).items.size();
+  });
+}
+BENCHMARK(BM_ConcurrentViewsNearPoint)
+    ->Args({1, 100})
+    ->Args({20, 100})
+    ->Args({1, 1000})
+    ->Args({20, 1000})
+    ->Iterations(3)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace adit::storage

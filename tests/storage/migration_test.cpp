@@ -207,6 +207,73 @@ TEST(Migration, FromV3KeepsEveryRecordWithViewPlansAsGroundAndAddsRobotStateAndS
   EXPECT_EQ(test::schema_of(path), test::schema_of(fresh));
 }
 
+TEST(Migration, FromV4KeepsEveryRecordAndMovesTheSpatialIndexIntoOneTable) {
+  adit::test::TempDir dir;
+  const auto path = dir / "v4.db";
+  test::exec_sql(path, test::read_text(kFixtures / "v4.sql"));
+  ASSERT_EQ(test::query_int(path, "PRAGMA user_version"), 4);
+  {
+    SqliteStore s(path);
+    EXPECT_EQ(s.schema_version(), SqliteStore::kSchemaVersion);
+    EXPECT_EQ(s.integrity_check(), "ok");
+    // Both segments moved with their bounds, assignment and row range; the old tables are
+    // gone.
+    EXPECT_EQ(test::query_int(path, "SELECT count(*) FROM progress_index"), 2);
+    EXPECT_EQ(test::query_int(path,
+                              "SELECT count(*) FROM progress_index WHERE id = 1 AND assignment = 1 "
+                              "AND first_id = 1 AND last_id = 3 AND min_t = 110 AND max_t = 112"),
+              1);
+    EXPECT_EQ(test::query_int(path,
+                              "SELECT count(*) FROM sqlite_master WHERE name LIKE "
+                              "'progress_rtree%' OR name = 'progress_segments'"),
+              0);
+    // The spatial queries find the v4 samples (x 1..3 in run a-1, x 4 in run a-2).
+    const auto views = s.views_in(SpatialQuery::in_box({{2.5, 0, 0}, {4.5, 5, 5}}, 0, 1e9), {});
+    ASSERT_EQ(views.items.size(), 2U);
+    EXPECT_EQ(views.items[0].sample.assignment_id, "a-1");
+    EXPECT_EQ(views.items[0].sample.seq, 2U);
+    EXPECT_EQ(views.items[1].sample.assignment_id, "a-2");
+    const auto runs = s.runs_in(SpatialQuery::near({2, 3, 1}, 5, 0, 1e9), {});
+    ASSERT_EQ(runs.items.size(), 2U);
+    EXPECT_EQ(runs.items[0].assignment_id, "a-1");
+    EXPECT_EQ(runs.items[0].samples, 3U);
+    EXPECT_DOUBLE_EQ(runs.items[0].first_s, 110.0);
+    EXPECT_EQ(runs.items[1].samples, 1U);
+    // v4 records are all there: robot state, plans per platform, schedules, results.
+    EXPECT_EQ(s.robot("spot-1")->home->position, core::Vec3(0, 0, 0));
+    EXPECT_DOUBLE_EQ(*s.robot("spot-1")->battery, 0.8);
+    EXPECT_TRUE(s.view_plan(1, 2, core::PlatformKind::kAerial));
+    EXPECT_EQ(s.schedule(1)->schedule.task_ids, std::vector<std::int64_t>{1});
+    const auto task_runs = s.task_runs(1, {});
+    ASSERT_EQ(task_runs.items.size(), 2U);
+    ASSERT_EQ(task_runs.items[1].result->dropped.size(), 1U);
+    // New progress goes into the new index and is found.
+    test::expect_ok(s.create_assignment({"a-3", 1, 1, "spot-1", 1, 2, 1.0}, "server"), "a-3");
+    std::vector<core::ProgressSample> more{test::make_sample("spot-1", "a-3", 1, 0, 300, 50)};
+    EXPECT_EQ(s.append_progress(more).stored, 1U);
+    EXPECT_EQ(s.views_in(SpatialQuery::near({50, 3, 1}, 0.5, 0, 1e9), {}).items.size(), 1U);
+  }
+  const auto fresh = dir / "fresh.db";
+  { SqliteStore s(fresh); }
+  EXPECT_EQ(test::schema_of(path), test::schema_of(fresh));
+}
+
+TEST(Migration, AFailingMigrationFromV4LeavesItAtV4WithItsSpatialIndex) {
+  adit::test::TempDir dir;
+  const auto path = dir / "v4.db";
+  // An object that migration 5 would create already exists.
+  test::exec_sql(path, test::read_text(kFixtures / "v4.sql") + "CREATE TABLE progress_index (x);");
+  try {
+    SqliteStore s(path);
+    ADD_FAILURE() << "migration should have failed";
+  } catch (const StorageError& e) {
+    EXPECT_NE(std::string(e.what()).find("progress_index"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(test::query_int(path, "PRAGMA user_version"), 4);
+  EXPECT_EQ(test::query_int(path, "SELECT count(*) FROM progress_rtree"), 2);
+  EXPECT_EQ(test::query_int(path, "SELECT count(*) FROM progress_segments"), 2);
+}
+
 TEST(Migration, AFailingMigrationFromV3LeavesItAtV3WithItsViewPlans) {
   adit::test::TempDir dir;
   const auto path = dir / "v3.db";
