@@ -173,21 +173,27 @@ void internal::ReaderPool::add(std::unique_ptr<Connection> connection) {
 
 internal::ReaderPool::Lease::Lease(ReaderPool& pool) : pool_(pool) {
   std::unique_lock lock(pool_.mutex_);
-  const std::uint64_t ticket = pool_.next_ticket_++;
-  pool_.freed_.wait(lock, [&] { return ticket == pool_.serving_ && !pool_.idle_.empty(); });
-  ++pool_.serving_;
-  connection_ = pool_.idle_.back();
-  pool_.idle_.pop_back();
-  lock.unlock();
-  pool_.freed_.notify_all();  // the next ticket may find another idle connection
+  if (!pool_.idle_.empty() && pool_.waiters_.empty()) {
+    connection_ = pool_.idle_.back();
+    pool_.idle_.pop_back();
+    return;
+  }
+  Waiter me;
+  pool_.waiters_.push_back(&me);
+  me.handed.wait(lock, [&] { return me.connection != nullptr; });
+  connection_ = me.connection;
 }
 
 internal::ReaderPool::Lease::~Lease() {
-  {
-    const std::lock_guard lock(pool_.mutex_);
+  const std::lock_guard lock(pool_.mutex_);
+  if (pool_.waiters_.empty()) {
     pool_.idle_.push_back(connection_);
+    return;
   }
-  pool_.freed_.notify_all();
+  Waiter* next = pool_.waiters_.front();  // the longest waiting: one wake-up, no stampede
+  pool_.waiters_.pop_front();
+  next->connection = connection_;
+  next->handed.notify_one();
 }
 
 SqliteStore::SqliteStore(StoreOptions options) : impl_(std::make_unique<Impl>()) {

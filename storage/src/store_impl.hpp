@@ -7,6 +7,7 @@
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -23,7 +24,7 @@ namespace internal {
 class ReaderPool {
  public:
   /// Takes ownership of the connections.
-  void add(std::unique_ptr<internal::Connection> connection);
+  void add(std::unique_ptr<Connection> connection);
   [[nodiscard]] bool empty() const { return all_.empty(); }
 
   /// A connection held for the lifetime of the lease.
@@ -33,20 +34,23 @@ class ReaderPool {
     ~Lease();
     Lease(const Lease&) = delete;
     Lease& operator=(const Lease&) = delete;
-    [[nodiscard]] internal::Connection& connection() const { return *connection_; }
+    [[nodiscard]] Connection& connection() const { return *connection_; }
 
    private:
     ReaderPool& pool_;
-    internal::Connection* connection_;
+    Connection* connection_;
   };
 
  private:
-  std::vector<std::unique_ptr<internal::Connection>> all_;
+  // A caller waiting for a connection: handed one directly by the lease that frees it.
+  struct Waiter {
+    std::condition_variable handed;
+    Connection* connection{nullptr};
+  };
+  std::vector<std::unique_ptr<Connection>> all_;
   std::mutex mutex_;
-  std::condition_variable freed_;
-  std::vector<internal::Connection*> idle_;
-  std::uint64_t next_ticket_{0};  // taken by each caller in arrival order
-  std::uint64_t serving_{0};      // the ticket whose turn it is
+  std::vector<Connection*> idle_;
+  std::deque<Waiter*> waiters_;  // in arrival order
 };
 
 }  // namespace internal

@@ -192,7 +192,7 @@ BENCHMARK(BM_ViewsNearPoint)->UseRealTime();
 
 // ---- concurrent readers ------------------------------------------------------------------
 
-constexpr int kQueriesPerClient = 50;  // per client and iteration
+constexpr int kQueriesPerClient = 25;  // per client and iteration
 
 // `clients` threads at once (range(0)), each its own seeded stream of `query(db, rng)` back to
 // back, as many API clients: p50/p99 latency over every query of every client, ms, and the
@@ -243,7 +243,7 @@ void BM_ConcurrentTaskRuns(benchmark::State& state) {
     return db.store->task_runs(task, {0, 100}).items.size();
   });
 }
-BENCHMARK(BM_ConcurrentTaskRuns)->Arg(1)->Arg(20)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_ConcurrentTaskRuns)->Arg(1)->Arg(20)->Iterations(2)->UseRealTime();
 
 // One page (limit range(1)) of the samples within 2 m of a random point on the inspected
 // line over the whole history, by time.
@@ -259,7 +259,7 @@ BENCHMARK(BM_ConcurrentViewsNearPoint)
     ->Args({20, 100})
     ->Args({1, 1000})
     ->Args({20, 1000})
-    ->Iterations(3)
+    ->Iterations(2)
     ->UseRealTime();
 
 }  // namespace

@@ -1076,6 +1076,59 @@ TEST(StoreFile, ReadersRunConcurrentlyWithTheWriter) {
             static_cast<std::size_t>(kBatches * 25));
 }
 
+// More clients than read connections: each query waits its turn for one and gets a whole
+// answer (whole batches, never fewer rows than its client saw before), none is lost.
+TEST(StoreFile, MoreClientsThanReadConnectionsTakeTurnsAndGetWholeAnswers) {
+  adit::test::TempDir dir;
+  StoreOptions o;
+  o.path = dir / "adit.db";
+  o.read_connections = 2;
+  SqliteStore s(o);
+  const auto tasks = test::seed(s, 1);
+  const auto m = expect_ok(s.create_mission({"m", "mine", 1, tasks, "ops"}, "ops"), "m");
+  expect_ok(s.create_assignment({"c", m, tasks[0], "spot-1", 1, 0, 1}, "server"), "a");
+  constexpr int kBatches = 20;
+  constexpr int kClients = 12;
+  constexpr int kQueries = 30;
+  std::atomic<bool> whole{true};
+  std::atomic<int> answered{0};
+  std::thread writer([&] {
+    for (int b = 0; b < kBatches; ++b) {
+      std::vector<core::ProgressSample> batch;
+      for (int i = 0; i < 25; ++i) {
+        batch.push_back(
+            make_sample("spot-1", "c", 1, static_cast<std::uint64_t>(b * 25 + i), 0, 0));
+      }
+      s.append_progress(batch);
+    }
+  });
+  std::vector<std::thread> clients;
+  for (int k = 0; k < kClients; ++k) {
+    clients.emplace_back([&, k] {
+      std::size_t last = 0;
+      for (int i = 0; i < kQueries; ++i) {
+        // Every sample lies on y = 3, z = 1 with x = 0.1 seq: the box holds all of them.
+        const auto n = k % 2 == 0
+                           ? s.views_in(SpatialQuery::in_box({{-1, 0, 0}, {100, 5, 5}}, 0, 1e9),
+                                        {0, Page::kMaxLimit})
+                                 .items.size()
+                           : s.assignment_progress("c", {0, Page::kMaxLimit}).items.size();
+        if (n < last || n % 25 != 0) whole = false;
+        last = n;
+        ++answered;
+      }
+    });
+  }
+  writer.join();
+  for (auto& t : clients) t.join();
+  EXPECT_TRUE(whole);
+  EXPECT_EQ(answered.load(), kClients * kQueries);
+  EXPECT_EQ(
+      s.views_in(SpatialQuery::in_box({{-1, 0, 0}, {100, 5, 5}}, 0, 1e9), {0, Page::kMaxLimit})
+          .items.size(),
+      static_cast<std::size_t>(kBatches * 25));
+}
+
 TEST(StoreFile, OnlineBackupWhileWritingIsAConsistentSnapshot) {
   adit::test::TempDir dir;
   SqliteStore s(dir / "adit.db");
