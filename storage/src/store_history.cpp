@@ -205,7 +205,7 @@ PageOf<ViewHit> SqliteStore::views_in(const SpatialQuery& query, Page page) cons
       while (q.step()) segments.push_back({q.int64(0), q.int64(1), q.int64(2), q.real(3)});
     }
     std::vector<Found> found;
-    found.reserve(wanted + internal::kSegmentRows);
+    found.reserve(std::min(wanted, Page::kMaxLimit + 1) + internal::kSegmentRows);
     std::priority_queue<std::pair<double, std::int64_t>> kept;  // the `wanted` smallest keys
     for (const Segment& g : segments) {
       if (kept.size() == wanted && g.min_t > kept.top().first) break;
