@@ -66,6 +66,8 @@ class Query {
   /// Steps a statement that returns no row (throws if it does).
   void run();
 
+  /// Columns of the result rows.
+  [[nodiscard]] int columns() const { return sqlite3_column_count(stmt_); }
   [[nodiscard]] bool is_null(int col) const;
   [[nodiscard]] std::int64_t int64(int col) const;
   [[nodiscard]] std::uint64_t uint64(int col) const {
@@ -109,10 +111,16 @@ class Connection {
   std::map<const char*, std::unique_ptr<Statement>> statements_;
 };
 
-/// A write transaction: BEGIN IMMEDIATE on construction, ROLLBACK unless commit() ran.
+/// Bytes of the database file a read-only connection maps into memory (PRAGMA mmap_size;
+/// SQLite caps it at its compile-time limit, Debian's 2 GiB).
+inline constexpr std::int64_t kReaderMmapBytes = std::int64_t{1} << 30;
+
+/// A transaction: BEGIN IMMEDIATE (write) or BEGIN (read: one snapshot for every statement
+/// until commit) on construction, ROLLBACK unless commit() ran.
 class Transaction {
  public:
-  explicit Transaction(Connection& connection);
+  enum class Mode { kWrite, kRead };
+  explicit Transaction(Connection& connection, Mode mode = Mode::kWrite);
   ~Transaction();
   Transaction(const Transaction&) = delete;
   Transaction& operator=(const Transaction&) = delete;

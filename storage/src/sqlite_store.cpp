@@ -165,6 +165,37 @@ std::optional<std::string> SqliteStore::Impl::blob_too_large(std::string_view wh
          std::to_string(options.max_blob_bytes) + " bytes (StoreOptions::max_blob_bytes)";
 }
 
+void internal::ReaderPool::add(std::unique_ptr<Connection> connection) {
+  const std::lock_guard lock(mutex_);
+  idle_.push_back(connection.get());
+  all_.push_back(std::move(connection));
+}
+
+internal::ReaderPool::Lease::Lease(ReaderPool& pool) : pool_(pool) {
+  std::unique_lock lock(pool_.mutex_);
+  if (!pool_.idle_.empty() && pool_.waiters_.empty()) {
+    connection_ = pool_.idle_.back();
+    pool_.idle_.pop_back();
+    return;
+  }
+  Waiter me;
+  pool_.waiters_.push_back(&me);
+  me.handed.wait(lock, [&] { return me.connection != nullptr; });
+  connection_ = me.connection;
+}
+
+internal::ReaderPool::Lease::~Lease() {
+  const std::lock_guard lock(pool_.mutex_);
+  if (pool_.waiters_.empty()) {
+    pool_.idle_.push_back(connection_);
+    return;
+  }
+  Waiter* next = pool_.waiters_.front();  // the longest waiting: one wake-up, no stampede
+  pool_.waiters_.pop_front();
+  next->connection = connection_;
+  next->handed.notify_one();
+}
+
 SqliteStore::SqliteStore(StoreOptions options) : impl_(std::make_unique<Impl>()) {
   if (options.path.empty()) throw std::invalid_argument("StoreOptions.path must not be empty");
   if (options.read_connections == 0) {
@@ -191,10 +222,8 @@ SqliteStore::SqliteStore(StoreOptions options) : impl_(std::make_unique<Impl>())
     internal::open_schema(*impl_->writer, !in_memory);
     if (!in_memory) {
       for (std::size_t i = 0; i < impl_->options.read_connections; ++i) {
-        auto reader = std::make_unique<Impl::Reader>();
-        reader->connection =
-            std::make_unique<Connection>(path, true, impl_->options.busy_timeout_ms);
-        impl_->readers.push_back(std::move(reader));
+        impl_->readers.add(
+            std::make_unique<Connection>(path, true, impl_->options.busy_timeout_ms));
       }
     }
   } catch (const StorageError& e) {
@@ -362,23 +391,26 @@ std::optional<MapVersionInfo> SqliteStore::latest_map_version(std::string_view m
 }
 
 PageOf<MapVersionInfo> SqliteStore::map_versions(std::string_view map_id, Page page) const {
-  static const std::string sql =
-      select(kMapInfoColumns, "map_versions WHERE map_id = ? ORDER BY version LIMIT ? OFFSET ?");
-  internal::check_page(page);
+  static constexpr internal::Keyset key{"map_versions", "version", "i"};
+  static const auto sql =
+      internal::paged_sql(key, kMapInfoColumns, "map_versions", "map_id = ?1", 2);
+  const auto cursor = internal::check_page(page, key);
   return impl_->read([&](Connection& c) {
-    Query q(c.prepare(sql.c_str()));
+    Query q(c.prepare(sql.get(cursor)));
     q.bind(1, map_id);
-    internal::bind_page(q, 2, page);
-    return internal::collect<MapVersionInfo>(q, page, map_info_row);
+    internal::bind_page(q, 2, page, cursor);
+    return internal::collect<MapVersionInfo>(q, page, key, map_info_row);
   });
 }
 
 PageOf<std::string> SqliteStore::maps(Page page) const {
-  internal::check_page(page);
+  static constexpr internal::Keyset key{"maps", "map_id", "s"};
+  static const auto sql = internal::paged_sql(key, "map_id", "maps", "", 1);
+  const auto cursor = internal::check_page(page, key);
   return impl_->read([&](Connection& c) {
-    Query q(c.prepare("SELECT map_id FROM maps ORDER BY map_id LIMIT ? OFFSET ?"));
-    internal::bind_page(q, 1, page);
-    return internal::collect<std::string>(q, page, [](const Query& r) { return r.text(0); });
+    Query q(c.prepare(sql.get(cursor)));
+    internal::bind_page(q, 1, page, cursor);
+    return internal::collect<std::string>(q, page, key, [](const Query& r) { return r.text(0); });
   });
 }
 
@@ -557,14 +589,15 @@ std::optional<TaskRecord> SqliteStore::task(std::int64_t id) const {
 }
 
 PageOf<TaskRecord> SqliteStore::tasks(Page page, bool include_deleted) const {
-  static const std::string sql =
-      select(kTaskColumns, "tasks WHERE ?1 OR deleted_s IS NULL ORDER BY id LIMIT ?2 OFFSET ?3");
-  internal::check_page(page);
+  static constexpr internal::Keyset key{"tasks", "id", "i"};
+  static const auto sql =
+      internal::paged_sql(key, kTaskColumns, "tasks", "?1 OR deleted_s IS NULL", 2);
+  const auto cursor = internal::check_page(page, key);
   return impl_->read([&](Connection& c) {
-    Query q(c.prepare(sql.c_str()));
+    Query q(c.prepare(sql.get(cursor)));
     q.bind(1, include_deleted ? 1 : 0);
-    internal::bind_page(q, 2, page);
-    return internal::collect<TaskRecord>(q, page, task_row);
+    internal::bind_page(q, 2, page, cursor);
+    return internal::collect<TaskRecord>(q, page, key, task_row);
   });
 }
 
@@ -751,12 +784,13 @@ std::optional<RobotRecord> SqliteStore::robot(std::string_view robot_id) const {
 }
 
 PageOf<RobotRecord> SqliteStore::robots(Page page) const {
-  static const std::string sql = select(kRobotColumns, "robots ORDER BY robot_id LIMIT ? OFFSET ?");
-  internal::check_page(page);
+  static constexpr internal::Keyset key{"robots", "robot_id", "s"};
+  static const auto sql = internal::paged_sql(key, kRobotColumns, "robots", "", 1);
+  const auto cursor = internal::check_page(page, key);
   return impl_->read([&](Connection& c) {
-    Query q(c.prepare(sql.c_str()));
-    internal::bind_page(q, 1, page);
-    return internal::collect<RobotRecord>(q, page, robot_row);
+    Query q(c.prepare(sql.get(cursor)));
+    internal::bind_page(q, 1, page, cursor);
+    return internal::collect<RobotRecord>(q, page, key, robot_row);
   });
 }
 
@@ -771,14 +805,15 @@ std::int64_t SqliteStore::append_event(std::string_view actor, std::string_view 
 }
 
 PageOf<Event> SqliteStore::events(double from_s, double to_s, Page page) const {
-  internal::check_page(page);
+  static constexpr internal::Keyset key{"events", "stamp_s, id", "ri"};
+  static const auto sql = internal::paged_sql(key, "id, stamp_s, actor, action, subject, detail",
+                                              "events", "stamp_s BETWEEN ?1 AND ?2", 3);
+  const auto cursor = internal::check_page(page, key);
   return impl_->read([&](Connection& c) {
-    Query q(
-        c.prepare("SELECT id, stamp_s, actor, action, subject, detail FROM events "
-                  "WHERE stamp_s BETWEEN ? AND ? ORDER BY stamp_s, id LIMIT ? OFFSET ?"));
+    Query q(c.prepare(sql.get(cursor)));
     q.bind(1, from_s).bind(2, to_s);
-    internal::bind_page(q, 3, page);
-    return internal::collect<Event>(q, page, [](const Query& r) {
+    internal::bind_page(q, 3, page, cursor);
+    return internal::collect<Event>(q, page, key, [](const Query& r) {
       return Event{r.int64(0), r.real(1), r.text(2), r.text(3), r.text(4), r.text(5)};
     });
   });

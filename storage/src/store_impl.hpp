@@ -1,10 +1,13 @@
 #pragma once
 
 #include "adit/storage/sqlite_store.hpp"
+#include "keyset.hpp"
 #include "sqlite.hpp"
 
-#include <atomic>
+#include <condition_variable>
 #include <cstddef>
+#include <cstdint>
+#include <deque>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -14,18 +17,50 @@
 
 namespace adit::storage {
 
-/// State behind SqliteStore: the writer connection, the read pool, options and clock.
-struct SqliteStore::Impl {
-  struct Reader {
-    std::mutex mutex;
-    std::unique_ptr<internal::Connection> connection;
+namespace internal {
+
+/// Read-only connections handed out first come, first served: a query waits its turn while
+/// all are busy (never overtaken by later ones, so no query starves under load).
+class ReaderPool {
+ public:
+  /// Takes ownership of the connections.
+  void add(std::unique_ptr<Connection> connection);
+  [[nodiscard]] bool empty() const { return all_.empty(); }
+
+  /// A connection held for the lifetime of the lease.
+  class Lease {
+   public:
+    explicit Lease(ReaderPool& pool);
+    ~Lease();
+    Lease(const Lease&) = delete;
+    Lease& operator=(const Lease&) = delete;
+    [[nodiscard]] Connection& connection() const { return *connection_; }
+
+   private:
+    ReaderPool& pool_;
+    Connection* connection_;
   };
 
+ private:
+  // A caller waiting for a connection: handed one directly by the lease that frees it.
+  struct Waiter {
+    std::condition_variable handed;
+    Connection* connection{nullptr};
+  };
+  std::vector<std::unique_ptr<Connection>> all_;
+  std::mutex mutex_;
+  std::vector<Connection*> idle_;
+  std::deque<Waiter*> waiters_;  // in arrival order
+};
+
+}  // namespace internal
+
+/// State behind SqliteStore: the writer connection, the read pool, options and clock.
+struct SqliteStore::Impl {
   StoreOptions options;
   std::mutex write_mutex;
   std::unique_ptr<internal::Connection> writer;
-  std::vector<std::unique_ptr<Reader>> readers;  // empty for ":memory:"
-  mutable std::atomic<std::size_t> next_reader{0};
+  internal::ReaderPool readers;  // empty for ":memory:"
 
   /// Now on the configured clock, s.
   [[nodiscard]] double now() const;
@@ -44,22 +79,24 @@ struct SqliteStore::Impl {
     return result;
   }
 
-  /// Runs `f(connection)` on a free read connection (or the writer for ":memory:").
+  /// Runs `f(connection)` in one read transaction (every statement of it sees the same
+  /// committed state) on a read connection, in turn, or on the writer for ":memory:".
   template <typename F>
   auto read(F&& f) {
     if (readers.empty()) {
       const std::lock_guard lock(write_mutex);
-      return f(*writer);
+      return read_on(*writer, f);
     }
-    const std::size_t start = next_reader.fetch_add(1) % readers.size();
-    for (std::size_t i = 0; i < readers.size(); ++i) {
-      Reader& r = *readers[(start + i) % readers.size()];
-      std::unique_lock lock(r.mutex, std::try_to_lock);
-      if (lock.owns_lock()) return f(*r.connection);
-    }
-    Reader& r = *readers[start];
-    const std::lock_guard lock(r.mutex);
-    return f(*r.connection);
+    const internal::ReaderPool::Lease lease(readers);
+    return read_on(lease.connection(), f);
+  }
+
+  template <typename F>
+  static auto read_on(internal::Connection& c, F& f) {
+    internal::Transaction tx(c, internal::Transaction::Mode::kRead);
+    auto result = f(c);
+    tx.commit();
+    return result;
   }
 
   /// Appends an audit event inside the current write transaction; returns its id.
@@ -77,26 +114,6 @@ void require_text(std::string_view value, std::string_view field);
 
 /// Throws std::invalid_argument naming `what` when a time bound is NaN or from_s > to_s.
 void check_times(double from_s, double to_s, std::string_view what);
-
-/// Throws std::invalid_argument unless the page limit is in 1..Page::kMaxLimit.
-void check_page(const Page& page);
-
-/// Binds LIMIT (page.limit + 1, to learn whether more follow) and OFFSET at `index`, +1.
-void bind_page(Query& q, int index, const Page& page);
-
-/// Steps `q` to the end of the page, converting each row with `row(q)`.
-template <typename T, typename Row>
-PageOf<T> collect(Query& q, const Page& page, Row&& row) {
-  PageOf<T> out;
-  while (q.step()) {
-    if (out.items.size() == page.limit) {
-      out.more = true;
-      break;
-    }
-    out.items.push_back(row(q));
-  }
-  return out;
-}
 
 /// A failure result with a reason.
 template <typename T = std::monostate>
@@ -156,9 +173,9 @@ inline constexpr const char* kResultColumns =
 [[nodiscard]] std::optional<core::TaskResult> result_row(const Query& q, int first,
                                                          const AssignmentRecord& a);
 
-/// The dropped views of the result of `assignment_id`, in the order dropped.
+/// The dropped views of the result of an assignment (its row id), in the order dropped.
 [[nodiscard]] std::vector<core::DroppedView> dropped_views(Connection& c,
-                                                           std::string_view assignment_id);
+                                                           std::int64_t assignment_row);
 
 }  // namespace internal
 }  // namespace adit::storage

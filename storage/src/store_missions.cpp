@@ -93,15 +93,10 @@ struct Segment {
   }
 
   void store(Connection& c, std::int64_t assignment) const {
-    Query(
-        c.prepare("INSERT INTO progress_segments (assignment, first_id, last_id) VALUES (?, ?, ?)"))
-        .bind(1, assignment)
-        .bind(2, first_id)
-        .bind(3, last_id)
-        .run();
-    Query q(c.prepare("INSERT INTO progress_rtree VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)"));
-    q.bind(1, c.last_insert_id()).bind(2, lo.x()).bind(3, hi.x()).bind(4, lo.y());
-    q.bind(5, hi.y()).bind(6, lo.z()).bind(7, hi.z()).bind(8, t_lo).bind(9, t_hi).run();
+    Query q(c.prepare("INSERT INTO progress_index VALUES (NULL, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+    q.bind(1, lo.x()).bind(2, hi.x()).bind(3, lo.y()).bind(4, hi.y()).bind(5, lo.z());
+    q.bind(6, hi.z()).bind(7, t_lo).bind(8, t_hi).bind(9, assignment).bind(10, first_id);
+    q.bind(11, last_id).run();
   }
 };
 
@@ -192,22 +187,22 @@ std::optional<MissionRecord> SqliteStore::mission(std::int64_t id) const {
 }
 
 PageOf<MissionRecord> SqliteStore::missions(const MissionQuery& query, Page page) const {
-  static const std::string sql =
-      std::string("SELECT ") + kMissionColumns +
-      " FROM missions WHERE created_s BETWEEN ?1 AND ?2 AND (?3 IS NULL OR status = ?3) "
-      "ORDER BY created_s, id LIMIT ?4 OFFSET ?5";
+  static constexpr internal::Keyset key{"missions", "created_s, id", "ri"};
+  static const auto sql =
+      internal::paged_sql(key, kMissionColumns, "missions",
+                          "created_s BETWEEN ?1 AND ?2 AND (?3 IS NULL OR status = ?3)", 4);
   internal::check_times(query.from_s, query.to_s, "MissionQuery");
-  internal::check_page(page);
+  const auto cursor = internal::check_page(page, key);
   return impl_->read([&](Connection& c) {
-    Query q(c.prepare(sql.c_str()));
+    Query q(c.prepare(sql.get(cursor)));
     q.bind(1, query.from_s).bind(2, query.to_s);
     if (query.status) {
       q.bind(3, static_cast<int>(*query.status));
     } else {
       q.bind(3, std::nullopt);
     }
-    internal::bind_page(q, 4, page);
-    return internal::collect<MissionRecord>(q, page,
+    internal::bind_page(q, 4, page, cursor);
+    return internal::collect<MissionRecord>(q, page, key,
                                             [&](const Query& r) { return mission_row(c, r); });
   });
 }
@@ -316,32 +311,32 @@ std::optional<AssignmentRecord> SqliteStore::assignment(std::string_view assignm
 }
 
 PageOf<AssignmentRecord> SqliteStore::open_assignments(Page page) const {
-  static const std::string sql = std::string("SELECT ") + internal::kAssignmentColumns +
-                                 " FROM assignments a WHERE a.status IN (?1, ?2) "
-                                 "ORDER BY a.id LIMIT ?3 OFFSET ?4";
-  internal::check_page(page);
+  static constexpr internal::Keyset key{"open_assignments", "a.id", "i"};
+  static const auto sql = internal::paged_sql(key, internal::kAssignmentColumns, "assignments a",
+                                              "a.status IN (?1, ?2)", 3);
+  const auto cursor = internal::check_page(page, key);
   return impl_->read([&](Connection& c) {
-    Query q(c.prepare(sql.c_str()));
+    Query q(c.prepare(sql.get(cursor)));
     q.bind(1, static_cast<int>(AssignmentStatus::kPending));
     q.bind(2, static_cast<int>(AssignmentStatus::kActive));
-    internal::bind_page(q, 3, page);
+    internal::bind_page(q, 3, page, cursor);
     return internal::collect<AssignmentRecord>(
-        q, page, [](const Query& r) { return internal::assignment_row(r, 0); });
+        q, page, key, [](const Query& r) { return internal::assignment_row(r, 0); });
   });
 }
 
 PageOf<AssignmentRecord> SqliteStore::mission_assignments(std::int64_t mission_id,
                                                           Page page) const {
-  static const std::string sql = std::string("SELECT ") + internal::kAssignmentColumns +
-                                 " FROM assignments a WHERE a.mission_id = ? "
-                                 "ORDER BY a.rank, a.id LIMIT ? OFFSET ?";
-  internal::check_page(page);
+  static constexpr internal::Keyset key{"mission_assignments", "a.rank, a.id", "ii"};
+  static const auto sql = internal::paged_sql(key, internal::kAssignmentColumns, "assignments a",
+                                              "a.mission_id = ?1", 2);
+  const auto cursor = internal::check_page(page, key);
   return impl_->read([&](Connection& c) {
-    Query q(c.prepare(sql.c_str()));
+    Query q(c.prepare(sql.get(cursor)));
     q.bind(1, mission_id);
-    internal::bind_page(q, 2, page);
+    internal::bind_page(q, 2, page, cursor);
     return internal::collect<AssignmentRecord>(
-        q, page, [](const Query& r) { return internal::assignment_row(r, 0); });
+        q, page, key, [](const Query& r) { return internal::assignment_row(r, 0); });
   });
 }
 
