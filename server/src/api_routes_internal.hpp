@@ -62,13 +62,14 @@ std::vector<T> all_of(Fetch&& fetch) {
     storage::PageOf<T> got = fetch(page);
     for (T& item : got.items) out.push_back(std::move(item));
     if (!got.more || got.items.empty()) return out;
-    page.offset += got.items.size();
+    page.after = got.next;
   }
 }
 
 /// One page of the items of `fetch` that `keep` accepts: store pages of `page.limit` are
-/// read in turn while their kept items fit the page (a page is never cut in two, so the
-/// next one starts where a store page starts). `more` when items may follow.
+/// read in turn while their kept items fit the page (a store page is never cut in two, so
+/// `next`, the cursor of the page after, is where a store page starts). `more` when items
+/// may follow.
 template <typename T, typename Fetch, typename Keep>
 storage::PageOf<T> filtered_page(storage::Page page, Fetch&& fetch, Keep&& keep) {
   storage::PageOf<T> out;
@@ -81,11 +82,12 @@ storage::PageOf<T> filtered_page(storage::Page page, Fetch&& fetch, Keep&& keep)
     }
     if (out.items.size() + kept.size() > page.limit) {
       out.more = true;
+      out.next = scan.after;  // never empty here: the first store page always fits
       return out;
     }
     for (T& item : kept) out.items.push_back(std::move(item));
     if (!got.more || got.items.empty()) return out;
-    scan.offset += got.items.size();
+    scan.after = got.next;
   }
 }
 

@@ -79,7 +79,9 @@ std::string field_of_message(const std::string& message) {
       return "";
     }
   }
-  return message.substr(0, colon);
+  const std::string field = message.substr(0, colon);
+  // The store names a page's members "page.after", "page.limit": the API's are the query's.
+  return field.rfind("page.", 0) == 0 ? field.substr(5) : field;
 }
 
 std::string lower(std::string s) {
@@ -294,6 +296,17 @@ storage::Page ApiRequest::page() const {
           "limit");
     }
     page.limit = v;
+  }
+  if (const auto after = query_value("after")) {
+    const bool printable = std::all_of(after->begin(), after->end(), [](unsigned char c) {
+      return std::isalnum(c) || c == '_' || c == '.' || c == '~' || c == '-';
+    });
+    if (after->empty() || after->size() > 512 || !printable) {
+      throw ApiError::bad_request("after: '" + after->substr(0, 64) +
+                                      "' is not a cursor; pass the `next` of the page before",
+                                  "after");
+    }
+    page.after = *after;
   }
   return page;
 }

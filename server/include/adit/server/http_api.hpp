@@ -119,7 +119,8 @@ template <typename T, typename F>
 nlohmann::json page_json(const storage::PageOf<T>& page, F&& to_json) {
   nlohmann::json items = nlohmann::json::array();
   for (const T& item : page.items) items.push_back(to_json(item));
-  return {{"items", std::move(items)}, {"next", nlohmann::json()}};
+  return {{"items", std::move(items)},
+          {"next", page.more && !page.next.empty() ? nlohmann::json(page.next) : nlohmann::json()}};
 }
 
 /// How a route reads its request.
