@@ -26,8 +26,6 @@ info:
       16-digit hex strings.
     - Writes are recorded in the audit log under the actor: the `X-Adit-Actor` header (1..64
       printable characters, no spaces), else `api`.
-
-    Operations marked `x-adit-later: true` are specified here but not served yet.
 servers:
   - url: http://127.0.0.1:8470
 security:
@@ -725,11 +723,23 @@ paths:
     get:
       summary: Live events as Server-Sent Events
       description: |
-        Each event's SSE `event:` is its type and `data:` its JSON: `robot.state`,
-        `progress`, `decision`, `task.finished`, `robot.lost`, `mission.ended`,
-        `map.changed`. `Last-Event-ID` replays what the hub still holds after that id.
+        Each event's SSE `id:` is its number (1, 2, ... per server run), `event:` its type and
+        `data:` its JSON on one line:
+        - `robot.state` {robot_id, availability, present, platform, battery, pose, phase, mode,
+          assignment_id}: on a change of availability, phase or assignment, else at most 1 Hz
+          per robot;
+        - `progress`: a ProgressSample with `mission_id` and `task_id`;
+        - `decision` {id (the audit-log event's), level, actor, action, subject, detail}: every
+          decision the server logs (allocation with the traversable distance, revoke, ...);
+        - `task.finished`: a TaskResult with `mission_id`;
+        - `robot.lost` {robot_id, last_heard_s, lease_s, pose, battery};
+        - `mission.ended` {mission_id, status, completed, not_done, reason};
+        - `map.changed`: a MapChange (an imported version that changed the map).
+        The stream opens with `retry: 2000` and a comment and sends a `: keep-alive` comment
+        after 15 s without an event. `Last-Event-ID` (or `last_event_id`) replays what the
+        server still holds (its last 1024 events) after that id; an id of an earlier run
+        replays all it holds.
       operationId: liveEvents
-      x-adit-later: true
       parameters:
         - name: types
           in: query
@@ -740,6 +750,12 @@ paths:
           in: header
           schema:
             type: string
+        - name: last_event_id
+          in: query
+          description: As the Last-Event-ID header, for clients that cannot set headers
+          schema:
+            type: integer
+            minimum: 0
       responses:
         "200":
           description: The event stream (until the client or the server ends it)
@@ -749,6 +765,14 @@ paths:
                 type: string
         "400":
           $ref: "#/components/responses/BadRequest"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "503":
+          description: Too many live streams open (each holds a request thread)
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/Error"
         "401":
           $ref: "#/components/responses/Unauthorized"
 
@@ -1531,6 +1555,12 @@ components:
               reason:
                 type: string
                 nullable: true
+              views_visited:
+                type: integer
+                description: Of the open or last assignment, as last reported
+              views_planned:
+                type: integer
+                description: Of the open or last assignment, as last reported
 
     MissionDetail:
       allOf:

@@ -133,7 +133,9 @@ json json_of(const MissionState& state) {
          {"phase", to_string(t.phase)},
          {"robot_id", t.robot_id.empty() ? json(nullptr) : json(t.robot_id)},
          {"assignment_id", t.assignment_id.empty() ? json(nullptr) : json(t.assignment_id)},
-         {"reason", t.reason.empty() ? json(nullptr) : json(t.reason)}});
+         {"reason", t.reason.empty() ? json(nullptr) : json(t.reason)},
+         {"views_visited", t.views_visited},
+         {"views_planned", t.views_planned}});
   }
   return {{"mission_id", state.mission_id},
           {"map_id", state.map_id},

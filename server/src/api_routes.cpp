@@ -1,5 +1,6 @@
 #include "adit/server/api_routes.hpp"
 
+#include "adit/server/api_events.hpp"
 #include "adit/server/api_history.hpp"
 
 #include "api_routes_internal.hpp"
@@ -119,6 +120,7 @@ void add_api_routes(HttpApi& api, ApiContext context) {
   api::add_map_routes(api, ctx);
   api::add_fleet_routes(api, ctx);
   add_history_routes(api, ctx->store);
+  if (ctx->events != nullptr) add_event_routes(api, *ctx->events, ctx->max_streams);
 }
 
 }  // namespace adit::server

@@ -653,6 +653,12 @@ void Coordinator::on_progress(std::vector<core::ProgressSample> batch) {
     const auto it = open_.find(s.assignment_id);
     if (it != open_.end() && s.epoch == it->second->published.epoch) {
       it->second->active = true;
+      const auto mit = missions_.find(it->second->mission_id);
+      if (mit != missions_.end()) {
+        MissionTaskState& t = mit->second->task(it->second->published.task_id);
+        t.views_visited = s.views_visited;
+        t.views_planned = s.views_planned;
+      }
     } else if (it != open_.end() && s.epoch < it->second->published.epoch) {
       refuse_report(s.assignment_id, s.epoch, "progress");
     }

@@ -1,6 +1,5 @@
 #include "adit/server/server_app.hpp"
 
-#include "adit/server/api_events.hpp"
 #include "adit/server/api_routes.hpp"
 #include "adit/server/event_hub.hpp"
 #include "adit/server/event_log.hpp"
@@ -110,10 +109,11 @@ int run_server(const ServerConfig& config, const wire::ShutdownSignal& shutdown)
     HttpApi api(http_options(config.api));
     std::filesystem::path backup_dir = config.database.parent_path();
     if (backup_dir.empty()) backup_dir = std::filesystem::temp_directory_path();
-    add_api_routes(api, ApiContext{store, site, coordinator, events, unix_now, backup_dir});
     // Half the request threads at most hold live streams: the rest answer requests.
-    add_event_routes(api, hub,
-                     std::max<std::size_t>(1, static_cast<std::size_t>(config.api.threads) / 2));
+    const std::size_t max_streams =
+        std::max<std::size_t>(1, static_cast<std::size_t>(config.api.threads) / 2);
+    add_api_routes(
+        api, ApiContext{store, site, coordinator, events, unix_now, backup_dir, &hub, max_streams});
     const int port = api.start();
     if (!config.api.port_file.empty()) write_port_file(config.api.port_file, port);
     logger->info("adit-server ready on DDS domain {}, HTTP API on http://{}:{}/api/v1",

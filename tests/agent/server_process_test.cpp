@@ -39,7 +39,7 @@ class ServerFleet {
     adit::sim::write_scenario(scenario, dir_ / "mine");
     std::ofstream toml(dir_ / "site.toml");
     toml << "[database]\npath = \"site.db\"\n[dds]\ndomain = " << domain_.id()
-         << "\n[fleet]\nlease_s = 3\n[log]\nlevel = \"info\"\n"
+         << "\n[fleet]\nlease_s = 3\n[log]\nlevel = \"info\"\n[api]\nport = 0\n"
          << "[[schedules]]\nname = \"routine\"\nevery = \"every 24 h\"\nmap = \"mine\"\ntasks = [";
     for (std::size_t i = 0; i < kMissionTasks.size(); ++i) {
       toml << (i ? ", " : "") << kMissionTasks[i];

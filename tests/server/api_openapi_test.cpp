@@ -5,6 +5,7 @@
 // yaml-cpp, a real YAML parser.
 
 #include "adit/server/api_routes.hpp"
+#include "adit/server/event_hub.hpp"
 #include "adit/wire/in_memory_bus.hpp"
 
 #include <gtest/gtest.h>
@@ -58,7 +59,7 @@ class OpenApiTest : public ::testing::Test {
         std::make_unique<Coordinator>(*store_, bus_, *site_, *log_, CoordinatorOptions{});
     api_ = std::make_unique<HttpApi>(HttpOptions{});
     add_api_routes(*api_, ApiContext{*store_, *site_, *coordinator_, *log_, [] { return 0.0; },
-                                     std::filesystem::temp_directory_path()});
+                                     std::filesystem::temp_directory_path(), &hub_, 4});
   }
 
   // The node a local $ref ("#/components/schemas/Task") names; null when none.
@@ -86,6 +87,7 @@ class OpenApiTest : public ::testing::Test {
   std::unique_ptr<Site> site_;
   std::unique_ptr<EventLog> log_;
   std::unique_ptr<Coordinator> coordinator_;
+  EventHub hub_;
   std::unique_ptr<HttpApi> api_;
 };
 
@@ -114,7 +116,6 @@ TEST_F(OpenApiTest, EveryRouteServedIsDocumentedAndEveryDocumentedOneIsServed) {
   ASSERT_GE(served.size(), 25U);
 
   std::set<Operation> documented;
-  std::set<Operation> later;
   ASSERT_TRUE(doc_["paths"].IsMap());
   for (const auto& path : doc_["paths"]) {
     const std::string pattern = path.first.as<std::string>();
@@ -125,25 +126,17 @@ TEST_F(OpenApiTest, EveryRouteServedIsDocumentedAndEveryDocumentedOneIsServed) {
           << pattern << ": '" << key << "' is not a method";
       const Operation op{upper(key), shape(pattern)};
       documented.insert(op);
-      if (member.second["x-adit-later"] && member.second["x-adit-later"].as<bool>()) {
-        later.insert(op);
-      }
     }
   }
   for (const Operation& op : served) {
     EXPECT_TRUE(documented.count(op))
         << op.first << " " << op.second << " is served but not in server/openapi.yaml";
-    EXPECT_FALSE(later.count(op)) << op.first << " " << op.second
-                                  << " is served: drop its x-adit-later mark";
   }
   for (const Operation& op : documented) {
-    if (later.count(op)) continue;
     EXPECT_TRUE(served.count(op)) << op.first << " " << op.second
                                   << " is in server/openapi.yaml but not served";
   }
-  // The live events are specified, not served yet.
-  EXPECT_TRUE(later.count({"GET", "/api/v1/events"}));
-  EXPECT_EQ(later.size(), 1U);
+  EXPECT_TRUE(served.count({"GET", "/api/v1/events"}));
 }
 
 TEST_F(OpenApiTest, EveryOperationDeclaresItsCapturesAndAnswersSuccessAndAuth) {

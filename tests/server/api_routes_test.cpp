@@ -126,8 +126,8 @@ class ApiRoutesTest : public ::testing::Test {
     options.port = 0;
     options.upload_dir = dir_.path();
     api_ = std::make_unique<HttpApi>(options);
-    add_api_routes(
-        *api_, ApiContext{*store_, *site_, *coordinator_, *log_, [] { return kNow; }, backup_dir_});
+    add_api_routes(*api_, ApiContext{*store_, *site_, *coordinator_, *log_, [] { return kNow; },
+                                     backup_dir_, nullptr, 4});
     client_ = std::make_unique<httplib::Client>("127.0.0.1", api_->start());
   }
 

@@ -98,7 +98,7 @@ void expect_clean_stop(int signal, const std::string& signal_name) {
   std::ofstream(dir / "site.toml") << "[database]\npath = \"site.db\"\n[log]\nfile = "
                                       "\"server.log\"\n";
   const pid_t server = spawn({ADIT_SERVER_EXE, "--config", (dir / "site.toml").string(), "--domain",
-                              std::to_string(domain.id())},
+                              std::to_string(domain.id()), "--port", "0"},
                              dir / "out.log");
   ASSERT_GT(server, 0);
   const bool ready = wait_for_text(dir / "out.log", "adit-server ready", std::chrono::seconds(60));

@@ -11,10 +11,13 @@
 #include "adit/server/site.hpp"
 #include "adit/storage/sqlite_store.hpp"
 
+#include <cstddef>
 #include <filesystem>
 #include <functional>
 
 namespace adit::server {
+
+class EventHub;
 
 /// What the routes serve from; all outlive the HttpApi.
 struct ApiContext {
@@ -26,9 +29,13 @@ struct ApiContext {
   std::function<double()> clock;
   /// Where a backup is written before it is sent (and removed); must exist.
   std::filesystem::path backup_dir;
+  /// The live events served at GET /api/v1/events (add_event_routes); none when null.
+  EventHub* events{nullptr};
+  /// Live event streams open at once at most (each holds a request thread), >= 1.
+  std::size_t max_streams{4};
 };
 
-/// Adds every route of the REST API but the live events to `api` (before its
+/// Adds every route of the REST API to `api` (before its
 /// start). Throws std::invalid_argument on a context without a clock.
 void add_api_routes(HttpApi& api, ApiContext context);
 

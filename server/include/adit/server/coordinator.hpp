@@ -64,9 +64,11 @@ struct MissionRequest {
 struct MissionTaskState {
   std::int64_t task_id{0};
   enum class Phase { kPending, kQueued, kAssigned, kDone, kGivenUp } phase{Phase::kPending};
-  std::string robot_id;       ///< queued for / assigned to; empty when pending
-  std::string assignment_id;  ///< the open or last assignment; empty before the first
-  std::string reason;         ///< why it is pending again or was given up
+  std::string robot_id;            ///< queued for / assigned to; empty when pending
+  std::string assignment_id;       ///< the open or last assignment; empty before the first
+  std::string reason;              ///< why it is pending again or was given up
+  std::uint32_t views_visited{0};  ///< of the open or last assignment, as last reported
+  std::uint32_t views_planned{0};  ///< of the open or last assignment, as last reported
 };
 
 /// Stable lower-case name ("pending", "queued", "assigned", "done", "given_up").
