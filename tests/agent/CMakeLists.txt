@@ -1,5 +1,6 @@
 adit_add_test(test_agent
   SOURCES
+    adit_cli_e2e_test.cpp
     aerial_test.cpp
     cli_test.cpp
     mission_harness.cpp
@@ -8,7 +9,8 @@ adit_add_test(test_agent
     scenario_test.cpp
     server_process_test.cpp
     tracking_controller_test.cpp
-  LIBS adit::agent adit::dispatch_tool adit::sim adit::mapping adit::wire adit::octomap)
+  LIBS adit::agent adit::dispatch_tool adit::sim adit::mapping adit::wire adit::octomap
+       adit::cli_client nlohmann_json::nlohmann_json)
 target_compile_definitions(test_agent PRIVATE ADIT_AGENT_EXE="$<TARGET_FILE:adit-agent>"
                                               ADIT_DISPATCH_EXE="$<TARGET_FILE:adit-dispatch>"
                                               ADIT_SERVER_EXE="$<TARGET_FILE:adit-server>")

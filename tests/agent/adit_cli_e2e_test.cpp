@@ -1,0 +1,209 @@
+// The operator's path end to end (issue 13): adit-server and real adit-agents (simulated
+// robots) as separate processes over Fast DDS on loopback, driven only through the `adit` CLI
+// over the REST API: the `mine` site imported with `adit site import`, a task added, a mission
+// started, `status --json` showing it progress, and `history` listing the runs afterwards.
+// Every process is stopped by its own pid.
+
+#include "adit/cli_client/run_cli.hpp"
+#include "adit/sim/scenario.hpp"
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace {
+
+using adit::test::slurp;
+using adit::test::spawn;
+using adit::test::stop_process;
+using nlohmann::json;
+using namespace std::chrono_literals;
+
+struct CliResult {
+  int code{0};
+  std::string out;
+  std::string err;
+};
+
+class OperatorSite {
+ public:
+  OperatorSite() {
+    auto scenario = adit::sim::generate_scenario("mine", 1);
+    adit::sim::write_scenario(scenario, dir_ / "mine");
+    std::ofstream(dir_ / "site.toml")
+        << "[database]\npath = \"site.db\"\n[dds]\ndomain = " << domain_.id()
+        << "\n[fleet]\nlease_s = 3\n[api]\nport = 0\n";
+  }
+  ~OperatorSite() {
+    if (server_ > 0) stop_process(server_);
+    for (const pid_t a : agents_) stop_process(a);
+  }
+
+  /// Starts adit-server and waits for its port file; false when it does not come up.
+  bool start_server() {
+    server_ = spawn({ADIT_SERVER_EXE, "run", "--config", (dir_ / "site.toml").string(),
+                     "--port-file", (dir_ / "port").string()},
+                    dir_ / "server.log");
+    if (!wait_until([&] { return std::filesystem::exists(dir_ / "port"); }, 120s)) return false;
+    std::ifstream in(dir_ / "port");
+    int port = 0;
+    in >> port;
+    url_ = "http://127.0.0.1:" + std::to_string(port);
+    return port > 0;
+  }
+  void start_agent(const std::string& robot) {
+    agents_.push_back(spawn({ADIT_AGENT_EXE, "--scenario", (dir_ / "mine").string(), "--robot",
+                             robot, "--domain", std::to_string(domain_.id()), "--speed", "25"},
+                            dir_ / (robot + ".log")));
+  }
+  /// Runs `adit --server URL ARGS...` in process.
+  CliResult adit(std::vector<std::string> args) const {
+    args.insert(args.begin(), {"--server", url_});
+    std::ostringstream out;
+    std::ostringstream err;
+    const int code = adit::cli_client::run_cli(args, out, err);
+    return {code, out.str(), err.str()};
+  }
+  /// `adit --json ARGS...` parsed; a failure is recorded and gives null.
+  json adit_json(std::vector<std::string> args) const {
+    args.insert(args.begin(), "--json");
+    const CliResult r = adit(args);
+    EXPECT_EQ(r.code, 0) << r.err << r.out;
+    return r.code == 0 ? json::parse(r.out) : json();
+  }
+  /// Polls (host time, bounded) until `done`: another process's progress.
+  static bool wait_until(const std::function<bool()>& done, std::chrono::seconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (done()) return true;
+      std::this_thread::sleep_for(200ms);
+    }
+    return done();
+  }
+  std::string logs() const {
+    std::string all;
+    for (const char* f : {"server.log", "quadruped-1.log", "drone-1.log"}) {
+      if (std::filesystem::exists(dir_ / f)) {
+        all += std::string("--- ") + f + "\n" + slurp(dir_ / f);
+      }
+    }
+    return all;
+  }
+  std::filesystem::path dir() const { return dir_.path(); }
+  int stop_server() {
+    const int status = stop_process(server_);
+    server_ = -1;
+    return status;
+  }
+
+ private:
+  adit::test::TempDir dir_;
+  adit::test::DdsDomain domain_;
+  pid_t server_{-1};
+  std::vector<pid_t> agents_;
+  std::string url_;
+};
+
+std::string polygon_of(const json& roi) {
+  std::string out;
+  for (const json& p : roi) {
+    if (!out.empty()) out += ";";
+    out += std::to_string(p[0].get<double>()) + "," + std::to_string(p[1].get<double>()) + "," +
+           std::to_string(p[2].get<double>());
+  }
+  return out;
+}
+
+TEST(AditCli, AnOperatorLoadsTheMineRunsAMissionAndQueriesItsHistoryThroughTheApi) {
+  OperatorSite site;
+  ASSERT_TRUE(site.start_server()) << site.logs();
+
+  const CliResult imported = site.adit({"site", "import", (site.dir() / "mine").string()});
+  ASSERT_EQ(imported.code, 0) << imported.err << imported.out << site.logs();
+  const json maps = site.adit_json({"map", "list"});
+  ASSERT_EQ(maps["items"].size(), 1U);
+  EXPECT_EQ(maps["items"][0]["map_id"], "mine");
+
+  // A new task: the ROI of the first wall again, for a quadruped, added through the CLI.
+  const json first = site.adit_json({"task", "show", "1"});
+  ASSERT_TRUE(first.contains("roi")) << first.dump();
+  const json added =
+      site.adit_json({"task", "add", "--map", "mine", "--name", "east wall again", "--polygon",
+                      polygon_of(first["roi"]), "--platform", "ground"});
+  ASSERT_TRUE(added.contains("id")) << added.dump();
+  const std::int64_t new_task = added["id"].get<std::int64_t>();
+  // Its view plan was made on the server.
+  const json plan = site.adit_json({"task", "show", std::to_string(new_task)});
+  EXPECT_EQ(plan["platform"], "ground");
+
+  site.start_agent("quadruped-1");
+  site.start_agent("drone-1");
+  ASSERT_TRUE(OperatorSite::wait_until(
+      [&] {
+        return site.adit_json({"robot", "list"})["items"].size() == 2U;
+      },
+      120s))
+      << site.logs();
+
+  const json mission = site.adit_json({"mission", "start", "--map", "mine", "--name", "e2e",
+                                       "--tasks", "1,11," + std::to_string(new_task)});
+  ASSERT_TRUE(mission.contains("id")) << mission.dump();
+  const std::string mission_id = std::to_string(mission["id"].get<std::int64_t>());
+
+  // `status --json` shows the mission running with a task making progress.
+  const bool progressing = OperatorSite::wait_until(
+      [&] {
+        const json status = site.adit_json({"status"});
+        for (const json& m : status["missions"]) {
+          if (!m.contains("live") || m["live"].is_null()) continue;
+          for (const json& t : m["live"]["tasks"]) {
+            if (t["views_visited"].get<int>() > 0) return true;
+          }
+        }
+        return false;
+      },
+      240s);
+  ASSERT_TRUE(progressing) << site.logs();
+
+  const bool ended = OperatorSite::wait_until(
+      [&] {
+        return site.adit_json({"mission", "show", mission_id})["status"] != "running";
+      },
+      300s);
+  ASSERT_TRUE(ended) << site.logs();
+  const json done = site.adit_json({"mission", "show", mission_id});
+  EXPECT_EQ(done["status"], "completed") << done.dump() << site.logs();
+
+  // History: the runs of each task, the robot's runs, what was inspected near the new task.
+  for (const std::int64_t task : {std::int64_t{1}, std::int64_t{11}, new_task}) {
+    const json runs = site.adit_json({"history", "task", std::to_string(task)});
+    ASSERT_FALSE(runs["items"].empty()) << "task " << task << ": " << runs.dump();
+    EXPECT_EQ(runs["items"][0]["result"]["status"], "completed") << runs.dump();
+  }
+  const json drone = site.adit_json({"history", "robot", "drone-1"});
+  ASSERT_EQ(drone["items"].size(), 1U) << drone.dump();
+  EXPECT_EQ(drone["items"][0]["assignment"]["task_id"], 11);
+  const json c = first["roi"][0];
+  const json near = site.adit_json({"history", "near",
+                                    std::to_string(c[0].get<double>()) + "," +
+                                        std::to_string(c[1].get<double>()) + "," +
+                                        std::to_string(c[2].get<double>()),
+                                    "--radius", "10"});
+  EXPECT_FALSE(near["items"].empty()) << near.dump();
+  // The readable table names the runs too.
+  const CliResult table = site.adit({"history", "task", std::to_string(new_task)});
+  EXPECT_EQ(table.code, 0) << table.err;
+  EXPECT_NE(table.out.find("quadruped-1"), std::string::npos) << table.out;
+
+  EXPECT_EQ(site.stop_server(), 0) << site.logs();
+}
+
+}  // namespace
