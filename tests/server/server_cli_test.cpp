@@ -74,9 +74,13 @@ TEST(ServerCli, ABadConfigurationOrFlagIsAUsageError) {
   EXPECT_NE(level.err.find("'loud' is not one of trace, debug, info, warn, error"),
             std::string::npos)
       << level.err;
-  const auto unknown = cli({"--port", "80"});
+  const auto port = cli({"--port", "70000"});
+  EXPECT_EQ(port.status, 2);
+  EXPECT_NE(port.err.find("--port: '70000' is not an integer in 0..65535"), std::string::npos)
+      << port.err;
+  const auto unknown = cli({"--listen", "80"});
   EXPECT_EQ(unknown.status, 2);
-  EXPECT_NE(unknown.err.find("unknown option '--port'"), std::string::npos) << unknown.err;
+  EXPECT_NE(unknown.err.find("unknown option '--listen'"), std::string::npos) << unknown.err;
 }
 
 TEST(ServerCli, HelpExplainsEveryOptionAndEveryConfigurationKey) {
