@@ -10,7 +10,7 @@ adit_add_test(test_agent
     server_process_test.cpp
     tracking_controller_test.cpp
   LIBS adit::agent adit::dispatch_tool adit::sim adit::mapping adit::wire adit::octomap
-       adit::cli_client nlohmann_json::nlohmann_json)
+       adit::cli_client adit::httplib nlohmann_json::nlohmann_json OpenSSL::Crypto)
 target_compile_definitions(test_agent PRIVATE ADIT_AGENT_EXE="$<TARGET_FILE:adit-agent>"
                                               ADIT_DISPATCH_EXE="$<TARGET_FILE:adit-dispatch>"
                                               ADIT_SERVER_EXE="$<TARGET_FILE:adit-server>")

@@ -1,7 +1,8 @@
 // The operator's path end to end (issue 13): adit-server and real adit-agents (simulated
 // robots) as separate processes over Fast DDS on loopback, driven only through the `adit` CLI
 // over the REST API: the `mine` site imported with `adit site import`, a task added, a mission
-// started, `status --json` showing it progress, and `history` listing the runs afterwards.
+// started, `status --json` showing it progress, and `history` listing the runs afterwards;
+// the mine's other systems get each finished task and the mission's end as signed webhooks.
 // Every process is stopped by its own pid.
 
 #include "adit/cli_client/run_cli.hpp"
@@ -9,11 +10,15 @@
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
+#include <httplib.h>
+#include <openssl/evp.h>
+#include <openssl/hmac.h>
 #include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <fstream>
 #include <functional>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -33,6 +38,62 @@ struct CliResult {
   std::string err;
 };
 
+constexpr const char* kHookSecret = "shared-with-the-mine-systems";
+
+// HMAC-SHA256 of `body` under `key`, lower-case hex: computed here with OpenSSL directly, not
+// with the server's code.
+std::string hmac_hex(const std::string& key, const std::string& body) {
+  unsigned char mac[EVP_MAX_MD_SIZE];
+  unsigned int n = 0;
+  HMAC(EVP_sha256(), key.data(), static_cast<int>(key.size()),
+       reinterpret_cast<const unsigned char*>(body.data()), body.size(), mac, &n);
+  std::string hex;
+  char buf[3];
+  for (unsigned int i = 0; i < n; ++i) {
+    std::snprintf(buf, sizeof buf, "%02x", mac[i]);
+    hex += buf;
+  }
+  return hex;
+}
+
+// A receiver of the server's webhooks on loopback: what arrived, with whether it was signed.
+class HookReceiver {
+ public:
+  struct Delivery {
+    std::string type;
+    json body;
+    bool signed_ok{false};
+  };
+  HookReceiver() {
+    server_.Post("/hooks", [this](const httplib::Request& req, httplib::Response& res) {
+      const std::lock_guard lock(mutex_);
+      deliveries_.push_back({req.get_header_value("X-Adit-Event"), json::parse(req.body),
+                             req.get_header_value("X-Adit-Signature") ==
+                                 "sha256=" + hmac_hex(kHookSecret, req.body)});
+      res.status = 204;
+    });
+    port_ = server_.bind_to_any_port("127.0.0.1");
+    thread_ = std::thread([this] { server_.listen_after_bind(); });
+    while (!server_.is_running()) std::this_thread::yield();
+  }
+  ~HookReceiver() {
+    server_.stop();
+    thread_.join();
+  }
+  int port() const { return port_; }
+  std::vector<Delivery> deliveries() const {
+    const std::lock_guard lock(mutex_);
+    return deliveries_;
+  }
+
+ private:
+  httplib::Server server_;
+  int port_{0};
+  std::thread thread_;
+  mutable std::mutex mutex_;
+  std::vector<Delivery> deliveries_;
+};
+
 class OperatorSite {
  public:
   OperatorSite() {
@@ -40,12 +101,15 @@ class OperatorSite {
     adit::sim::write_scenario(scenario, dir_ / "mine");
     std::ofstream(dir_ / "site.toml")
         << "[database]\npath = \"site.db\"\n[dds]\ndomain = " << domain_.id()
-        << "\n[fleet]\nlease_s = 3\n[api]\nport = 0\n";
+        << "\n[fleet]\nlease_s = 3\n[api]\nport = 0\n[[webhooks]]\nurl = \"http://127.0.0.1:"
+        << hooks_.port() << "/hooks\"\nsecret = \"" << kHookSecret
+        << "\"\nevents = [\"task.finished\", \"mission.ended\"]\n";
   }
   ~OperatorSite() {
     if (server_ > 0) stop_process(server_);
     for (const pid_t a : agents_) stop_process(a);
   }
+  const HookReceiver& hooks() const { return hooks_; }
 
   /// Starts adit-server and waits for its port file; false when it does not come up.
   bool start_server() {
@@ -105,6 +169,7 @@ class OperatorSite {
   }
 
  private:
+  HookReceiver hooks_;  // first: the configuration names its port
   adit::test::TempDir dir_;
   adit::test::DdsDomain domain_;
   pid_t server_{-1};
@@ -202,6 +267,24 @@ TEST(AditCli, AnOperatorLoadsTheMineRunsAMissionAndQueriesItsHistoryThroughTheAp
   const CliResult table = site.adit({"history", "task", std::to_string(new_task)});
   EXPECT_EQ(table.code, 0) << table.err;
   EXPECT_NE(table.out.find("quadruped-1"), std::string::npos) << table.out;
+
+  // The webhooks: each task's end and the mission's, signed with the shared secret.
+  const auto delivered = [&](const std::string& type, std::size_t n) {
+    std::size_t count = 0;
+    for (const auto& d : site.hooks().deliveries()) count += d.type == type ? 1 : 0;
+    return count >= n;
+  };
+  EXPECT_TRUE(OperatorSite::wait_until(
+      [&] { return delivered("task.finished", 3) && delivered("mission.ended", 1); }, 60s))
+      << site.logs();
+  for (const auto& d : site.hooks().deliveries()) {
+    EXPECT_TRUE(d.signed_ok) << d.type;
+    EXPECT_EQ(d.body["type"], d.type);
+    if (d.type == "mission.ended") {
+      EXPECT_EQ(d.body["data"]["status"], "completed");
+      EXPECT_EQ(d.body["data"]["mission_id"], mission["id"]);
+    }
+  }
 
   EXPECT_EQ(site.stop_server(), 0) << site.logs();
 }
