@@ -1,11 +1,13 @@
 // Storage benchmarks: progress ingest (batched vs one row per transaction) and history
 // queries on a database of 1,000 missions x 20 tasks with 2 million progress rows, from one
-// thread and from 20 concurrent clients (p50/p99 latency).
+// thread and from 20 concurrent clients (p50/p99 latency). ADIT_BENCH_DB=FILE keeps the
+// history database in FILE and reuses it in later runs (history_db.hpp).
 //
 //   build/tests/bench/bench_storage --benchmark_min_time=0.5
 //   build/tests/bench/bench_storage --benchmark_filter='TaskRuns|ViewsNearPoint'
 
 #include "adit/storage/sqlite_store.hpp"
+#include "history_db.hpp"
 #include "storage_fixture.hpp"
 #include "test_support.hpp"
 
@@ -13,8 +15,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
-#include <filesystem>
 #include <memory>
 #include <random>
 #include <string>
@@ -58,76 +58,11 @@ BENCHMARK(BM_ProgressIngest)->Arg(1)->Arg(100)->Arg(1000)->UseRealTime();
 
 // ---- history ------------------------------------------------------------------------------
 
-constexpr int kMissions = 1000;
-constexpr int kTasksPerMission = 20;
-constexpr int kTasks = 200;          // each task is run by 100 missions
-constexpr int kSamplesPerRun = 100;  // 1000 x 20 x 100 = 2,000,000 progress rows
-constexpr double kMissionSpacing_s = 3600.0;
-constexpr double kRunSpacing_s = 20.0;
-
-// Start of the run of task slot `slot` in mission `mission`, s.
-double run_start(int mission, int slot) {
-  return 1.7e9 + mission * kMissionSpacing_s + slot * kRunSpacing_s;
-}
-
-struct HistoryDb {
-  adit::test::TempDir dir;
-  std::unique_ptr<SqliteStore> store;
-  std::vector<std::int64_t> tasks;
-  std::uintmax_t size_bytes{0};
-
-  HistoryDb() {
-    const auto t0 = Clock::now();
-    const auto path = dir / "history.db";
-    store = std::make_unique<SqliteStore>(path);
-    tasks = test::seed(*store, kTasks);
-    std::vector<core::ProgressSample> batch;
-    for (int m = 0; m < kMissions; ++m) {
-      const int first = (m % (kTasks / kTasksPerMission)) * kTasksPerMission;
-      const std::vector<std::int64_t> ids(tasks.begin() + first,
-                                          tasks.begin() + first + kTasksPerMission);
-      const auto mission = test::expect_ok(
-          store->create_mission({"routine", "mine", 1, ids, "bench"}, "bench"), "m");
-      batch.clear();
-      for (int k = 0; k < kTasksPerMission; ++k) {
-        const std::string id = "m" + std::to_string(m) + "-" + std::to_string(k);
-        test::expect_ok(
-            store->create_assignment(
-                {id, mission, ids[static_cast<std::size_t>(k)], "spot-1", 1, k, 10.0 * k}, "bench"),
-            id);
-        for (int i = 0; i < kSamplesPerRun; ++i) {
-          batch.push_back(test::make_sample("spot-1", id, 1, static_cast<std::uint64_t>(i),
-                                            run_start(m, k), 10.0 * (first + k)));
-        }
-      }
-      store->append_progress(batch);
-      for (int k = 0; k < kTasksPerMission; ++k) {
-        core::TaskResult r;
-        r.robot_id = "spot-1";
-        r.assignment_id = "m" + std::to_string(m) + "-" + std::to_string(k);
-        r.epoch = 1;
-        r.task_id = ids[static_cast<std::size_t>(k)];
-        r.status =
-            (m + k) % 17 == 0 ? core::ResultStatus::kUnreachable : core::ResultStatus::kCompleted;
-        r.duration_s = 10.0;
-        r.mean_utility = 0.7;
-        r.min_utility = 0.5;
-        store->record_result(r);
-      }
-    }
-    store.reset();  // close: checkpoint the WAL into the file before measuring its size
-    size_bytes = std::filesystem::file_size(path);
-    const auto t1 = Clock::now();
-    store = std::make_unique<SqliteStore>(path);  // includes PRAGMA integrity_check
-    const auto t2 = Clock::now();
-    std::printf(
-        "history db: %d missions x %d tasks, %d progress rows, %.1f MiB, built in %.1f s, "
-        "reopened (integrity_check) in %.2f s\n",
-        kMissions, kTasksPerMission, kMissions * kTasksPerMission * kSamplesPerRun,
-        static_cast<double>(size_bytes) / (1 << 20), std::chrono::duration<double>(t1 - t0).count(),
-        std::chrono::duration<double>(t2 - t1).count());
-  }
-};
+using bench::HistoryDb;
+using bench::kLineLength_m;
+using bench::kMissions;
+using bench::kTasks;
+using bench::run_start;
 
 HistoryDb& history() {
   static HistoryDb db;
@@ -139,11 +74,11 @@ template <typename Query>
 void latency(benchmark::State& state, Query&& query) {
   HistoryDb& db = history();
   std::mt19937 rng(7);
-  std::uniform_int_distribution<std::size_t> pick(0, db.tasks.size() - 1);
+  std::uniform_int_distribution<std::size_t> pick(0, db.tasks().size() - 1);
   std::vector<double> ms;
   std::size_t rows = 0;
   for (auto _ : state) {
-    const auto task = db.tasks[pick(rng)];
+    const auto task = db.tasks()[pick(rng)];
     const auto t0 = Clock::now();
     rows += query(db, task, rng);
     ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
@@ -152,13 +87,13 @@ void latency(benchmark::State& state, Query&& query) {
   state.counters["p50_ms"] = ms[ms.size() / 2];
   state.counters["p99_ms"] = ms[std::min(ms.size() - 1, ms.size() * 99 / 100)];
   state.counters["rows"] = static_cast<double>(rows) / static_cast<double>(ms.size());
-  state.counters["db_MiB"] = static_cast<double>(db.size_bytes) / (1 << 20);
+  state.counters["db_MiB"] = static_cast<double>(db.size_bytes()) / (1 << 20);
 }
 
 // Every run of a task (100 runs, one page) with robot, result and measures.
 void BM_TaskRuns(benchmark::State& state) {
   latency(state, [](HistoryDb& db, std::int64_t task, std::mt19937&) {
-    return db.store->task_runs(task, {0, 100}).items.size();
+    return db.store().task_runs(task, {0, 100}).items.size();
   });
 }
 BENCHMARK(BM_TaskRuns)->UseRealTime();
@@ -166,7 +101,7 @@ BENCHMARK(BM_TaskRuns)->UseRealTime();
 // A task's measures over its whole history: the first page of 1,000 samples for a plot.
 void BM_TaskSeriesPage(benchmark::State& state) {
   latency(state, [](HistoryDb& db, std::int64_t task, std::mt19937&) {
-    return db.store->task_series(task, 0, 1e18, {0, 1000}).items.size();
+    return db.store().task_series(task, 0, 1e18, {0, 1000}).items.size();
   });
 }
 BENCHMARK(BM_TaskSeriesPage)->UseRealTime();
@@ -175,7 +110,8 @@ BENCHMARK(BM_TaskSeriesPage)->UseRealTime();
 void BM_TaskSeriesWeek(benchmark::State& state) {
   latency(state, [](HistoryDb& db, std::int64_t task, std::mt19937& rng) {
     const double from = run_start(std::uniform_int_distribution<int>(0, kMissions - 168)(rng), 0);
-    return db.store->task_series(task, from, from + 7 * 24 * 3600.0, {0, Page::kMaxLimit})
+    return db.store()
+        .task_series(task, from, from + 7 * 24 * 3600.0, {0, Page::kMaxLimit})
         .items.size();
   });
 }
@@ -184,8 +120,8 @@ BENCHMARK(BM_TaskSeriesWeek)->UseRealTime();
 // Samples within 2 m of a point on the inspected line over the whole history (one page).
 void BM_ViewsNearPoint(benchmark::State& state) {
   latency(state, [](HistoryDb& db, std::int64_t, std::mt19937& rng) {
-    const double x = std::uniform_real_distribution<double>(0, 10.0 * kTasks)(rng);
-    return db.store->views_in(SpatialQuery::near({x, 3, 1}, 2.0, 0, 1e18), {0, 1000}).items.size();
+    const double x = std::uniform_real_distribution<double>(0, kLineLength_m)(rng);
+    return db.store().views_in(SpatialQuery::near({x, 3, 1}, 2.0, 0, 1e18), {0, 1000}).items.size();
   });
 }
 BENCHMARK(BM_ViewsNearPoint)->UseRealTime();
@@ -239,8 +175,8 @@ void concurrent(benchmark::State& state, Query&& query) {
 // One page (limit 100, the API's default) of the runs of a random task, newest first.
 void BM_ConcurrentTaskRuns(benchmark::State& state) {
   concurrent(state, [](HistoryDb& db, std::mt19937& rng) {
-    const auto task = db.tasks[std::uniform_int_distribution<std::size_t>(0, kTasks - 1)(rng)];
-    return db.store->task_runs(task, {0, 100}).items.size();
+    const auto task = db.tasks()[std::uniform_int_distribution<std::size_t>(0, kTasks - 1)(rng)];
+    return db.store().task_runs(task, {0, 100}).items.size();
   });
 }
 BENCHMARK(BM_ConcurrentTaskRuns)->Arg(1)->Arg(20)->Iterations(2)->UseRealTime();
@@ -250,8 +186,10 @@ BENCHMARK(BM_ConcurrentTaskRuns)->Arg(1)->Arg(20)->Iterations(2)->UseRealTime();
 void BM_ConcurrentViewsNearPoint(benchmark::State& state) {
   const auto limit = static_cast<std::size_t>(state.range(1));
   concurrent(state, [limit](HistoryDb& db, std::mt19937& rng) {
-    const double x = std::uniform_real_distribution<double>(0, 10.0 * kTasks)(rng);
-    return db.store->views_in(SpatialQuery::near({x, 3, 1}, 2.0, 0, 1e18), {0, limit}).items.size();
+    const double x = std::uniform_real_distribution<double>(0, kLineLength_m)(rng);
+    return db.store()
+        .views_in(SpatialQuery::near({x, 3, 1}, 2.0, 0, 1e18), {0, limit})
+        .items.size();
   });
 }
 BENCHMARK(BM_ConcurrentViewsNearPoint)
