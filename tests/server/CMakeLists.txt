@@ -22,6 +22,11 @@ target_include_directories(test_api PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../mappi
 target_compile_definitions(test_api PRIVATE
   ADIT_OPENAPI_FILE="${PROJECT_SOURCE_DIR}/server/openapi.yaml")
 
+# History queries over the REST API from 1 and 20 clients on the 2 M-row history.
+adit_add_bench(bench_api SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../bench/bench_api.cpp
+  LIBS adit::server adit::httplib)
+target_include_directories(bench_api PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../storage)
+
 # The adit CLI: in process against a fake server (httplib::Server on loopback); it links the
 # CLI library only, never adit::server.
 adit_add_test(test_adit_cli SOURCES adit_cli_test.cpp LIBS adit::cli_client adit::httplib)
