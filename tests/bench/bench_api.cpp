@@ -18,10 +18,10 @@
 // kRequestsPerClient of them back to back after one untimed request (connection set up), all
 // clients starting together. Counters: p50/p99/max latency over every request of every
 // client (ms), requests per second of all clients together, the mean response body (KiB),
-// and the 1-minute load average when the benchmark started (load1; the machine's other work
-// shows in the tails). Every response must be 200 with a full page (100 items), checked
-// after the timed requests (the JSON is parsed then, off the clock); else the benchmark
-// fails with the first error.
+// the cores this process kept busy (cpus: clients and server) and other processes meanwhile
+// (other_cpus: /proc/stat less this process; the machine's other work shows in the tails). Every
+// response must be 200 with a full page (100 items), checked after the timed requests (the JSON is
+// parsed then, off the clock); else the benchmark fails with the first error.
 
 #include "adit/server/api_history.hpp"
 #include "adit/server/http_api.hpp"
@@ -30,10 +30,13 @@
 
 #include <benchmark/benchmark.h>
 #include <httplib.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <latch>
 #include <mutex>
@@ -144,10 +147,28 @@ std::string check_page(const std::string& body) {
   return "";
 }
 
-double load1() {
-  double load[1] = {0.0};
-  return getloadavg(load, 1) == 1 ? load[0] : -1.0;
-}
+// CPU time used so far, s: by the whole machine (every core, /proc/stat) and by this process.
+struct CpuTimes {
+  double machine_s{0.0};
+  double self_s{0.0};
+  static CpuTimes now() {
+    CpuTimes t;
+    if (std::FILE* f = std::fopen("/proc/stat", "r")) {
+      unsigned long long v[8] = {};  // user nice system idle iowait irq softirq steal
+      if (std::fscanf(f, "cpu %llu %llu %llu %llu %llu %llu %llu %llu", &v[0], &v[1], &v[2], &v[3],
+                      &v[4], &v[5], &v[6], &v[7]) == 8) {
+        t.machine_s = static_cast<double>(v[0] + v[1] + v[2] + v[5] + v[6] + v[7]) /
+                      static_cast<double>(sysconf(_SC_CLK_TCK));
+      }
+      std::fclose(f);
+    }
+    rusage self{};
+    getrusage(RUSAGE_SELF, &self);
+    t.self_s = static_cast<double>(self.ru_utime.tv_sec + self.ru_stime.tv_sec) +
+               1e-6 * static_cast<double>(self.ru_utime.tv_usec + self.ru_stime.tv_usec);
+    return t;
+  }
+};
 
 // `clients` threads (range(0)) each send kRequestsPerClient draws of `query` back to back,
 // through HTTP (`http`) or on the store; p50/p99 over every request of every client.
@@ -155,10 +176,11 @@ void measure(benchmark::State& state, Query query, bool http) {
   const HistoryDb& db = history();
   const int port = http ? server().port : 0;
   const auto clients = static_cast<std::size_t>(state.range(0));
-  state.counters["load1"] = load1();
   std::vector<double> ms;
   double wall_s = 0.0;
   double body_bytes = 0.0;
+  double self_s = 0.0;    // CPU time of this process (clients and server) while they ran
+  double others_s = 0.0;  // and of other processes
   FirstError error;
   for (auto _ : state) {
     std::vector<std::vector<double>> per_client(clients);
@@ -214,9 +236,13 @@ void measure(benchmark::State& state, Query query, bool http) {
     }
     ready.arrive_and_wait();
     const auto t0 = Clock::now();
+    const CpuTimes cpu0 = CpuTimes::now();
     go.count_down();
     for (auto& t : threads) t.join();
+    const CpuTimes cpu1 = CpuTimes::now();
     wall_s += std::chrono::duration<double>(Clock::now() - t0).count();
+    self_s += cpu1.self_s - cpu0.self_s;
+    others_s += (cpu1.machine_s - cpu0.machine_s) - (cpu1.self_s - cpu0.self_s);
     for (std::size_t k = 0; k < clients; ++k) {
       ms.insert(ms.end(), per_client[k].begin(), per_client[k].end());
       for (const std::string& body : bodies[k]) {
@@ -235,6 +261,8 @@ void measure(benchmark::State& state, Query query, bool http) {
   state.counters["p50_ms"] = ms[ms.size() / 2];
   state.counters["p99_ms"] = ms[std::min(ms.size() - 1, ms.size() * 99 / 100)];
   state.counters["max_ms"] = ms.back();
+  state.counters["cpus"] = self_s / wall_s;
+  state.counters["other_cpus"] = std::max(0.0, others_s / wall_s);
   state.counters["requests_per_s"] = static_cast<double>(ms.size()) / wall_s;
   if (http) state.counters["body_KiB"] = body_bytes / static_cast<double>(ms.size()) / 1024.0;
 }
