@@ -643,6 +643,14 @@ int HttpApi::start() {
   // Larger bodies are refused by each route as it reads them (413 with the error body).
   s.set_payload_max_length(std::max(i.options.max_upload_bytes, i.options.max_body_bytes));
   s.set_keep_alive_timeout(5);
+  // httplib closes a connection after 5 requests by default: a busy client then reconnects
+  // every fifth request, and a burst of reconnects overflows the library's listen backlog
+  // (5), where a dropped connection attempt is retried only after a second. A connection
+  // still ends after 5 s idle, so waiting connections get a thread.
+  s.set_keep_alive_max_count(1000);
+  // A response goes out as two writes (headers, then body): with Nagle's algorithm the body's
+  // last segment waits for the client's delayed ACK of the headers, ~40 ms on Linux.
+  s.set_tcp_nodelay(true);
   const auto plain = [&i](const httplib::Request& req, httplib::Response& res) {
     i.serve(req, res, nullptr);
   };
