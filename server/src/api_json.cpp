@@ -2,10 +2,29 @@
 
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
+#include <utility>
 
 namespace adit::server {
 
 namespace {
+
+// One member of object(): the value is moved into the object (mutable, so that it can be
+// moved out of the initializer list, whose elements are const).
+struct Member {
+  const char* name;
+  mutable json value;
+};
+
+// An object built straight from its members, each value moved in: nlohmann's nested
+// initializer list first makes every member a two-element array and copies nested objects,
+// about three times the time and allocations of a page of records.
+json object(std::initializer_list<Member> members) {
+  json out(json::value_t::object);
+  auto& map = out.get_ref<json::object_t&>();
+  for (const Member& m : members) map.emplace(m.name, std::move(m.value));
+  return out;
+}
 
 template <typename T>
 json optional_of(const std::optional<T>& v) {
@@ -26,10 +45,10 @@ std::string hex64(std::uint64_t v) {
 json json_of(const core::Vec3& p) { return json::array({p.x(), p.y(), p.z()}); }
 
 json json_of(const core::ViewPose& pose) {
-  return {{"x", pose.position.x()},
-          {"y", pose.position.y()},
-          {"z", pose.position.z()},
-          {"yaw", pose.yaw}};
+  return object({{"x", pose.position.x()},
+                 {"y", pose.position.y()},
+                 {"z", pose.position.z()},
+                 {"yaw", pose.yaw}});
 }
 
 json json_of(const core::PoseSequence& poses) {
@@ -39,226 +58,233 @@ json json_of(const core::PoseSequence& poses) {
 }
 
 json json_of(const core::CameraModel& camera) {
-  return {{"alpha_deg", camera.alpha_deg()},
-          {"beta_deg", camera.beta_deg()},
-          {"d_view", camera.d_view()},
-          {"gamma_h", camera.gamma_h()},
-          {"gamma_v", camera.gamma_v()}};
+  return object({{"alpha_deg", camera.alpha_deg()},
+                 {"beta_deg", camera.beta_deg()},
+                 {"d_view", camera.d_view()},
+                 {"gamma_h", camera.gamma_h()},
+                 {"gamma_v", camera.gamma_v()}});
 }
 
 json json_of(const core::PlatformLimits& l) {
-  return {{"kind", to_string(l.kind)},
-          {"camera_z_min", l.camera_z_min},
-          {"camera_z_max", l.camera_z_max},
-          {"max_speed", l.max_speed},
-          {"max_accel", l.max_accel},
-          {"max_yaw_rate", l.max_yaw_rate},
-          {"radius", l.radius},
-          {"height", l.height}};
+  return object({{"kind", to_string(l.kind)},
+                 {"camera_z_min", l.camera_z_min},
+                 {"camera_z_max", l.camera_z_max},
+                 {"max_speed", l.max_speed},
+                 {"max_accel", l.max_accel},
+                 {"max_yaw_rate", l.max_yaw_rate},
+                 {"radius", l.radius},
+                 {"height", l.height}});
 }
 
 json json_of(const storage::MapVersionInfo& info) {
-  return {{"map_id", info.map_id},
-          {"version", info.version},
-          {"format", info.format},
-          {"resolution", info.resolution},
-          {"checksum", hex64(info.checksum)},
-          {"size_bytes", info.size_bytes},
-          {"provenance",
-           {{"imported_file", info.provenance.imported_file.empty()
-                                  ? json(nullptr)
-                                  : json(info.provenance.imported_file)},
-            {"mission", optional_of(info.provenance.mission)}}},
-          {"created_s", info.created_s}};
+  return object(
+      {{"map_id", info.map_id},
+       {"version", info.version},
+       {"format", info.format},
+       {"resolution", info.resolution},
+       {"checksum", hex64(info.checksum)},
+       {"size_bytes", info.size_bytes},
+       {"provenance", object({{"imported_file", info.provenance.imported_file.empty()
+                                                    ? json(nullptr)
+                                                    : json(info.provenance.imported_file)},
+                              {"mission", optional_of(info.provenance.mission)}})},
+       {"created_s", info.created_s}});
 }
 
 json json_of(const storage::MapChange& change) {
   json regions = json::array();
   for (const storage::Box& b : change.regions) {
-    regions.push_back({{"min", json_of(b.min)}, {"max", json_of(b.max)}});
+    regions.push_back(object({{"min", json_of(b.min)}, {"max", json_of(b.max)}}));
   }
-  return {{"map_id", change.map_id},
-          {"from_version", change.from_version},
-          {"to_version", change.to_version},
-          {"added", change.added},
-          {"removed", change.removed},
-          {"changed", change.changed},
-          {"regions", regions}};
+  return object({{"map_id", change.map_id},
+                 {"from_version", change.from_version},
+                 {"to_version", change.to_version},
+                 {"added", change.added},
+                 {"removed", change.removed},
+                 {"changed", change.changed},
+                 {"regions", std::move(regions)}});
 }
 
 json json_of(const storage::TaskRecord& r) {
   json roi = json::array();
   for (const core::Vec3& p : r.task.roi) roi.push_back(json_of(p));
-  return {{"id", r.id},
-          {"map_id", r.task.map_id},
-          {"name", r.task.name},
-          {"roi", roi},
-          {"camera", json_of(r.task.camera)},
-          {"priority", r.task.priority},
-          {"platform", r.task.platform ? json(to_string(*r.task.platform)) : json(nullptr)},
-          {"deviation_threshold", r.task.deviation_threshold},
-          {"horizon", r.task.horizon},
-          {"status", to_string(r.status)},
-          {"created_s", r.created_s},
-          {"updated_s", r.updated_s},
-          {"deleted_s", optional_of(r.deleted_s)}};
+  return object({{"id", r.id},
+                 {"map_id", r.task.map_id},
+                 {"name", r.task.name},
+                 {"roi", std::move(roi)},
+                 {"camera", json_of(r.task.camera)},
+                 {"priority", r.task.priority},
+                 {"platform", r.task.platform ? json(to_string(*r.task.platform)) : json(nullptr)},
+                 {"deviation_threshold", r.task.deviation_threshold},
+                 {"horizon", r.task.horizon},
+                 {"status", to_string(r.status)},
+                 {"created_s", r.created_s},
+                 {"updated_s", r.updated_s},
+                 {"deleted_s", optional_of(r.deleted_s)}});
 }
 
 json json_of(const storage::ViewPlanRecord& plan) {
-  return {{"task_id", plan.task_id},
-          {"map_version", plan.map_version},
-          {"platform", to_string(plan.platform)},
-          {"poses", json_of(plan.poses)},
-          {"created_s", plan.created_s}};
+  return object({{"task_id", plan.task_id},
+                 {"map_version", plan.map_version},
+                 {"platform", to_string(plan.platform)},
+                 {"poses", json_of(plan.poses)},
+                 {"created_s", plan.created_s}});
 }
 
 json json_of(const storage::MissionRecord& r) {
-  return {{"id", r.id},
-          {"name", r.mission.name},
-          {"map_id", r.mission.map_id},
-          {"map_version", r.mission.map_version},
-          {"task_ids", r.mission.task_ids},
-          {"requested_by", r.mission.requested_by},
-          {"status", to_string(r.status)},
-          {"created_s", r.created_s},
-          {"started_s", optional_of(r.started_s)},
-          {"ended_s", optional_of(r.ended_s)}};
+  return object({{"id", r.id},
+                 {"name", r.mission.name},
+                 {"map_id", r.mission.map_id},
+                 {"map_version", r.mission.map_version},
+                 {"task_ids", r.mission.task_ids},
+                 {"requested_by", r.mission.requested_by},
+                 {"status", to_string(r.status)},
+                 {"created_s", r.created_s},
+                 {"started_s", optional_of(r.started_s)},
+                 {"ended_s", optional_of(r.ended_s)}});
 }
 
 json json_of(const MissionState& state) {
   json tasks = json::array();
   for (const MissionTaskState& t : state.tasks) {
     tasks.push_back(
-        {{"task_id", t.task_id},
-         {"phase", to_string(t.phase)},
-         {"robot_id", t.robot_id.empty() ? json(nullptr) : json(t.robot_id)},
-         {"assignment_id", t.assignment_id.empty() ? json(nullptr) : json(t.assignment_id)},
-         {"reason", t.reason.empty() ? json(nullptr) : json(t.reason)},
-         {"views_visited", t.views_visited},
-         {"views_planned", t.views_planned}});
+        object({{"task_id", t.task_id},
+                {"phase", to_string(t.phase)},
+                {"robot_id", t.robot_id.empty() ? json(nullptr) : json(t.robot_id)},
+                {"assignment_id", t.assignment_id.empty() ? json(nullptr) : json(t.assignment_id)},
+                {"reason", t.reason.empty() ? json(nullptr) : json(t.reason)},
+                {"views_visited", t.views_visited},
+                {"views_planned", t.views_planned}}));
   }
-  return {{"mission_id", state.mission_id},
-          {"map_id", state.map_id},
-          {"map_version", state.map_version},
-          {"tasks", tasks}};
+  return object({{"mission_id", state.mission_id},
+                 {"map_id", state.map_id},
+                 {"map_version", state.map_version},
+                 {"tasks", std::move(tasks)}});
 }
 
 json json_of(const storage::AssignmentRecord& r) {
   const storage::NewAssignment& a = r.assignment;
-  return {{"assignment_id", a.assignment_id},
-          {"mission_id", a.mission_id},
-          {"task_id", a.task_id},
-          {"robot_id", a.robot_id},
-          {"epoch", a.epoch},
-          {"rank", a.rank},
-          {"traversable_distance", a.traversable_distance},
-          {"status", to_string(r.status)},
-          {"created_s", r.created_s},
-          {"started_s", optional_of(r.started_s)},
-          {"ended_s", optional_of(r.ended_s)},
-          {"reason", r.reason.empty() ? json(nullptr) : json(r.reason)}};
+  return object({{"assignment_id", a.assignment_id},
+                 {"mission_id", a.mission_id},
+                 {"task_id", a.task_id},
+                 {"robot_id", a.robot_id},
+                 {"epoch", a.epoch},
+                 {"rank", a.rank},
+                 {"traversable_distance", a.traversable_distance},
+                 {"status", to_string(r.status)},
+                 {"created_s", r.created_s},
+                 {"started_s", optional_of(r.started_s)},
+                 {"ended_s", optional_of(r.ended_s)},
+                 {"reason", r.reason.empty() ? json(nullptr) : json(r.reason)}});
 }
 
 json json_of(const core::TaskResult& r) {
   json dropped = json::array();
   for (const core::DroppedView& d : r.dropped) {
-    dropped.push_back(
-        {{"plan_index", d.plan_index}, {"reason", to_string(d.reason)}, {"detail", d.detail}});
+    dropped.push_back(object(
+        {{"plan_index", d.plan_index}, {"reason", to_string(d.reason)}, {"detail", d.detail}}));
   }
-  return {{"robot_id", r.robot_id},
-          {"assignment_id", r.assignment_id},
-          {"epoch", r.epoch},
-          {"task_id", r.task_id},
-          {"status", to_string(r.status)},
-          {"reason", r.reason.empty() ? json(nullptr) : json(r.reason)},
-          {"duration_s", r.duration_s},
-          {"path_length", r.path_length},
-          {"views_visited", r.views_visited},
-          {"views_planned", r.views_planned},
-          {"mean_utility", measure(r.mean_utility)},
-          {"min_utility", measure(r.min_utility)},
-          {"rms_distance_error", measure(r.rms_distance_error)},
-          {"adaptive_share", r.adaptive_share},
-          {"views_dropped", r.views_dropped},
-          {"dropped", dropped}};
+  return object({{"robot_id", r.robot_id},
+                 {"assignment_id", r.assignment_id},
+                 {"epoch", r.epoch},
+                 {"task_id", r.task_id},
+                 {"status", to_string(r.status)},
+                 {"reason", r.reason.empty() ? json(nullptr) : json(r.reason)},
+                 {"duration_s", r.duration_s},
+                 {"path_length", r.path_length},
+                 {"views_visited", r.views_visited},
+                 {"views_planned", r.views_planned},
+                 {"mean_utility", measure(r.mean_utility)},
+                 {"min_utility", measure(r.min_utility)},
+                 {"rms_distance_error", measure(r.rms_distance_error)},
+                 {"adaptive_share", r.adaptive_share},
+                 {"views_dropped", r.views_dropped},
+                 {"dropped", std::move(dropped)}});
 }
 
 json json_of(const storage::TaskRun& run) {
-  return {{"assignment", json_of(run.assignment)},
-          {"result", run.result ? json_of(*run.result) : json(nullptr)}};
+  return object({{"assignment", json_of(run.assignment)},
+                 {"result", run.result ? json_of(*run.result) : json(nullptr)}});
 }
 
 json json_of(const core::ProgressSample& s) {
-  return {{"robot_id", s.robot_id},
-          {"assignment_id", s.assignment_id},
-          {"epoch", s.epoch},
-          {"seq", s.seq},
-          {"stamp_s", s.stamp_s},
-          {"phase", to_string(s.phase)},
-          {"pose", json_of(s.pose)},
-          {"mode", to_string(s.mode)},
-          {"gamma_s", s.gamma_s},
-          {"viewing_distance", measure(s.viewing_distance)},
-          {"viewing_distance_error", measure(s.viewing_distance_error)},
-          {"utility", measure(s.utility)},
-          {"rmse_before", s.rmse_before},
-          {"rmse_after", s.rmse_after},
-          {"views_visited", s.views_visited},
-          {"views_planned", s.views_planned},
-          {"path_length", s.path_length},
-          {"views_dropped", s.views_dropped}};
+  return object({{"robot_id", s.robot_id},
+                 {"assignment_id", s.assignment_id},
+                 {"epoch", s.epoch},
+                 {"seq", s.seq},
+                 {"stamp_s", s.stamp_s},
+                 {"phase", to_string(s.phase)},
+                 {"pose", json_of(s.pose)},
+                 {"mode", to_string(s.mode)},
+                 {"gamma_s", s.gamma_s},
+                 {"viewing_distance", measure(s.viewing_distance)},
+                 {"viewing_distance_error", measure(s.viewing_distance_error)},
+                 {"utility", measure(s.utility)},
+                 {"rmse_before", s.rmse_before},
+                 {"rmse_after", s.rmse_after},
+                 {"views_visited", s.views_visited},
+                 {"views_planned", s.views_planned},
+                 {"path_length", s.path_length},
+                 {"views_dropped", s.views_dropped}});
 }
 
 json json_of(const storage::DroppedViewHit& hit) {
-  return {{"assignment_id", hit.assignment_id},   {"robot_id", hit.robot_id},
-          {"recorded_s", hit.recorded_s},         {"plan_index", hit.view.plan_index},
-          {"reason", to_string(hit.view.reason)}, {"detail", hit.view.detail}};
+  return object({{"assignment_id", hit.assignment_id},
+                 {"robot_id", hit.robot_id},
+                 {"recorded_s", hit.recorded_s},
+                 {"plan_index", hit.view.plan_index},
+                 {"reason", to_string(hit.view.reason)},
+                 {"detail", hit.view.detail}});
 }
 
 json json_of(const storage::ViewHit& hit) {
-  return {
-      {"mission_id", hit.mission_id}, {"task_id", hit.task_id}, {"sample", json_of(hit.sample)}};
+  return object(
+      {{"mission_id", hit.mission_id}, {"task_id", hit.task_id}, {"sample", json_of(hit.sample)}});
 }
 
 json json_of(const storage::RunHit& hit) {
-  return {{"mission_id", hit.mission_id},
-          {"task_id", hit.task_id},
-          {"assignment_id", hit.assignment_id},
-          {"robot_id", hit.robot_id},
-          {"samples", hit.samples},
-          {"first_s", hit.first_s},
-          {"last_s", hit.last_s}};
+  return object({{"mission_id", hit.mission_id},
+                 {"task_id", hit.task_id},
+                 {"assignment_id", hit.assignment_id},
+                 {"robot_id", hit.robot_id},
+                 {"samples", hit.samples},
+                 {"first_s", hit.first_s},
+                 {"last_s", hit.last_s}});
 }
 
 json json_of(const storage::ScheduleRecord& r) {
-  return {{"id", r.id},
-          {"name", r.schedule.name},
-          {"spec", r.schedule.spec},
-          {"map_id", r.schedule.map_id},
-          {"task_ids", r.schedule.task_ids},
-          {"created_by", r.schedule.created_by},
-          {"next_due_s", r.schedule.next_due_s},
-          {"enabled", r.enabled},
-          {"last_run_s", optional_of(r.last_run_s)},
-          {"last_mission", optional_of(r.last_mission)},
-          {"created_s", r.created_s},
-          {"deleted_s", optional_of(r.deleted_s)}};
+  return object({{"id", r.id},
+                 {"name", r.schedule.name},
+                 {"spec", r.schedule.spec},
+                 {"map_id", r.schedule.map_id},
+                 {"task_ids", r.schedule.task_ids},
+                 {"created_by", r.schedule.created_by},
+                 {"next_due_s", r.schedule.next_due_s},
+                 {"enabled", r.enabled},
+                 {"last_run_s", optional_of(r.last_run_s)},
+                 {"last_mission", optional_of(r.last_mission)},
+                 {"created_s", r.created_s},
+                 {"deleted_s", optional_of(r.deleted_s)}});
 }
 
 json json_of(const storage::Event& e) {
-  return {{"id", e.id},         {"stamp_s", e.stamp_s}, {"actor", e.actor},
-          {"action", e.action}, {"subject", e.subject}, {"detail", e.detail}};
+  return object({{"id", e.id},
+                 {"stamp_s", e.stamp_s},
+                 {"actor", e.actor},
+                 {"action", e.action},
+                 {"subject", e.subject},
+                 {"detail", e.detail}});
 }
 
 json json_of(const core::RobotState& s) {
-  return {{"robot_id", s.robot_id},
-          {"stamp_s", s.stamp_s},
-          {"pose", json_of(s.pose)},
-          {"phase", to_string(s.phase)},
-          {"mode", to_string(s.mode)},
-          {"battery", s.battery},
-          {"assignment_id", s.assignment_id.empty() ? json(nullptr) : json(s.assignment_id)},
-          {"epoch", s.epoch}};
+  return object({{"robot_id", s.robot_id},
+                 {"stamp_s", s.stamp_s},
+                 {"pose", json_of(s.pose)},
+                 {"phase", to_string(s.phase)},
+                 {"mode", to_string(s.mode)},
+                 {"battery", s.battery},
+                 {"assignment_id", s.assignment_id.empty() ? json(nullptr) : json(s.assignment_id)},
+                 {"epoch", s.epoch}});
 }
 
 json json_of_robot(const storage::RobotRecord* stored, const FleetRobot* live) {

@@ -118,6 +118,7 @@ struct ApiResponse {
 template <typename T, typename F>
 nlohmann::json page_json(const storage::PageOf<T>& page, F&& to_json) {
   nlohmann::json items = nlohmann::json::array();
+  items.get_ref<nlohmann::json::array_t&>().reserve(page.items.size());
   for (const T& item : page.items) items.push_back(to_json(item));
   return {{"items", std::move(items)},
           {"next", page.more && !page.next.empty() ? nlohmann::json(page.next) : nlohmann::json()}};
