@@ -19,7 +19,8 @@
 // clients starting together. Counters: p50/p99/max latency over every request of every
 // client (ms), requests per second of all clients together, the mean response body (KiB),
 // the cores this process kept busy (cpus: clients and server) and other processes meanwhile
-// (other_cpus: /proc/stat less this process; the machine's other work shows in the tails). Every
+// (other_cpus: /proc/stat less this process; the machine's other work shows in the tails),
+// and CPU time per request (cpu_ms: this process; server_cpu_ms: less the client threads). Every
 // response must be 200 with a full page (100 items), checked after the timed requests (the JSON is
 // parsed then, off the clock); else the benchmark fails with the first error.
 
@@ -38,6 +39,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <latch>
 #include <mutex>
 #include <optional>
@@ -170,6 +172,13 @@ struct CpuTimes {
   }
 };
 
+// CPU time of the calling thread, s.
+double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 // `clients` threads (range(0)) each send kRequestsPerClient draws of `query` back to back,
 // through HTTP (`http`) or on the store; p50/p99 over every request of every client.
 void measure(benchmark::State& state, Query query, bool http) {
@@ -179,12 +188,14 @@ void measure(benchmark::State& state, Query query, bool http) {
   std::vector<double> ms;
   double wall_s = 0.0;
   double body_bytes = 0.0;
-  double self_s = 0.0;    // CPU time of this process (clients and server) while they ran
-  double others_s = 0.0;  // and of other processes
+  double self_s = 0.0;     // CPU time of this process (clients and server) while they ran
+  double others_s = 0.0;   // and of other processes
+  double clients_s = 0.0;  // of the client threads
   FirstError error;
   for (auto _ : state) {
     std::vector<std::vector<double>> per_client(clients);
     std::vector<std::vector<std::string>> bodies(clients);
+    std::vector<double> client_cpu_s(clients, 0.0);
     std::latch ready(static_cast<std::ptrdiff_t>(clients) + 1);
     std::latch go(1);
     std::vector<std::thread> threads;
@@ -224,14 +235,17 @@ void measure(benchmark::State& state, Query query, bool http) {
         go.wait();
         if (!warm) return;
         auto& out = per_client[k];
+        const double cpu_start = thread_cpu_s();
+        const auto done = [&] { client_cpu_s[k] = thread_cpu_s() - cpu_start; };
         for (int i = 0; i < kRequestsPerClient; ++i) {
           const Draw d = draw(query, db, rng);
           const auto t0 = Clock::now();
           auto body = ask(d);
           out.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-          if (!body) return;
+          if (!body) return done();
           if (http) bodies[k].push_back(std::move(*body));
         }
+        done();
       });
     }
     ready.arrive_and_wait();
@@ -244,6 +258,7 @@ void measure(benchmark::State& state, Query query, bool http) {
     self_s += cpu1.self_s - cpu0.self_s;
     others_s += (cpu1.machine_s - cpu0.machine_s) - (cpu1.self_s - cpu0.self_s);
     for (std::size_t k = 0; k < clients; ++k) {
+      clients_s += client_cpu_s[k];
       ms.insert(ms.end(), per_client[k].begin(), per_client[k].end());
       for (const std::string& body : bodies[k]) {
         body_bytes += static_cast<double>(body.size());
@@ -262,6 +277,10 @@ void measure(benchmark::State& state, Query query, bool http) {
   state.counters["p99_ms"] = ms[std::min(ms.size() - 1, ms.size() * 99 / 100)];
   state.counters["max_ms"] = ms.back();
   state.counters["cpus"] = self_s / wall_s;
+  state.counters["cpu_ms"] = 1e3 * self_s / static_cast<double>(ms.size());
+  if (http) {
+    state.counters["server_cpu_ms"] = 1e3 * (self_s - clients_s) / static_cast<double>(ms.size());
+  }
   state.counters["other_cpus"] = std::max(0.0, others_s / wall_s);
   state.counters["requests_per_s"] = static_cast<double>(ms.size()) / wall_s;
   if (http) state.counters["body_KiB"] = body_bytes / static_cast<double>(ms.size()) / 1024.0;
