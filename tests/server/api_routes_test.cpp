@@ -7,6 +7,7 @@
 #include "adit/server/api_routes.hpp"
 #include "adit/server/schedule.hpp"
 #include "adit/wire/in_memory_bus.hpp"
+#include "db_digest.hpp"
 #include "synthetic_maps.hpp"
 #include "test_support.hpp"
 
@@ -48,45 +49,6 @@ json task_body(const std::string& name, double x) {
       {"roi", wall_roi(x)},
       {"camera",
        {{"alpha_deg", 60}, {"beta_deg", 45}, {"d_view", 1.2}, {"gamma_h", 0.2}, {"gamma_v", 0.2}}}};
-}
-
-// Every row of every table of the database file, per table: (rows, FNV-1a of their bytes).
-std::map<std::string, std::pair<long long, std::uint64_t>> digest(const fs::path& db_file) {
-  sqlite3* db = nullptr;
-  if (sqlite3_open_v2(db_file.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
-    sqlite3_close(db);
-    throw std::runtime_error("cannot open " + db_file.string());
-  }
-  const auto query = [&](const std::string& sql, auto&& row) {
-    sqlite3_stmt* st = nullptr;
-    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr) != SQLITE_OK) {
-      throw std::runtime_error(sqlite3_errmsg(db));
-    }
-    int rc = 0;
-    while ((rc = sqlite3_step(st)) == SQLITE_ROW) row(st);
-    sqlite3_finalize(st);
-    if (rc != SQLITE_DONE) throw std::runtime_error(sqlite3_errmsg(db));
-  };
-  std::vector<std::string> tables;
-  query("SELECT name FROM sqlite_master WHERE type = 'table' ORDER BY name", [&](sqlite3_stmt* st) {
-    tables.emplace_back(reinterpret_cast<const char*>(sqlite3_column_text(st, 0)));
-  });
-  std::map<std::string, std::pair<long long, std::uint64_t>> out;
-  for (const auto& t : tables) {
-    auto& [rows, hash] = out[t];
-    hash = 1469598103934665603ULL;
-    query("SELECT * FROM \"" + t + "\"", [&](sqlite3_stmt* st) {
-      ++rows;
-      for (int c = 0; c < sqlite3_column_count(st); ++c) {
-        hash = (hash ^ static_cast<unsigned>(sqlite3_column_type(st, c))) * 1099511628211ULL;
-        const auto* bytes = static_cast<const unsigned char*>(sqlite3_column_blob(st, c));
-        const int n = sqlite3_column_bytes(st, c);
-        for (int i = 0; i < n; ++i) hash = (hash ^ bytes[i]) * 1099511628211ULL;
-      }
-    });
-  }
-  sqlite3_close(db);
-  return out;
 }
 
 struct Reply {
@@ -257,7 +219,7 @@ TEST_F(ApiRoutesTest, MapsAreListedShownAndImportedByUpload) {
 }
 
 TEST_F(ApiRoutesTest, ABadUploadIsRefusedNamingWhatIsWrongAndNothingIsStored) {
-  const auto before = digest(db_file_);
+  const auto before = test::digest(db_file_);
   const std::string junk = "# .PCD v0.7\nFIELDS nonsense\n";
   const Reply bad = post("/api/v1/maps?name=v&format=pcd", junk, "application/octet-stream");
   expect_error(bad, 400, "bad_request", "body");
@@ -280,7 +242,7 @@ TEST_F(ApiRoutesTest, ABadUploadIsRefusedNamingWhatIsWrongAndNothingIsStored) {
   expect_error(post("/api/v1/maps?name=v&format=bt", std::string(bt.begin(), bt.end()),
                     "application/octet-stream"),
                413, "payload_too_large", "body");
-  EXPECT_EQ(digest(db_file_), before);
+  EXPECT_EQ(test::digest(db_file_), before);
   EXPECT_FALSE(store_->latest_map_version("v"));
 }
 
@@ -346,7 +308,7 @@ TEST_F(ApiRoutesTest, TasksAreCreatedShownEditedPlannedAndSoftDeleted) {
 
 TEST_F(ApiRoutesTest, ABadTaskIsRefusedNamingTheFieldAndNothingIsStored) {
   const std::int64_t id = add_task("kept", 10.0);
-  const auto before = digest(db_file_);
+  const auto before = test::digest(db_file_);
   const std::string path = "/api/v1/tasks";
 
   expect_error(post(path, std::string("{\"map\": \"u\", "), "application/json"), 400, "bad_request",
@@ -398,14 +360,14 @@ TEST_F(ApiRoutesTest, ABadTaskIsRefusedNamingTheFieldAndNothingIsStored) {
   json big = task_body(std::string(400, 'x'), 12.0);
   expect_error(post(path, big), 413, "payload_too_large", "body");
 
-  EXPECT_EQ(digest(db_file_), before);
+  EXPECT_EQ(test::digest(db_file_), before);
 }
 
 TEST_F(ApiRoutesTest, ATokenIsNeededByEveryRouteAndAWrongOneChangesNothing) {
   HttpOptions options;
   options.token = "s3cret";
   serve(options);
-  const auto before = digest(db_file_);
+  const auto before = test::digest(db_file_);
   const std::string body = task_body("x", 12.0).dump();
   expect_error(post("/api/v1/tasks", body), 401, "unauthorized", "Authorization");
   expect_error(post("/api/v1/tasks", body, "application/json", {{"Authorization", "Bearer no"}}),
@@ -413,7 +375,7 @@ TEST_F(ApiRoutesTest, ATokenIsNeededByEveryRouteAndAWrongOneChangesNothing) {
   expect_error(get("/api/v1/maps"), 401, "unauthorized", "Authorization");
   expect_error(post("/api/v1/backup", std::string(), "application/json"), 401, "unauthorized",
                "Authorization");
-  EXPECT_EQ(digest(db_file_), before);
+  EXPECT_EQ(test::digest(db_file_), before);
   const Reply ok =
       post("/api/v1/tasks", body, "application/json", {{"Authorization", "Bearer s3cret"}});
   EXPECT_EQ(ok.status, 201) << ok.raw;
@@ -491,7 +453,7 @@ TEST_F(ApiRoutesTest, RobotsShowTheStoredRecordWithTheFleetAndTakeCommands) {
   EXPECT_EQ(one.body["robot_id"], "spot");
   expect_error(get("/api/v1/robots/ghost"), 404, "not_found", "id");
 
-  const auto before = digest(db_file_);
+  const auto before = test::digest(db_file_);
   expect_error(post("/api/v1/robots/spot/commands", json{{"kind", "fly"}}), 400, "bad_request",
                "kind");
   expect_error(post("/api/v1/robots/spot/commands", json{{"kind", "pause"}, {"now", true}}), 400,
@@ -499,7 +461,7 @@ TEST_F(ApiRoutesTest, RobotsShowTheStoredRecordWithTheFleetAndTakeCommands) {
   expect_error(post("/api/v1/robots/spot/commands", json::object()), 400, "bad_request", "kind");
   expect_error(post("/api/v1/robots/ghost/commands", json{{"kind", "pause"}}), 404, "not_found",
                "id");
-  EXPECT_EQ(digest(db_file_), before);
+  EXPECT_EQ(test::digest(db_file_), before);
   EXPECT_TRUE(spot.commands().empty());
 
   const Reply sent = post("/api/v1/robots/spot/commands", json{{"kind", "pause"}});
@@ -546,7 +508,7 @@ TEST_F(ApiRoutesTest, MissionsStartShowTheirLiveStateAndCancel) {
   expect_error(get("/api/v1/missions?status=sleeping"), 400, "bad_request", "status");
   expect_error(get("/api/v1/missions?since=20&until=10"), 400, "bad_request", "until");
 
-  const auto before = digest(db_file_);
+  const auto before = test::digest(db_file_);
   expect_error(post("/api/v1/missions", json{{"map", "nowhere"}}), 404, "not_found", "map");
   expect_error(post("/api/v1/missions", json{{"map", "u"}, {"tasks", {999}}}), 404, "not_found",
                "tasks");
@@ -560,7 +522,7 @@ TEST_F(ApiRoutesTest, MissionsStartShowTheirLiveStateAndCancel) {
   expect_error(post("/api/v1/missions/999/cancel", std::string(), "application/json"), 404,
                "not_found", "id");
   expect_error(get("/api/v1/missions/999"), 404, "not_found", "id");
-  EXPECT_EQ(digest(db_file_), before);
+  EXPECT_EQ(test::digest(db_file_), before);
 
   const Reply cancelled =
       post("/api/v1/missions/" + std::to_string(id) + "/cancel", std::string(), "application/json");
@@ -591,7 +553,7 @@ TEST_F(ApiRoutesTest, SchedulesAreCreatedEnabledAndDeleted) {
   EXPECT_EQ(hourly.body["task_ids"], json::array({a}));
   EXPECT_EQ(hourly.body["next_due_s"], kNow);
 
-  const auto before = digest(db_file_);
+  const auto before = test::digest(db_file_);
   expect_error(post("/api/v1/schedules", json{{"name", "x"}, {"every", "sometimes"}, {"map", "u"}}),
                400, "bad_request", "every");
   expect_error(post("/api/v1/schedules", json{{"name", ""}, {"every", "every 2 h"}, {"map", "u"}}),
@@ -608,7 +570,7 @@ TEST_F(ApiRoutesTest, SchedulesAreCreatedEnabledAndDeleted) {
                "bad_request", "spec");
   expect_error(patch("/api/v1/schedules/999", R"({"enabled": false})"), 404, "not_found", "id");
   expect_error(del("/api/v1/schedules/999"), 404, "not_found", "id");
-  EXPECT_EQ(digest(db_file_), before);
+  EXPECT_EQ(test::digest(db_file_), before);
 
   const Reply disabled = patch("/api/v1/schedules/" + std::to_string(id), R"({"enabled": false})");
   ASSERT_EQ(disabled.status, 200) << disabled.raw;
@@ -668,7 +630,7 @@ TEST_F(ApiRoutesTest, ASiteFolderOnTheServerIsImported) {
                     {"maps", {{{"id", "v"}, {"file", "v.bt"}, {"tasks", {task}}}}}};
 
   // Refused whole first: nothing stored.
-  const auto before = digest(db_file_);
+  const auto before = test::digest(db_file_);
   std::ofstream(site / "site.json")
       << R"({"format": "adit-site", "version": 1, "maps": [{"id": 3}]})";
   expect_error(post("/api/v1/sites", json{{"dir", site.string()}}), 400, "bad_request", "dir");
@@ -677,7 +639,7 @@ TEST_F(ApiRoutesTest, ASiteFolderOnTheServerIsImported) {
                "dir");
   expect_error(post("/api/v1/sites", json{{"folder", site.string()}}), 400, "bad_request",
                "folder");
-  EXPECT_EQ(digest(db_file_), before);
+  EXPECT_EQ(test::digest(db_file_), before);
 
   std::ofstream(site / "site.json") << doc.dump();
   const Reply r = post("/api/v1/sites", json{{"dir", site.string()}});

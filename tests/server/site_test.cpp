@@ -4,6 +4,8 @@
 
 #include "adit/server/site.hpp"
 
+#include "db_digest.hpp"
+
 #include "adit/core/checksum.hpp"
 #include "adit/mapping/map_import.hpp"
 #include "adit/server/view_planning.hpp"
@@ -67,36 +69,6 @@ bool same(const core::PoseSequence& a, const core::PoseSequence& b) {
     if (a[i].position != b[i].position || a[i].yaw != b[i].yaw) return false;
   }
   return true;
-}
-
-// Rows of every table of the database file (read behind the store, on its own connection).
-std::map<std::string, long long> row_counts(const fs::path& db_file) {
-  sqlite3* db = nullptr;
-  if (sqlite3_open_v2(db_file.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
-    sqlite3_close(db);
-    throw std::runtime_error("cannot open " + db_file.string());
-  }
-  const auto query = [&](const std::string& sql, auto&& row) {
-    sqlite3_stmt* st = nullptr;
-    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr) != SQLITE_OK) {
-      throw std::runtime_error(sqlite3_errmsg(db));
-    }
-    int rc = 0;
-    while ((rc = sqlite3_step(st)) == SQLITE_ROW) row(st);
-    sqlite3_finalize(st);
-    if (rc != SQLITE_DONE) throw std::runtime_error(sqlite3_errmsg(db));
-  };
-  std::vector<std::string> tables;
-  query("SELECT name FROM sqlite_master WHERE type = 'table'", [&](sqlite3_stmt* st) {
-    tables.emplace_back(reinterpret_cast<const char*>(sqlite3_column_text(st, 0)));
-  });
-  std::map<std::string, long long> counts;
-  for (const auto& t : tables) {
-    query("SELECT count(*) FROM \"" + t + "\"",
-          [&](sqlite3_stmt* st) { counts[t] = sqlite3_column_int64(st, 0); });
-  }
-  sqlite3_close(db);
-  return counts;
 }
 
 class SiteTest : public ::testing::Test {
@@ -192,8 +164,8 @@ TEST_F(SiteTest, AFileThatFailsToImportIsNamedAndStoresNothing) {
   Site site(store, {});
   ASSERT_TRUE(site.import_map(v1, "drift", "ops").ok());
   ASSERT_TRUE(site.add_task(wall_task("drift"), "ops").ok());
-  const auto before = row_counts(db_file);
-  ASSERT_GT(before.at("events"), 0);
+  const auto before = test::digest(db_file);
+  ASSERT_GT(before.at("events").first, 0);
 
   const fs::path garbage = dir / "garbage.bt";
   {
@@ -226,14 +198,14 @@ TEST_F(SiteTest, AFileThatFailsToImportIsNamedAndStoresNothing) {
             site.import_map(v1, core::observed_map_id({"drift", "spot", "a1"}), "ops"));
       },
       "observed");
-  EXPECT_EQ(row_counts(db_file), before);
+  EXPECT_EQ(test::digest(db_file), before);
   EXPECT_EQ(site.current_map("drift")->info().version, 1U);
 }
 
 TEST_F(SiteTest, TasksAreValidatedAndPlannedPerAllowedPlatform) {
   Site site(store, {});
   ASSERT_TRUE(site.import_map(v1, "drift", "ops").ok());
-  const auto before = row_counts(db_file);
+  const auto before = test::digest(db_file);
 
   auto bad = wall_task("drift");
   bad.roi = {Vec3(0, 1.9, 0), Vec3(1, 1.9, 0), Vec3(2, 1.9, 0)};
@@ -262,7 +234,7 @@ TEST_F(SiteTest, TasksAreValidatedAndPlannedPerAllowedPlatform) {
   EXPECT_EQ(refused.outcome, Outcome::kConflict);
   EXPECT_NE(refused.reason.find("ground"), std::string::npos) << refused.reason;
   EXPECT_NE(refused.reason.find("aerial"), std::string::npos) << refused.reason;
-  EXPECT_EQ(row_counts(db_file), before) << "nothing stored for refused tasks";
+  EXPECT_EQ(test::digest(db_file), before) << "nothing stored for refused tasks";
 
   auto aerial_only = wall_task("drift");
   aerial_only.platform = PlatformKind::kAerial;
@@ -303,13 +275,13 @@ TEST_F(SiteTest, EditReplansAndDeleteHidesThePlans) {
   EXPECT_EQ(store.task(id.value)->task.priority, 5);
 
   // A bad or unplannable edit changes nothing.
-  const auto before = row_counts(db_file);
+  const auto before = test::digest(db_file);
   auto bad = moved;
   bad.horizon = 0;
   test::expect_invalid([&] { static_cast<void>(site.edit_task(id.value, bad, "ops")); }, "horizon");
   EXPECT_EQ(site.edit_task(id.value, wall_task("drift", 40.0), "ops").outcome, Outcome::kConflict);
   EXPECT_EQ(site.edit_task(999, moved, "ops").outcome, Outcome::kNotFound);
-  EXPECT_EQ(row_counts(db_file), before);
+  EXPECT_EQ(test::digest(db_file), before);
   EXPECT_TRUE(same(*site.view_plan(id.value, PlatformKind::kGround), *second));
 
   ASSERT_TRUE(site.delete_task(id.value, "ops").ok());
@@ -375,7 +347,7 @@ TEST_F(SiteTest, ObservedMapsAreStoredAsVersionsOfTheirMission) {
   EXPECT_EQ(site.store_observed_map(drift(true).to_blob(other, 1), 999, "spot-1").outcome,
             Outcome::kNotFound);
 
-  const auto before = row_counts(db_file);
+  const auto before = test::digest(db_file);
   test::expect_invalid(
       [&] {
         static_cast<void>(
@@ -386,7 +358,7 @@ TEST_F(SiteTest, ObservedMapsAreStoredAsVersionsOfTheirMission) {
   corrupt.bytes[corrupt.bytes.size() / 2] ^= 0x5a;
   test::expect_invalid(
       [&] { static_cast<void>(site.store_observed_map(corrupt, mission.value, "x")); }, other);
-  EXPECT_EQ(row_counts(db_file), before);
+  EXPECT_EQ(test::digest(db_file), before);
   // Observed maps are records of missions, not site maps: a restart does not load them.
   const Site again(store, {});
   EXPECT_EQ(again.current_map(id), nullptr);
@@ -395,7 +367,7 @@ TEST_F(SiteTest, ObservedMapsAreStoredAsVersionsOfTheirMission) {
 
 TEST_F(SiteTest, AMalformedSiteFileIsNamedAndStoresNothing) {
   Site site(store, {});
-  const auto before = row_counts(db_file);
+  const auto before = test::digest(db_file);
   const auto write = [&](const std::string& text) { std::ofstream(dir / "site.json") << text; };
   test::expect_invalid([&] { static_cast<void>(site.import_site(dir.path(), "ops")); },
                        "site.json: cannot be read");
@@ -414,7 +386,7 @@ TEST_F(SiteTest, AMalformedSiteFileIsNamedAndStoresNothing) {
                    "platform": "boat"}]}]})");
   test::expect_invalid([&] { static_cast<void>(site.import_site(dir.path(), "ops")); },
                        "$.maps[0].tasks[0].platform");
-  EXPECT_EQ(row_counts(db_file), before);
+  EXPECT_EQ(test::digest(db_file), before);
   EXPECT_EQ(site.current_map("drift"), nullptr);
 }
 
@@ -560,11 +532,11 @@ TEST(SiteRealData, TheJinchuanScanImportsWithGraphsThatLoadBack) {
     EXPECT_GT(map->graph(PlatformKind::kAerial).node_count(), 100U);
     ground = map->graph(PlatformKind::kGround).to_bytes();
   }
-  const auto before = row_counts(dir / "site.db");
+  const auto before = test::digest(dir / "site.db");
   const Site site(store, options);
   ASSERT_NE(site.current_map("jinchuan"), nullptr);
   EXPECT_EQ(site.current_map("jinchuan")->graph(PlatformKind::kGround).to_bytes(), ground);
-  EXPECT_EQ(row_counts(dir / "site.db"), before) << "graphs loaded, not rebuilt";
+  EXPECT_EQ(test::digest(dir / "site.db"), before) << "graphs loaded, not rebuilt";
 }
 
 }  // namespace
