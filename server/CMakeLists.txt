@@ -14,6 +14,7 @@ add_library(adit_server
   src/fleet.cpp
   src/http_api.cpp
   src/json_reader.cpp
+  src/json_writer.cpp
   src/logging.cpp
   src/mission_planner.cpp
   src/schedule.cpp

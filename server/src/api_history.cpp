@@ -50,11 +50,14 @@ std::int64_t existing_task(const storage::SqliteStore& store, const ApiRequest& 
   return id;
 }
 
-ApiResponse listed(nlohmann::json body) {
+ApiResponse listed(std::string page) {
   ApiResponse r;
-  r.body = std::move(body);
+  r.json_text = std::move(page);
   return r;
 }
+
+// Writes one item of a page (write_json of api_json.hpp).
+constexpr auto written = [](JsonWriter& w, const auto& item) { write_json(w, item); };
 
 }  // namespace
 
@@ -89,39 +92,32 @@ void add_history_routes(HttpApi& api, const storage::SqliteStore& store) {
   const storage::SqliteStore* s = &store;
   api.route("GET", "/api/v1/history/tasks/{id}/runs", [s](const ApiRequest& req) {
     const std::int64_t id = existing_task(*s, req);
-    return listed(page_json(s->task_runs(id, req.page()),
-                            [](const storage::TaskRun& r) { return json_of(r); }));
+    return listed(page_json(s->task_runs(id, req.page()), written));
   });
   api.route("GET", "/api/v1/history/tasks/{id}/series", [s](const ApiRequest& req) {
     const std::int64_t id = existing_task(*s, req);
     const auto [from, to] = time_range(req);
-    return listed(page_json(s->task_series(id, from, to, req.page()),
-                            [](const core::ProgressSample& p) { return json_of(p); }));
+    return listed(page_json(s->task_series(id, from, to, req.page()), written));
   });
   api.route("GET", "/api/v1/history/tasks/{id}/dropped", [s](const ApiRequest& req) {
     const std::int64_t id = existing_task(*s, req);
-    return listed(page_json(s->task_dropped_views(id, req.page()),
-                            [](const storage::DroppedViewHit& d) { return json_of(d); }));
+    return listed(page_json(s->task_dropped_views(id, req.page()), written));
   });
   api.route("GET", "/api/v1/history/robots/{id}/runs", [s](const ApiRequest& req) {
     const std::string& id = req.param("id");
     if (!s->robot(id)) throw ApiError::not_found("no robot '" + id + "'", "id");
-    return listed(page_json(s->robot_runs(id, req.flag_query("failures"), req.page()),
-                            [](const storage::TaskRun& r) { return json_of(r); }));
+    return listed(page_json(s->robot_runs(id, req.flag_query("failures"), req.page()), written));
   });
   api.route("GET", "/api/v1/history/assignments/{id}/progress", [s](const ApiRequest& req) {
     const std::string& id = req.param("id");
     if (!s->assignment(id)) throw ApiError::not_found("no assignment '" + id + "'", "id");
-    return listed(page_json(s->assignment_progress(id, req.page()),
-                            [](const core::ProgressSample& p) { return json_of(p); }));
+    return listed(page_json(s->assignment_progress(id, req.page()), written));
   });
   api.route("GET", "/api/v1/history/views", [s](const ApiRequest& req) {
-    return listed(page_json(s->views_in(spatial_query_of(req), req.page()),
-                            [](const storage::ViewHit& v) { return json_of(v); }));
+    return listed(page_json(s->views_in(spatial_query_of(req), req.page()), written));
   });
   api.route("GET", "/api/v1/history/runs", [s](const ApiRequest& req) {
-    return listed(page_json(s->runs_in(spatial_query_of(req), req.page()),
-                            [](const storage::RunHit& r) { return json_of(r); }));
+    return listed(page_json(s->runs_in(spatial_query_of(req), req.page()), written));
   });
 }
 

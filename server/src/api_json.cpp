@@ -31,8 +31,11 @@ json optional_of(const std::optional<T>& v) {
   return v ? json(*v) : json(nullptr);
 }
 
-// A measure that is NaN when there was nothing to measure.
-json measure(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+// Empty text as null (reasons, details that were not given).
+std::optional<std::string_view> text_or_null(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  return text;
+}
 
 std::string hex64(std::uint64_t v) {
   char buf[17];
@@ -42,20 +45,153 @@ std::string hex64(std::uint64_t v) {
 
 }  // namespace
 
-json json_of(const core::Vec3& p) { return json::array({p.x(), p.y(), p.z()}); }
+// The records listed in long pages, written straight as text (JsonWriter); their json_of
+// reads that text back, so each record's JSON is defined once.
 
-json json_of(const core::ViewPose& pose) {
-  return object({{"x", pose.position.x()},
-                 {"y", pose.position.y()},
-                 {"z", pose.position.z()},
-                 {"yaw", pose.yaw}});
+void write_json(JsonWriter& w, const core::Vec3& p) {
+  w.begin_array().value(p.x()).value(p.y()).value(p.z()).end_array();
 }
 
-json json_of(const core::PoseSequence& poses) {
-  json out = json::array();
-  for (const core::ViewPose& p : poses) out.push_back(json_of(p));
-  return out;
+void write_json(JsonWriter& w, const core::ViewPose& pose) {
+  w.begin_object()
+      .member("x", pose.position.x())
+      .member("y", pose.position.y())
+      .member("z", pose.position.z())
+      .member("yaw", pose.yaw)
+      .end_object();
 }
+
+void write_json(JsonWriter& w, const core::PoseSequence& poses) {
+  w.begin_array();
+  for (const core::ViewPose& p : poses) write_json(w, p);
+  w.end_array();
+}
+
+void write_json(JsonWriter& w, const storage::AssignmentRecord& r) {
+  const storage::NewAssignment& a = r.assignment;
+  w.begin_object()
+      .member("assignment_id", a.assignment_id)
+      .member("mission_id", a.mission_id)
+      .member("task_id", a.task_id)
+      .member("robot_id", a.robot_id)
+      .member("epoch", a.epoch)
+      .member("rank", a.rank)
+      .member("traversable_distance", a.traversable_distance)
+      .member("status", to_string(r.status))
+      .member("created_s", r.created_s)
+      .member("started_s", r.started_s)
+      .member("ended_s", r.ended_s)
+      .member("reason", text_or_null(r.reason))
+      .end_object();
+}
+
+void write_json(JsonWriter& w, const core::TaskResult& r) {
+  w.begin_object()
+      .member("robot_id", r.robot_id)
+      .member("assignment_id", r.assignment_id)
+      .member("epoch", r.epoch)
+      .member("task_id", r.task_id)
+      .member("status", to_string(r.status))
+      .member("reason", text_or_null(r.reason))
+      .member("duration_s", r.duration_s)
+      .member("path_length", r.path_length)
+      .member("views_visited", r.views_visited)
+      .member("views_planned", r.views_planned)
+      .member("mean_utility", r.mean_utility)
+      .member("min_utility", r.min_utility)
+      .member("rms_distance_error", r.rms_distance_error)
+      .member("adaptive_share", r.adaptive_share)
+      .member("views_dropped", r.views_dropped)
+      .key("dropped")
+      .begin_array();
+  for (const core::DroppedView& d : r.dropped) {
+    w.begin_object()
+        .member("plan_index", d.plan_index)
+        .member("reason", to_string(d.reason))
+        .member("detail", d.detail)
+        .end_object();
+  }
+  w.end_array().end_object();
+}
+
+void write_json(JsonWriter& w, const storage::TaskRun& run) {
+  w.begin_object().key("assignment");
+  write_json(w, run.assignment);
+  w.key("result");
+  if (run.result) {
+    write_json(w, *run.result);
+  } else {
+    w.null();
+  }
+  w.end_object();
+}
+
+void write_json(JsonWriter& w, const core::ProgressSample& s) {
+  w.begin_object()
+      .member("robot_id", s.robot_id)
+      .member("assignment_id", s.assignment_id)
+      .member("epoch", s.epoch)
+      .member("seq", s.seq)
+      .member("stamp_s", s.stamp_s)
+      .member("phase", to_string(s.phase))
+      .key("pose");
+  write_json(w, s.pose);
+  w.member("mode", to_string(s.mode))
+      .member("gamma_s", s.gamma_s)
+      .member("viewing_distance", s.viewing_distance)
+      .member("viewing_distance_error", s.viewing_distance_error)
+      .member("utility", s.utility)
+      .member("rmse_before", s.rmse_before)
+      .member("rmse_after", s.rmse_after)
+      .member("views_visited", s.views_visited)
+      .member("views_planned", s.views_planned)
+      .member("path_length", s.path_length)
+      .member("views_dropped", s.views_dropped)
+      .end_object();
+}
+
+void write_json(JsonWriter& w, const storage::DroppedViewHit& hit) {
+  w.begin_object()
+      .member("assignment_id", hit.assignment_id)
+      .member("robot_id", hit.robot_id)
+      .member("recorded_s", hit.recorded_s)
+      .member("plan_index", hit.view.plan_index)
+      .member("reason", to_string(hit.view.reason))
+      .member("detail", hit.view.detail)
+      .end_object();
+}
+
+void write_json(JsonWriter& w, const storage::ViewHit& hit) {
+  w.begin_object()
+      .member("mission_id", hit.mission_id)
+      .member("task_id", hit.task_id)
+      .key("sample");
+  write_json(w, hit.sample);
+  w.end_object();
+}
+
+void write_json(JsonWriter& w, const storage::RunHit& hit) {
+  w.begin_object()
+      .member("mission_id", hit.mission_id)
+      .member("task_id", hit.task_id)
+      .member("assignment_id", hit.assignment_id)
+      .member("robot_id", hit.robot_id)
+      .member("samples", hit.samples)
+      .member("first_s", hit.first_s)
+      .member("last_s", hit.last_s)
+      .end_object();
+}
+
+json json_of(const core::Vec3& p) { return json::parse(json_text_of(p)); }
+json json_of(const core::ViewPose& pose) { return json::parse(json_text_of(pose)); }
+json json_of(const core::PoseSequence& poses) { return json::parse(json_text_of(poses)); }
+json json_of(const storage::AssignmentRecord& r) { return json::parse(json_text_of(r)); }
+json json_of(const core::TaskResult& r) { return json::parse(json_text_of(r)); }
+json json_of(const storage::TaskRun& run) { return json::parse(json_text_of(run)); }
+json json_of(const core::ProgressSample& s) { return json::parse(json_text_of(s)); }
+json json_of(const storage::DroppedViewHit& hit) { return json::parse(json_text_of(hit)); }
+json json_of(const storage::ViewHit& hit) { return json::parse(json_text_of(hit)); }
+json json_of(const storage::RunHit& hit) { return json::parse(json_text_of(hit)); }
 
 json json_of(const core::CameraModel& camera) {
   return object({{"alpha_deg", camera.alpha_deg()},
@@ -160,96 +296,6 @@ json json_of(const MissionState& state) {
                  {"map_id", state.map_id},
                  {"map_version", state.map_version},
                  {"tasks", std::move(tasks)}});
-}
-
-json json_of(const storage::AssignmentRecord& r) {
-  const storage::NewAssignment& a = r.assignment;
-  return object({{"assignment_id", a.assignment_id},
-                 {"mission_id", a.mission_id},
-                 {"task_id", a.task_id},
-                 {"robot_id", a.robot_id},
-                 {"epoch", a.epoch},
-                 {"rank", a.rank},
-                 {"traversable_distance", a.traversable_distance},
-                 {"status", to_string(r.status)},
-                 {"created_s", r.created_s},
-                 {"started_s", optional_of(r.started_s)},
-                 {"ended_s", optional_of(r.ended_s)},
-                 {"reason", r.reason.empty() ? json(nullptr) : json(r.reason)}});
-}
-
-json json_of(const core::TaskResult& r) {
-  json dropped = json::array();
-  for (const core::DroppedView& d : r.dropped) {
-    dropped.push_back(object(
-        {{"plan_index", d.plan_index}, {"reason", to_string(d.reason)}, {"detail", d.detail}}));
-  }
-  return object({{"robot_id", r.robot_id},
-                 {"assignment_id", r.assignment_id},
-                 {"epoch", r.epoch},
-                 {"task_id", r.task_id},
-                 {"status", to_string(r.status)},
-                 {"reason", r.reason.empty() ? json(nullptr) : json(r.reason)},
-                 {"duration_s", r.duration_s},
-                 {"path_length", r.path_length},
-                 {"views_visited", r.views_visited},
-                 {"views_planned", r.views_planned},
-                 {"mean_utility", measure(r.mean_utility)},
-                 {"min_utility", measure(r.min_utility)},
-                 {"rms_distance_error", measure(r.rms_distance_error)},
-                 {"adaptive_share", r.adaptive_share},
-                 {"views_dropped", r.views_dropped},
-                 {"dropped", std::move(dropped)}});
-}
-
-json json_of(const storage::TaskRun& run) {
-  return object({{"assignment", json_of(run.assignment)},
-                 {"result", run.result ? json_of(*run.result) : json(nullptr)}});
-}
-
-json json_of(const core::ProgressSample& s) {
-  return object({{"robot_id", s.robot_id},
-                 {"assignment_id", s.assignment_id},
-                 {"epoch", s.epoch},
-                 {"seq", s.seq},
-                 {"stamp_s", s.stamp_s},
-                 {"phase", to_string(s.phase)},
-                 {"pose", json_of(s.pose)},
-                 {"mode", to_string(s.mode)},
-                 {"gamma_s", s.gamma_s},
-                 {"viewing_distance", measure(s.viewing_distance)},
-                 {"viewing_distance_error", measure(s.viewing_distance_error)},
-                 {"utility", measure(s.utility)},
-                 {"rmse_before", s.rmse_before},
-                 {"rmse_after", s.rmse_after},
-                 {"views_visited", s.views_visited},
-                 {"views_planned", s.views_planned},
-                 {"path_length", s.path_length},
-                 {"views_dropped", s.views_dropped}});
-}
-
-json json_of(const storage::DroppedViewHit& hit) {
-  return object({{"assignment_id", hit.assignment_id},
-                 {"robot_id", hit.robot_id},
-                 {"recorded_s", hit.recorded_s},
-                 {"plan_index", hit.view.plan_index},
-                 {"reason", to_string(hit.view.reason)},
-                 {"detail", hit.view.detail}});
-}
-
-json json_of(const storage::ViewHit& hit) {
-  return object(
-      {{"mission_id", hit.mission_id}, {"task_id", hit.task_id}, {"sample", json_of(hit.sample)}});
-}
-
-json json_of(const storage::RunHit& hit) {
-  return object({{"mission_id", hit.mission_id},
-                 {"task_id", hit.task_id},
-                 {"assignment_id", hit.assignment_id},
-                 {"robot_id", hit.robot_id},
-                 {"samples", hit.samples},
-                 {"first_s", hit.first_s},
-                 {"last_s", hit.last_s}});
 }
 
 json json_of(const storage::ScheduleRecord& r) {

@@ -57,10 +57,10 @@ void add_robots(HttpApi& api, const Context& ctx) {
     const auto stored = ctx->store.robots(req.page());
     auto live = fleet_by_id(*ctx);
     ApiResponse r;
-    r.body = page_json(stored, [&](const storage::RobotRecord& s) {
+    r.body = json::parse(page_json(stored, [&](const storage::RobotRecord& s) {
       const auto it = live.find(s.info.robot_id);
       return json_of_robot(&s, it == live.end() ? nullptr : &it->second);
-    });
+    }));  // a tree: the fleet's robots not stored yet are added to it
     if (!stored.more) {
       for (const auto& [id, robot] : live) {
         if (!ctx->store.robot(id)) r.body["items"].push_back(json_of_robot(nullptr, &robot));
@@ -112,8 +112,8 @@ void add_missions(HttpApi& api, const Context& ctx) {
     query.to_s = until;
     query.status = enum_query(req, "status", kMissionStatuses);
     ApiResponse r;
-    r.body = page_json(ctx->store.missions(query, req.page()),
-                       [](const storage::MissionRecord& m) { return json_of(m); });
+    r.json_text = page_json(ctx->store.missions(query, req.page()),
+                            [](const storage::MissionRecord& m) { return json_of(m); });
     return r;
   });
 
@@ -170,8 +170,8 @@ void add_missions(HttpApi& api, const Context& ctx) {
 void add_schedules(HttpApi& api, const Context& ctx) {
   api.route("GET", "/api/v1/schedules", [ctx](const ApiRequest& req) {
     ApiResponse r;
-    r.body = page_json(ctx->store.schedules(req.page(), req.flag_query("include_deleted")),
-                       [](const storage::ScheduleRecord& s) { return json_of(s); });
+    r.json_text = page_json(ctx->store.schedules(req.page(), req.flag_query("include_deleted")),
+                            [](const storage::ScheduleRecord& s) { return json_of(s); });
     return r;
   });
 

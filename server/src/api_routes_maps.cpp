@@ -83,8 +83,8 @@ T take_task_result(storage::Result<T> result) {
 void add_maps(HttpApi& api, const Context& ctx) {
   api.route("GET", "/api/v1/maps", [ctx](const ApiRequest& req) {
     ApiResponse r;
-    r.body = page_json(ctx->store.maps(req.page()),
-                       [&](const std::string& id) { return map_summary(*ctx, id); });
+    r.json_text = page_json(ctx->store.maps(req.page()),
+                            [&](const std::string& id) { return map_summary(*ctx, id); });
     return r;
   });
 
@@ -139,8 +139,8 @@ void add_maps(HttpApi& api, const Context& ctx) {
     const std::string& map_id = req.param("map");
     static_cast<void>(latest_or_404(*ctx, map_id, "map"));
     ApiResponse r;
-    r.body = page_json(ctx->store.map_versions(map_id, req.page()),
-                       [](const storage::MapVersionInfo& v) { return json_of(v); });
+    r.json_text = page_json(ctx->store.map_versions(map_id, req.page()),
+                            [](const storage::MapVersionInfo& v) { return json_of(v); });
     return r;
   });
 
@@ -223,7 +223,7 @@ void add_tasks(HttpApi& api, const Context& ctx) {
       page = fetch(req.page());
     }
     ApiResponse r;
-    r.body = page_json(page, [](const storage::TaskRecord& t) { return json_of(t); });
+    r.json_text = page_json(page, [](const storage::TaskRecord& t) { return json_of(t); });
     return r;
   });
 

@@ -596,7 +596,11 @@ struct HttpApi::Impl {
       return;
     }
     if (response.status == 204) return;
-    res.set_content(response.body.dump(), "application/json; charset=utf-8");
+    if (!response.json_text.empty()) {
+      res.set_content(std::move(response.json_text), "application/json; charset=utf-8");
+    } else {
+      res.set_content(response.body.dump(), "application/json; charset=utf-8");
+    }
   }
 };
 

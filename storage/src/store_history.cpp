@@ -4,6 +4,8 @@
 #include "store_impl.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <optional>
 #include <queue>
 #include <string>
 #include <tuple>
@@ -169,10 +171,13 @@ PageOf<core::ProgressSample> SqliteStore::assignment_progress(std::string_view a
 }
 
 PageOf<ViewHit> SqliteStore::views_in(const SpatialQuery& query, Page page) const {
-  // By time: the segments meeting the region in the order of their earliest time (R*Tree
-  // bounds are rounded outwards: never later than their samples), each sample of them tested
-  // exactly, until the page is full and the next segment starts after its last item - a few
-  // segments per page rather than every match of the whole history sorted.
+  // By time, window after window: [from, t1], (t1, t2], ... of doubling length, each the
+  // segments meeting the region and the window in the order of their earliest time (R*Tree
+  // bounds are rounded outwards: never later than their samples), each sample of them in the
+  // window tested exactly, until the page is full. Once it is, every sample up to the end of
+  // the window was seen, so the page holds the earliest ones. One R*Tree query over the whole
+  // history visits every node whose box meets the region in space (revisits of one place
+  // are spread over all its nodes: ~1 ms on 2 M rows); a short window visits a few.
   static constexpr internal::Keyset key{"views_in", "p.stamp_s, p.id", "ri"};
   static const std::string segments_sql =
       "SELECT t.first_id, t.last_id, t.assignment, t.min_t FROM progress_index t WHERE t.max_x >= "
@@ -185,6 +190,11 @@ PageOf<ViewHit> SqliteStore::views_in(const SpatialQuery& query, Page page) cons
                                          " WHERE " +
                                          kSegmentWhere;
   static const std::string samples_after_sql = samples_sql + " AND (p.stamp_s, p.id) > (?16, ?17)";
+  // The stamps of the first and last rows stored: where the windows start and where the
+  // last one takes in the rest (hints only: the last window always reaches `to`).
+  static constexpr const char* first_sql = "SELECT stamp_s FROM progress ORDER BY id LIMIT 1";
+  static constexpr const char* last_sql = "SELECT stamp_s FROM progress ORDER BY id DESC LIMIT 1";
+  constexpr double kWindowsPerHistory = 4096.0;  // the first window's share of the history
   const auto cursor = internal::check_page(page, key);
   const double after_s = cursor.empty() ? query.from_s() : std::get<double>(cursor.values[0]);
   const std::size_t wanted = page.offset + page.limit + 1;  // to learn whether more follow
@@ -194,35 +204,60 @@ PageOf<ViewHit> SqliteStore::views_in(const SpatialQuery& query, Page page) cons
     ViewHit hit;
   };
   return impl_->read([&](Connection& c) {
+    const auto stamp = [&c](const char* sql) -> std::optional<double> {
+      Query q(c.prepare(sql));
+      if (!q.step()) return std::nullopt;
+      return q.real(0);
+    };
+    const auto first_s = stamp(first_sql);
+    const auto last_s = stamp(last_sql);
+    const double from = std::max(after_s, query.from_s());
+    const double to = query.to_s();
+    const double start = std::max(from, first_s.value_or(from));
+    double length = std::max(1.0, (last_s.value_or(start) - start) / kWindowsPerHistory);
+    std::vector<Found> found;
+    found.reserve(std::min(wanted, Page::kMaxLimit + 1) + internal::kSegmentRows);
+    std::priority_queue<std::pair<double, std::int64_t>> kept;  // the `wanted` smallest keys
     struct Segment {
       std::int64_t first, last, assignment;
       double min_t;
     };
     std::vector<Segment> segments;
-    {
-      Query q(c.prepare(segments_sql.c_str()));
-      bind_bounds(q, query, after_s);
-      while (q.step()) segments.push_back({q.int64(0), q.int64(1), q.int64(2), q.real(3)});
-    }
-    std::vector<Found> found;
-    found.reserve(std::min(wanted, Page::kMaxLimit + 1) + internal::kSegmentRows);
-    std::priority_queue<std::pair<double, std::int64_t>> kept;  // the `wanted` smallest keys
-    for (const Segment& g : segments) {
-      if (kept.size() == wanted && g.min_t > kept.top().first) break;
-      Query q(c.prepare(cursor.empty() ? samples_sql.c_str() : samples_after_sql.c_str()));
-      bind_spatial(q, query);
-      q.bind(13, g.first).bind(14, g.last).bind(15, g.assignment);
-      if (!cursor.empty()) {
-        q.bind(16, std::get<double>(cursor.values[0]));
-        q.bind(17, std::get<std::int64_t>(cursor.values[1]));
+    double lo = from;  // the window is [lo, hi] (the first) or (lo, hi]
+    bool first_window = true;
+    while (kept.size() < wanted && lo <= to) {
+      double hi = start + length;
+      if (!(hi < to) || !last_s || hi >= *last_s) hi = to;  // the last window: the rest
+      const double lo_in = first_window ? lo : std::nextafter(lo, to);
+      segments.clear();
+      {
+        Query q(c.prepare(segments_sql.c_str()));
+        bind_bounds(q, query, lo_in);
+        q.bind(8, hi);
+        while (q.step()) segments.push_back({q.int64(0), q.int64(1), q.int64(2), q.real(3)});
       }
-      while (q.step()) {
-        const std::int64_t id = q.int64(q.columns() - 1);
-        found.push_back({q.real(q.columns() - 2), id,
-                         ViewHit{q.int64(0), q.int64(1), internal::progress_row(q, 2)}});
-        kept.emplace(found.back().stamp_s, id);
-        if (kept.size() > wanted) kept.pop();
+      for (const Segment& g : segments) {
+        if (kept.size() == wanted && g.min_t > kept.top().first) break;
+        Query q(c.prepare(cursor.empty() ? samples_sql.c_str() : samples_after_sql.c_str()));
+        bind_spatial(q, query);
+        q.bind(7, std::max(lo_in, query.from_s())).bind(8, hi);
+        q.bind(13, g.first).bind(14, g.last).bind(15, g.assignment);
+        if (!cursor.empty()) {
+          q.bind(16, std::get<double>(cursor.values[0]));
+          q.bind(17, std::get<std::int64_t>(cursor.values[1]));
+        }
+        while (q.step()) {
+          const std::int64_t id = q.int64(q.columns() - 1);
+          found.push_back({q.real(q.columns() - 2), id,
+                           ViewHit{q.int64(0), q.int64(1), internal::progress_row(q, 2)}});
+          kept.emplace(found.back().stamp_s, id);
+          if (kept.size() > wanted) kept.pop();
+        }
       }
+      if (hi >= to) break;
+      lo = hi;
+      first_window = false;
+      length *= 2.0;
     }
     // Sorted by key through their indices (moving the samples themselves costs more).
     std::vector<std::size_t> order(found.size());

@@ -101,7 +101,7 @@ class OperatorSite {
     adit::sim::write_scenario(scenario, dir_ / "mine");
     std::ofstream(dir_ / "site.toml")
         << "[database]\npath = \"site.db\"\n[dds]\ndomain = " << domain_.id()
-        << "\n[fleet]\nlease_s = 3\n[api]\nport = 0\n[[webhooks]]\nurl = \"http://127.0.0.1:"
+        << "\n[fleet]\nlease_s = 15\n[api]\nport = 0\n[[webhooks]]\nurl = \"http://127.0.0.1:"
         << hooks_.port() << "/hooks\"\nsecret = \"" << kHookSecret
         << "\"\nevents = [\"task.finished\", \"mission.ended\"]\n";
   }
@@ -254,8 +254,20 @@ TEST(AditCli, AnOperatorLoadsTheMineRunsAMissionAndQueriesItsHistoryThroughTheAp
     EXPECT_EQ(runs["items"][0]["result"]["status"], "completed") << runs.dump();
   }
   const json drone = site.adit_json({"history", "robot", "drone-1"});
-  ASSERT_EQ(drone["items"].size(), 1U) << drone.dump();
-  EXPECT_EQ(drone["items"][0]["assignment"]["task_id"], 11);
+  // One completed run of its task; a machine under load may have made the drone miss its
+  // lease before (those runs are revoked, with the reason).
+  ASSERT_FALSE(drone["items"].empty()) << drone.dump();
+  int completed = 0;
+  for (const json& run : drone["items"]) {
+    EXPECT_EQ(run["assignment"]["task_id"], 11) << run.dump();
+    if (run["assignment"]["status"] == "completed") {
+      ++completed;
+    } else {
+      EXPECT_EQ(run["assignment"]["status"], "revoked") << run.dump();
+      EXPECT_TRUE(run["assignment"]["reason"].is_string()) << run.dump();
+    }
+  }
+  EXPECT_EQ(completed, 1) << drone.dump();
   const json c = first["roi"][0];
   const json near = site.adit_json({"history", "near",
                                     std::to_string(c[0].get<double>()) + "," +

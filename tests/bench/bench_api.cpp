@@ -12,8 +12,9 @@
 // - ViewsNear: `GET /api/v1/history/views?near=x,3,1&radius=2&limit=100` at a random x on
 //   the inspected line (one full page of the ~4,000 samples within 2 m).
 // Each in two forms: *_Http through an HttpApi (add_history_routes) on 127.0.0.1, each client
-// its own thread with its own keep-alive httplib::Client; *_Direct the same query on the
-// SqliteStore (no HTTP), the baseline. Arg: the number of clients. Every client draws its
+// its own thread with its own keep-alive connection (LeanClient: a minimal client, as wrk
+// is, so that the clients take little of the two cores the server runs on); *_Direct the same query
+// on the SqliteStore (no HTTP), the baseline. Arg: the number of clients. Every client draws its
 // requests from its own seeded generator (the same seeds for both forms) and sends
 // kRequestsPerClient of them back to back after one untimed request (connection set up), all
 // clients starting together. Counters: p50/p99/max latency over every request of every
@@ -25,12 +26,16 @@
 // parsed then, off the clock); else the benchmark fails with the first error.
 
 #include "adit/server/api_history.hpp"
+#include "adit/server/api_json.hpp"
 #include "adit/server/http_api.hpp"
 #include "adit/storage/sqlite_store.hpp"
 #include "history_db.hpp"
 
 #include <benchmark/benchmark.h>
-#include <httplib.h>
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <sys/socket.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -39,6 +44,8 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <stdexcept>
 #include <ctime>
 #include <latch>
 #include <mutex>
@@ -62,6 +69,85 @@ HistoryDb& history() {
   static HistoryDb db;
   return db;
 }
+
+// A minimal HTTP/1.1 client on one keep-alive loopback connection, as load generators such
+// as wrk are: one send of the request line, then reads of up to 64 KiB until the body's
+// Content-Length arrived; only what a benchmark needs (no chunked bodies, no redirects). The
+// measuring clients share the two cores with the server, so the less they take of them the
+// more the latencies are the server's. (httplib's client reads in 4 KiB steps, each after a
+// poll: 0.3 ms of CPU per page of 55 KiB.)
+class LeanClient {
+ public:
+  explicit LeanClient(int port) {
+    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
+    if (fd_ < 0) throw std::runtime_error(std::string("socket: ") + std::strerror(errno));
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(static_cast<std::uint16_t>(port));
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (::connect(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+      const std::string e = std::strerror(errno);
+      ::close(fd_);
+      throw std::runtime_error("connect to 127.0.0.1:" + std::to_string(port) + ": " + e);
+    }
+    const int one = 1;
+    ::setsockopt(fd_, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+    buf_.resize(1 << 16);
+  }
+  ~LeanClient() { ::close(fd_); }
+  LeanClient(const LeanClient&) = delete;
+  LeanClient& operator=(const LeanClient&) = delete;
+
+  struct Response {
+    int status{0};
+    std::string body;
+  };
+  /// GET `path`; std::nullopt with `error` set when the connection failed.
+  std::optional<Response> get(const std::string& path, std::string& error) {
+    const std::string request = "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+    if (::send(fd_, request.data(), request.size(), MSG_NOSIGNAL) !=
+        static_cast<ssize_t>(request.size())) {
+      error = std::string("send: ") + std::strerror(errno);
+      return std::nullopt;
+    }
+    std::string in;  // what arrived of this response
+    std::size_t header_end = std::string::npos;
+    std::size_t length = 0;
+    Response r;
+    for (;;) {
+      const ssize_t n = ::recv(fd_, buf_.data(), buf_.size(), 0);
+      if (n <= 0) {
+        error = n == 0 ? "the server closed the connection"
+                       : std::string("recv: ") + std::strerror(errno);
+        return std::nullopt;
+      }
+      in.append(buf_.data(), static_cast<std::size_t>(n));
+      if (header_end == std::string::npos) {
+        header_end = in.find("\r\n\r\n");
+        if (header_end == std::string::npos) continue;
+        if (in.compare(0, 9, "HTTP/1.1 ") != 0) {
+          error = "not an HTTP/1.1 response: " + in.substr(0, 40);
+          return std::nullopt;
+        }
+        r.status = std::atoi(in.c_str() + 9);
+        const std::size_t at = in.find("Content-Length: ");
+        if (at == std::string::npos || at > header_end) {
+          error = "a response without Content-Length";
+          return std::nullopt;
+        }
+        length = std::strtoull(in.c_str() + at + 16, nullptr, 10);
+        in.reserve(header_end + 4 + length);
+      }
+      if (in.size() >= header_end + 4 + length) break;
+    }
+    r.body = in.substr(header_end + 4, length);
+    return r;
+  }
+
+ private:
+  int fd_{-1};
+  std::vector<char> buf_;
+};
 
 // The history routes over the history database on a free loopback port, for every client.
 struct Server {
@@ -203,7 +289,7 @@ void measure(benchmark::State& state, Query query, bool http) {
       threads.emplace_back([&, k] {
         std::mt19937 rng(1000 + static_cast<unsigned>(k) +
                          static_cast<unsigned>(state.iterations()) * 100);
-        std::optional<httplib::Client> client;
+        std::optional<LeanClient> client;
         // One request: its items (direct) or its body (HTTP); nullopt on an error.
         const auto ask = [&](const Draw& d) -> std::optional<std::string> {
           if (!client) {
@@ -215,9 +301,10 @@ void measure(benchmark::State& state, Query query, bool http) {
             return std::string();
           }
           const std::string path = target(query, d);
-          auto r = client->Get(path);
+          std::string failed;
+          auto r = client->get(path, failed);
           if (!r) {
-            error.set("GET " + path + ": " + httplib::to_string(r.error()));
+            error.set("GET " + path + ": " + failed);
             return std::nullopt;
           }
           if (r->status != 200) {
@@ -227,8 +314,13 @@ void measure(benchmark::State& state, Query query, bool http) {
           return std::move(r->body);
         };
         if (http) {
-          client.emplace("127.0.0.1", port);
-          client->set_keep_alive(true);
+          try {
+            client.emplace(port);
+          } catch (const std::exception& e) {
+            error.set(e.what());
+            ready.count_down();
+            return;
+          }
         }
         const bool warm = ask(draw(query, db, rng)).has_value();
         ready.count_down();
@@ -285,6 +377,35 @@ void measure(benchmark::State& state, Query query, bool http) {
   state.counters["requests_per_s"] = static_cast<double>(ms.size()) / wall_s;
   if (http) state.counters["body_KiB"] = body_bytes / static_cast<double>(ms.size()) / 1024.0;
 }
+
+// The JSON of one page (what a route does after its query): the same page, again and again.
+void json_of_page(benchmark::State& state, Query query) {
+  const HistoryDb& db = history();
+  std::mt19937 rng(7);
+  const Draw d = draw(query, db, rng);
+  std::size_t bytes = 0;
+  if (query == Query::kTaskRuns) {
+    const auto page = db.store().task_runs(d.task, {0, kLimit});
+    for (auto _ : state) {
+      bytes = page_json(page, [](JsonWriter& w, const storage::TaskRun& r) {
+                write_json(w, r);
+              }).size();
+    }
+  } else {
+    const auto page =
+        db.store().views_in(storage::SpatialQuery::near({d.x, 3, 1}, 2.0, 0, 1e18), {0, kLimit});
+    for (auto _ : state) {
+      bytes = page_json(page, [](JsonWriter& w, const storage::ViewHit& v) {
+                write_json(w, v);
+              }).size();
+    }
+  }
+  state.counters["body_KiB"] = static_cast<double>(bytes) / 1024.0;
+}
+void BM_TaskRuns_Json(benchmark::State& state) { json_of_page(state, Query::kTaskRuns); }
+void BM_ViewsNear_Json(benchmark::State& state) { json_of_page(state, Query::kViewsNear); }
+BENCHMARK(BM_TaskRuns_Json)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ViewsNear_Json)->Unit(benchmark::kMicrosecond);
 
 void BM_TaskRuns_Direct(benchmark::State& state) { measure(state, Query::kTaskRuns, false); }
 void BM_TaskRuns_Http(benchmark::State& state) { measure(state, Query::kTaskRuns, true); }

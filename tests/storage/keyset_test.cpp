@@ -13,6 +13,7 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace adit::storage {
@@ -392,6 +393,71 @@ TEST_P(KeysetPaging, RowsInsertedBeforeTheCursorDoNotShiftTheNextPage) {
     const auto at = std::find(now.begin(), now.end(), old[1]);
     ASSERT_NE(at, now.end());
     EXPECT_GT(at - now.begin(), 1) << "nothing was inserted before the cursor of " << name;
+  }
+}
+
+// views_in reads the R*Tree window after window of time: pages over a history whose runs
+// lie 100 s to 10^8 s apart, stored out of time order (some sharing stamps), hold exactly the
+// samples a plain scan of what was stored finds, in (time, row) order, at any page size and
+// time range.
+TEST(ViewsIn, PagesOverAHistorySpreadInTimeMatchAPlainScanOfWhatWasStored) {
+  adit::test::TempDir dir;
+  SqliteStore s(dir / "adit.db");
+  const auto tasks = test::seed(s, 2);
+  const auto mission =
+      expect_ok(s.create_mission({"routine", "mine", 1, {tasks[0]}, "ops"}, "ops"), "mission");
+  // Run starts (s), in the order stored: mostly in time, 100 twice (ties across runs), 1e8
+  // stored before later ones and 1e3 after them (windows start at the first row's time and
+  // the last takes in everything after the last row's).
+  const std::vector<double> starts = {100, 3e3, 100, 2e4, 4e4, 1e8, 2e5, 6e5, 1e3, 7e6, 5e7, 9e7};
+  struct Stored {
+    double stamp_s;
+    std::size_t row;  // order stored (the row id's order)
+    std::string id;   // assignment#seq
+    core::Vec3 position;
+  };
+  std::vector<Stored> stored;
+  for (std::size_t k = 0; k < starts.size(); ++k) {
+    const std::string id = "r" + std::to_string(k);
+    expect_ok(s.create_assignment({id, mission, tasks[0], "spot-1", 1, 0, 1.0}, "server"), id);
+    std::vector<core::ProgressSample> samples;
+    for (std::uint64_t seq = 0; seq < 70; ++seq) {  // two R*Tree segments: 64 + 6 samples
+      samples.push_back(
+          make_sample("spot-1", id, 1, seq, starts[k], -0.5 * static_cast<double>(k % 3)));
+      stored.push_back({samples.back().stamp_s, stored.size(), id + "#" + std::to_string(seq),
+                        samples.back().pose.position});
+    }
+    EXPECT_EQ(s.append_progress(samples).stored, samples.size());
+  }
+  const core::Vec3 centre(3, 3, 1);
+  for (const auto& [from, to] : std::vector<std::pair<double, double>>{
+           {0, 1e18}, {150, 1e18}, {1e3, 6e5}, {2e5 + 1, 9e7 + 2}, {1e9, 2e9}}) {
+    SCOPED_TRACE("from " + num(from) + " to " + num(to));
+    std::vector<Stored> expected;
+    for (const Stored& x : stored) {
+      if ((x.position - centre).norm() <= 2.5 && x.stamp_s >= from && x.stamp_s <= to) {
+        expected.push_back(x);
+      }
+    }
+    std::sort(expected.begin(), expected.end(), [](const Stored& a, const Stored& b) {
+      return std::tie(a.stamp_s, a.row) < std::tie(b.stamp_s, b.row);
+    });
+    std::vector<std::string> ids;
+    for (const Stored& x : expected) ids.push_back(x.id);
+    const auto query = SpatialQuery::near(centre, 2.5, from, to);
+    const Lister list = [&](const Page& p) {
+      return listed(
+          s.views_in(query, p),
+          [](const ViewHit& v) {
+            return v.sample.assignment_id + "#" + std::to_string(v.sample.seq);
+          },
+          [](const ViewHit& v) { return num(v.sample.stamp_s); });
+    };
+    EXPECT_EQ(list(Page{0, Page::kMaxLimit}).ids, ids);
+    for (const std::size_t limit : {1, 7, 50}) {
+      SCOPED_TRACE("limit " + std::to_string(limit));
+      EXPECT_EQ(by_cursor(list, limit), ids);
+    }
   }
 }
 

@@ -9,6 +9,7 @@
 #include "adit/server/coordinator.hpp"
 #include "adit/server/fleet.hpp"
 #include "adit/server/json_reader.hpp"
+#include "adit/server/json_writer.hpp"
 #include "adit/server/site.hpp"
 #include "adit/storage/records.hpp"
 
@@ -20,6 +21,29 @@
 namespace adit::server {
 
 using nlohmann::json;
+
+/// The records listed in long pages (history, runs, progress) written as JSON text, with
+/// the same members as their json_of (which reads this text back): positions, poses,
+/// assignments, results, runs, progress samples, dropped views, view and run hits.
+void write_json(JsonWriter& w, const core::Vec3& p);
+void write_json(JsonWriter& w, const core::ViewPose& pose);
+void write_json(JsonWriter& w, const core::PoseSequence& poses);
+void write_json(JsonWriter& w, const storage::AssignmentRecord& assignment);
+void write_json(JsonWriter& w, const core::TaskResult& result);
+void write_json(JsonWriter& w, const storage::TaskRun& run);
+void write_json(JsonWriter& w, const core::ProgressSample& sample);
+void write_json(JsonWriter& w, const storage::DroppedViewHit& hit);
+void write_json(JsonWriter& w, const storage::ViewHit& hit);
+void write_json(JsonWriter& w, const storage::RunHit& hit);
+
+/// The JSON text of a record that has a write_json.
+template <typename T>
+[[nodiscard]] std::string json_text_of(const T& record) {
+  std::string out;
+  JsonWriter w(out);
+  write_json(w, record);
+  return out;
+}
 
 [[nodiscard]] json json_of(const core::Vec3& p);
 [[nodiscard]] json json_of(const core::ViewPose& pose);

@@ -5,6 +5,7 @@
 // events, backups). Handlers are plain functions request -> response over the server's
 // library; they never see httplib.
 
+#include "adit/server/json_writer.hpp"
 #include "adit/storage/records.hpp"
 
 #include <nlohmann/json.hpp>
@@ -19,6 +20,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -99,6 +101,8 @@ struct ApiRequest {
 struct ApiResponse {
   int status{200};
   nlohmann::json body;  ///< sent as JSON (not for 204, `file` or `stream`)
+  /// JSON text sent as it is instead of `body` when not empty (e.g. a page_json).
+  std::string json_text;
   std::vector<std::pair<std::string, std::string>> headers;
   std::string content_type;  ///< of `file` / `stream`
   /// Sent as the body; removed after sending when `remove_file` (e.g. a backup copy).
@@ -114,14 +118,28 @@ struct ApiResponse {
   [[nodiscard]] static ApiResponse no_content();
 };
 
-/// A list page as JSON: {"items": [...], "next": cursor | null}.
+/// A list page as JSON text: {"items": [...], "next": cursor | null}; `item` writes one
+/// item (a callable (JsonWriter&, const T&)) or returns it as an nlohmann::json.
 template <typename T, typename F>
-nlohmann::json page_json(const storage::PageOf<T>& page, F&& to_json) {
-  nlohmann::json items = nlohmann::json::array();
-  items.get_ref<nlohmann::json::array_t&>().reserve(page.items.size());
-  for (const T& item : page.items) items.push_back(to_json(item));
-  return {{"items", std::move(items)},
-          {"next", page.more && !page.next.empty() ? nlohmann::json(page.next) : nlohmann::json()}};
+std::string page_json(const storage::PageOf<T>& page, F&& item) {
+  std::string out;
+  JsonWriter w(out);
+  w.begin_object().key("items").begin_array();
+  for (const T& x : page.items) {
+    if constexpr (std::is_invocable_v<F&, JsonWriter&, const T&>) {
+      item(w, x);
+    } else {
+      w.raw(item(x).dump());
+    }
+  }
+  w.end_array().key("next");
+  if (page.more && !page.next.empty()) {
+    w.value(page.next);
+  } else {
+    w.null();
+  }
+  w.end_object();
+  return out;
 }
 
 /// How a route reads its request.
