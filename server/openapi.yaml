@@ -731,6 +731,10 @@ paths:
         - `progress`: a ProgressSample with `mission_id` and `task_id`;
         - `decision` {id (the audit-log event's), level, actor, action, subject, detail}: every
           decision the server logs (allocation with the traversable distance, revoke, ...);
+          those about a mission add `mission_id`, and about its tasks `task_id`, `robot_id`,
+          `assignment_id` where there is one: `assignment.dispatch` with
+          `traversable_distance` (m, from the robot's position to the task), `assignment.revoke`
+          and `task.reoffer` with `reason`;
         - `task.finished`: a TaskResult with `mission_id`;
         - `robot.lost` {robot_id, last_heard_s, lease_s, pose, battery};
         - `mission.ended` {mission_id, status, completed, not_done, reason};

@@ -9,6 +9,7 @@ add_library(adit_cli_client
   src/history_commands.cpp
   src/json_view.cpp
   src/map_commands.cpp
+  src/mission_watch.cpp
   src/progress.cpp
   src/run_cli.cpp
   src/sse.cpp

@@ -286,7 +286,8 @@ storage::Result<> Coordinator::cancel_mission(std::int64_t mission_id, std::stri
   }
   log_.record(warn, std::string(actor), "mission.end", mission_subject(mission_id),
               "aborted: cancelled; " + std::to_string(done) + " task(s) completed before, " +
-                  std::to_string(mit->second->tasks.size() - done) + " not done");
+                  std::to_string(mit->second->tasks.size() - done) + " not done",
+              {{"mission_id", mission_id}});
   publish_mission_ended(mission_id, storage::MissionStatus::kAborted, done,
                         mit->second->tasks.size() - done, "cancelled by " + std::string(actor));
   replan_.erase(mission_id);
@@ -413,7 +414,8 @@ storage::Result<std::int64_t> Coordinator::start_locked(const MissionRequest& re
   bus_.publish(map->blob());
   log_.record(info, nm.requested_by, "mission.start", mission_subject(m->id),
               std::to_string(ids.size()) + " task(s) on map '" + nm.map_id + "' version " +
-                  std::to_string(nm.map_version));
+                  std::to_string(nm.map_version),
+              {{"mission_id", m->id}});
   replan_.insert(m->id);
   missions_[m->id] = std::move(m);
   return created;
@@ -725,7 +727,11 @@ void Coordinator::on_result(const core::TaskResult& result) {
     t.phase = Phase::kDone;
     log_.record(info, result.robot_id, "task.completed", task_subject(result.task_id),
                 "assignment " + result.assignment_id + ": " + std::to_string(result.views_visited) +
-                    "/" + std::to_string(result.views_planned) + " views");
+                    "/" + std::to_string(result.views_planned) + " views",
+                {{"mission_id", m.id},
+                 {"task_id", result.task_id},
+                 {"robot_id", result.robot_id},
+                 {"assignment_id", result.assignment_id}});
   } else {
     const bool exclude = result.status != core::ResultStatus::kAborted;
     t.phase = Phase::kPending;
@@ -736,7 +742,12 @@ void Coordinator::on_result(const core::TaskResult& result) {
     log_.record(warn, result.robot_id, "task.reoffer", task_subject(result.task_id),
                 t.reason + (exclude ? "; offered to another robot, not to " + result.robot_id +
                                           " on this map version"
-                                    : "; offered again"));
+                                    : "; offered again"),
+                {{"mission_id", m.id},
+                 {"task_id", result.task_id},
+                 {"robot_id", result.robot_id},
+                 {"assignment_id", result.assignment_id},
+                 {"reason", t.reason}});
     replan_.insert(m.id);
   }
   hand_out_next(result.robot_id);
@@ -931,7 +942,8 @@ void Coordinator::allocate(Mission& m) {
       t.phase = Phase::kGivenUp;
       t.reason = reason;
       log_.record(warn, "server", "task.given_up", task_subject(t.task_id),
-                  "mission " + std::to_string(m.id) + ": " + reason);
+                  "mission " + std::to_string(m.id) + ": " + reason,
+                  {{"mission_id", m.id}, {"task_id", t.task_id}});
     }
   }
   finish_if_done(m);
@@ -972,7 +984,12 @@ bool Coordinator::dispatch(Mission& m, std::int64_t task_id, const std::string& 
   t.assignment_id = assignment->assignment_id;
   log_.record(info, "server", "assignment.dispatch", task_subject(task_id),
               "to " + robot_id + " as " + assignment->assignment_id + ": traversable distance " +
-                  fmt_m(distance_m) + " from its position (mission " + std::to_string(m.id) + ")");
+                  fmt_m(distance_m) + " from its position (mission " + std::to_string(m.id) + ")",
+              {{"mission_id", m.id},
+               {"task_id", task_id},
+               {"robot_id", robot_id},
+               {"assignment_id", assignment->assignment_id},
+               {"traversable_distance", distance_m}});
   return true;
 }
 
@@ -1034,7 +1051,12 @@ std::optional<Coordinator::Revoked> Coordinator::revoke(const std::string& assig
   open_.erase(it);
   log_.record(warn, "server", "assignment.revoke", task_subject(out.task_id),
               assignment_id + " taken from " + out.robot_id + " (epoch " +
-                  std::to_string(new_epoch) + "): " + reason + "; " + std::string(then));
+                  std::to_string(new_epoch) + "): " + reason + "; " + std::string(then),
+              {{"mission_id", out.mission_id},
+               {"task_id", out.task_id},
+               {"robot_id", out.robot_id},
+               {"assignment_id", assignment_id},
+               {"reason", reason}});
   return out;
 }
 
@@ -1096,7 +1118,8 @@ void Coordinator::finish_if_done(Mission& m) {
   }
   log_.record(given_up == 0 ? info : warn, "server", "mission.end", mission_subject(m.id),
               std::string(storage::to_string(status)) + ": " + std::to_string(done) +
-                  " task(s) completed, " + std::to_string(given_up) + " given up");
+                  " task(s) completed, " + std::to_string(given_up) + " given up",
+              {{"mission_id", m.id}});
   publish_mission_ended(m.id, status, done, given_up, "every task reached a final state");
   const std::int64_t id = m.id;
   replan_.erase(id);

@@ -21,10 +21,15 @@ EventLog::EventLog(storage::SqliteStore& store, std::shared_ptr<spdlog::logger> 
 }
 
 void EventLog::record(spdlog::level::level_enum level, std::string_view actor,
-                      std::string_view action, std::string_view subject, std::string_view detail) {
+                      std::string_view action, std::string_view subject, std::string_view detail,
+                      const nlohmann::json& fields) {
   if (actor.empty() || action.empty()) {
     throw std::invalid_argument("EventLog::record: actor and action must not be empty (got '" +
                                 std::string(actor) + "', '" + std::string(action) + "')");
+  }
+  if (!fields.is_null() && !fields.is_object()) {
+    throw std::invalid_argument("EventLog::record: fields must be a JSON object or null (got " +
+                                std::string(fields.type_name()) + ")");
   }
   std::string line(actor);
   line.append(" ").append(action);
@@ -40,15 +45,20 @@ void EventLog::record(spdlog::level::level_enum level, std::string_view actor,
   }
   logger_->log(level, "{}", line);
   if (hub_ != nullptr) {
+    nlohmann::json event = {{"id", id},
+                            {"level", std::string(spdlog::level::to_string_view(level).data(),
+                                                  spdlog::level::to_string_view(level).size())},
+                            {"actor", actor},
+                            {"action", action},
+                            {"subject", subject},
+                            {"detail", detail}};
+    if (fields.is_object()) {
+      for (auto it = fields.begin(); it != fields.end(); ++it) {
+        if (!event.contains(it.key())) event[it.key()] = it.value();
+      }
+    }
     hub_->publish(
-        "decision",
-        {{"id", id},
-         {"level", std::string(spdlog::level::to_string_view(level).data(),
-                               spdlog::level::to_string_view(level).size())},
-         {"actor", actor},
-         {"action", action},
-         {"subject", subject},
-         {"detail", detail}},
+        "decision", std::move(event),
         std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
   }
 }

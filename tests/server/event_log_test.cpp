@@ -1,6 +1,7 @@
 // The server's log (spdlog, ISO timestamps, levels, optional file) and EventLog: every
 // decision logged once and stored once as an event, whatever the log level.
 
+#include "adit/server/event_hub.hpp"
 #include "adit/server/event_log.hpp"
 #include "adit/server/logging.hpp"
 #include "adit/storage/sqlite_store.hpp"
@@ -78,6 +79,33 @@ TEST(EventLog, AnEmptyActorOrActionIsRefusedAndNothingIsStoredOrLogged) {
                              "actor and action must not be empty");
   EXPECT_TRUE(all_events(store).empty());
   EXPECT_EQ(out.str(), "");
+}
+
+TEST(EventLog, TheLiveDecisionCarriesTheGivenFieldsButNeverOverItsOwnKeys) {
+  adit::test::TempDir dir;
+  SqliteStore store(dir / "adit.db");
+  std::ostringstream out;
+  adit::server::EventHub hub;
+  EventLog log(store, stream_logger(out, spdlog::level::info), &hub);
+  const auto live = hub.subscribe({"decision"}, std::nullopt);
+  log.record(spdlog::level::info, "server", "assignment.dispatch", "task:12", "to r1",
+             {{"mission_id", 3},
+              {"robot_id", "r1"},
+              {"traversable_distance", 41.5},
+              {"detail", "not this"}});
+  const auto e = live->next(std::chrono::seconds(5));
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->data.at("mission_id"), 3);
+  EXPECT_EQ(e->data.at("robot_id"), "r1");
+  EXPECT_DOUBLE_EQ(e->data.at("traversable_distance").get<double>(), 41.5);
+  EXPECT_EQ(e->data.at("detail"), "to r1");
+  EXPECT_EQ(e->data.at("action"), "assignment.dispatch");
+  // Fields that are not an object are refused before anything is stored or logged.
+  adit::test::expect_invalid(
+      [&] { log.record(spdlog::level::info, "server", "x", "", "", nlohmann::json::array({1})); },
+      "fields must be a JSON object or null");
+  EXPECT_EQ(all_events(store).size(), 1U);
+  EXPECT_FALSE(live->next(std::chrono::milliseconds(0)).has_value());
 }
 
 TEST(EventLog, RecordsFromManyThreadsAreStoredAndLoggedInTheSameOrder) {

@@ -180,15 +180,17 @@ Scenario rockfall(bool bypass, std::uint64_t seed) {
 }
 
 // A small mine: a 124 m main drift, four 82 m cross drifts and a 94 m parallel drift
-// (loops), 12 ROIs; a slab removed at one ROI and a rock fall in one cross drift.
+// (loops), 12 ROIs; a slab removed at one ROI, a rock fall in one cross drift (bypassed by
+// the loops) and one closing the dead-end south of another (beyond its ROIs).
 Scenario mine(std::uint64_t seed) {
   Scenario s;
   s.name = "mine";
   s.description =
       "A drift network of about 500 m (main drift, four cross drifts, a parallel drift "
       "closing loops) with 12 ROIs (10 for quadrupeds, 2 high ones for the drone), 3 "
-      "quadrupeds and a drone; a slab at ROI C50-east is gone and a rock fall closes cross "
-      "drift 80 at y = 11 (every ROI stays reachable through the loops).";
+      "quadrupeds and a drone; a slab at ROI C50-east is gone, a rock fall closes cross "
+      "drift 80 at y = 11 (every ROI stays reachable through the loops) and another the "
+      "dead-end south of cross drift 110 at y = -34 (its face at y = -40 is cut off).";
   s.seed = seed;
   s.map_resolution = kMineResolution;
   const double crosses[] = {20.0, 50.0, 80.0, 110.0};
@@ -203,6 +205,7 @@ Scenario mine(std::uint64_t seed) {
                            -core::Vec3::UnitX(), kSlabThickness));
   std::mt19937_64 rng(seed);
   s.truth.append(rock_fall(core::Vec3(80.0, 11.0, 0.0), core::Vec3::UnitY(), rng));
+  s.truth.append(rock_fall(core::Vec3(110.0, -34.0, 0.0), core::Vec3::UnitY(), rng));
 
   for (const double c : crosses) {
     const std::string id = std::to_string(static_cast<int>(c));

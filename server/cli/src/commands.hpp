@@ -38,8 +38,10 @@ using Action = std::function<int(Context&)>;
 void add_map_commands(CLI::App& app, Action& chosen);
 /// Adds `task add|list|show|rm`.
 void add_task_commands(CLI::App& app, Action& chosen);
-/// Adds `robot list|pause|resume|abort|home` and `mission start|list|show|cancel`.
+/// Adds `robot list|pause|resume|abort|home` and `mission start|list|show|cancel|watch`.
 void add_fleet_commands(CLI::App& app, Action& chosen);
+/// Adds `mission watch ID` to the `mission` group (mission_watch.cpp).
+void add_mission_watch(CLI::App& mission, Action& chosen);
 /// Adds `status [--watch]`.
 void add_status_command(CLI::App& app, Action& chosen);
 /// Adds `history task|robot|near|box`.

@@ -112,7 +112,7 @@ void add_fleet_commands(CLI::App& app, Action& chosen) {
 
   CLI::App* mission = app.add_subcommand("mission",
                                          "missions: start one (or a schedule), list, "
-                                         "show, cancel");
+                                         "show, cancel, watch");
   mission->require_subcommand(0, 1);
   struct Start {
     std::string map;
@@ -218,6 +218,7 @@ void add_fleet_commands(CLI::App& app, Action& chosen) {
     c.out << "mission " << id << " cancelled: " << text(m, "status") << '\n';
     return kExitOk;
   });
+  add_mission_watch(*mission, chosen);
 }
 
 }  // namespace adit::cli_client::internal

@@ -4,6 +4,7 @@
 // re-allocation, a refused stale report, ...) is logged once with its reason and stored as an
 // event of the database's audit log: one call does both.
 
+#include <nlohmann/json.hpp>
 #include <spdlog/common.h>
 #include <spdlog/logger.h>
 
@@ -32,11 +33,15 @@ class EventLog {
            EventHub* hub = nullptr);
 
   /// Stores the event (SqliteStore::append_event) and logs "actor action subject: detail" at
-  /// `level`. The event is stored whatever the logger's level. Throws std::invalid_argument
-  /// on an empty actor or action (nothing stored or logged); a failure of the database
-  /// (storage::StorageError) is logged at error level and rethrown.
+  /// `level`. The event is stored whatever the logger's level. `fields` (an object, or null)
+  /// are added to the live `decision` event only (e.g. mission_id, robot_id,
+  /// traversable_distance of an allocation), never over its own keys. Throws
+  /// std::invalid_argument on an empty actor or action, or `fields` neither null nor an
+  /// object (nothing stored or logged); a failure of the database (storage::StorageError) is
+  /// logged at error level and rethrown.
   void record(spdlog::level::level_enum level, std::string_view actor, std::string_view action,
-              std::string_view subject, std::string_view detail);
+              std::string_view subject, std::string_view detail,
+              const nlohmann::json& fields = nullptr);
 
  private:
   storage::SqliteStore& store_;
