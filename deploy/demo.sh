@@ -128,9 +128,14 @@ stop_all() {
   for p in "${pids[@]}" $server_pid; do
     wait "$p" 2>/dev/null || true
   done
-  # Only the shared-memory files that appeared during this run (Fast DDS SHM).
+  # Only the Fast DDS shared-memory files that appeared during this run and that no process
+  # still has open (another run's are left alone).
   comm -13 <(printf '%s\n' "$shm_before") <(ls /dev/shm 2>/dev/null | sort) |
-    grep -E '^(fastrtps_|fast_datasharing)' | while read -r f; do rm -f "/dev/shm/$f"; done || true
+    grep -E '^(fastrtps_|fast_datasharing)' | while read -r f; do
+      if ! find /proc/[0-9]*/fd -lname "/dev/shm/$f" 2>/dev/null | grep -q .; then
+        rm -f "/dev/shm/$f"
+      fi
+    done || true
 }
 on_signal() {
   echo "demo: interrupted; stopping what it started" >&2
@@ -189,7 +194,7 @@ fi
 url="http://127.0.0.1:$(cat "$out/port")"
 adit() { "$adit_exe" --server "$url" "$@"; }
 
-echo "== ${#fleet[@]} agents: ${fleet[*]} (simulated, ${speed}x real time)"
+echo "== ${#fleet[@]} agents: ${fleet[*]} (simulated, $([ "$speed" = 0 ] && echo "as fast as the CPUs allow" || echo "${speed}x real time"))"
 for r in "${fleet[@]}"; do
   "$agent_exe" --scenario "$out/scenario" --robot "$r" --domain "$domain" --speed "$speed" \
     >"$out/logs/$r.log" 2>&1 &

@@ -37,7 +37,7 @@ function(adit_add_bench name)
 endfunction()
 
 # Each module's tests (and its benchmarks in tests/bench/) are declared in its own folder.
-foreach(_module core mapping storage wire sim agent server)
+foreach(_module core mapping storage wire sim agent server deploy)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_module}/CMakeLists.txt)
     add_subdirectory(${_module})
   endif()

@@ -278,9 +278,9 @@ class MissionWatch {
     if (r.mode == "adaptive" && !r.told_adaptive) {
       r.told_adaptive = true;
       line("  adaptive   " + r.robot_id + " on " + task_label(r.task_id) +
-           ": the surface differs from the map (Gamma_s " + format_number(r.gamma_s, 2) +
-           ", viewing distance " + format_metres(number(d, "viewing_distance"), 2) +
-           "): tracking the local path");
+           ": adaptive tracking, the local path deviates from the global plan (Gamma_s " +
+           format_number(r.gamma_s, 2) + ", viewing distance " +
+           format_metres(number(d, "viewing_distance"), 2) + ")");
     }
     if (!r.told_detour && r.distance && r.visited == 0 && r.phase == "navigating" &&
         r.path > kDetourFactor * *r.distance + kDetourSlackM) {
