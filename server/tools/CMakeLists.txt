@@ -1,6 +1,7 @@
 # adit-dispatch, a test tool (no longer the server): hands one scenario task to one robot over
 # Fast DDS and reports the run. It reads scenarios (adit::sim), which adit::server must not.
 add_library(adit_dispatch_tool
+  src/comparison_figure.cpp
   src/dispatch_cli.cpp
   src/dispatcher.cpp
   src/run_report.cpp

@@ -2,6 +2,7 @@
 
 #include "adit/cli/options.hpp"
 #include "adit/mapping/occupancy_map.hpp"
+#include "adit/server/comparison_figure.hpp"
 #include "adit/server/dispatcher.hpp"
 #include "adit/server/run_report.hpp"
 #include "adit/server/view_planning.hpp"
@@ -19,6 +20,7 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -45,6 +47,15 @@ struct RunOptions {
   std::string robot;
   std::string robot_id;
   int timeout_s{600};
+};
+
+struct CompareOptions {
+  std::string markdown;
+  std::string json;
+  std::string svg;
+  std::string title{"Adaptive vs baseline over the inspection"};
+  double accept_within_s{0.0};
+  bool accept{false};  // --accept-within given
 };
 
 std::string signal_name(int sig) { return sig == SIGINT ? "SIGINT" : "SIGTERM"; }
@@ -265,11 +276,54 @@ int run(const RunOptions& o, std::ostream& out, std::ostream& err) {
   return check.complete() ? 0 : cli::kRunError;
 }
 
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream file(path, std::ios::binary | std::ios::trunc);
+  file << text;
+  file.flush();
+  if (!file) throw std::runtime_error("cannot write " + path.string());
+}
+
+int run_compare(const std::vector<std::string>& files, const CompareOptions& o, std::ostream& out,
+                std::ostream& err) {
+  std::vector<RunSummary> runs;
+  for (const auto& file : files) runs.push_back(read_summary_json(file));
+  std::optional<Acceptance> acceptance;
+  if (o.accept) {
+    if (runs.size() < 2) {
+      throw cli::UsageError("--accept-within: needs two summaries or more (adaptive first); got " +
+                            std::to_string(runs.size()));
+    }
+    if (!(o.accept_within_s > 0.0)) throw cli::UsageError("--accept-within: must be > 0 s");
+    acceptance = check_acceptance(runs, o.accept_within_s);
+  }
+  out << comparison_table(runs);
+  if (acceptance) out << "acceptance: " << acceptance->verdict << "\n";
+  if (!o.markdown.empty()) write_text(o.markdown, comparison_markdown(runs, acceptance));
+  if (!o.json.empty()) write_text(o.json, comparison_json(runs, acceptance));
+  if (!o.svg.empty()) {
+    std::vector<ComparedRun> compared;
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      const fs::path csv = fs::path(files[i]).replace_extension(".csv");
+      compared.push_back({runs[i], read_progress_csv(csv)});
+    }
+    write_text(o.svg, comparison_svg(compared, o.title));
+  }
+  for (const auto* file : {&o.markdown, &o.json, &o.svg}) {
+    if (!file->empty()) out << "wrote " << *file << "\n";
+  }
+  if (acceptance && !acceptance->met) {
+    err << "adit-dispatch: acceptance not met: " << acceptance->verdict << "\n";
+    return cli::kRunError;
+  }
+  return 0;
+}
+
 }  // namespace
 
 int run_dispatch_cli(std::span<const std::string> args, std::ostream& out, std::ostream& err) {
   RunOptions o;
   std::vector<std::string> summaries;
+  CompareOptions compare;
   try {
     const auto app = cli::make_app(
         "The stand-in for adit-server over Fast DDS (localhost-only profile).", "adit-dispatch");
@@ -313,17 +367,34 @@ int run_dispatch_cli(std::span<const std::string> args, std::ostream& out, std::
         ->type_name("S");
     CLI::App* compare_cmd = app->add_subcommand(
         "compare", "Print run summaries (adit-dispatch run's JSON) side by side.");
+    compare_cmd->footer(
+        "Prints the summaries as a table; --markdown and --json write it to a file, --svg the "
+        "figure over the inspection (viewing distance vs d_view, Gamma_s vs Gamma_t, utility) "
+        "from the progress CSV beside each summary (<label>.csv, as run writes it). With "
+        "--accept-within the first run must stay below its error threshold within S s of "
+        "inspection and no other run ever (the paper's comparison: adaptive first, then "
+        "baseline).\nExit status: 0, or 1 when a file cannot be read or written or the "
+        "acceptance is not met, 2 for a usage error.");
     compare_cmd->add_option("summaries", summaries, "summary files")
         ->required()
         ->type_name("SUMMARY.json");
+    compare_cmd->add_option("--markdown", compare.markdown, "write the table as Markdown")
+        ->type_name("FILE");
+    compare_cmd->add_option("--json", compare.json, "write the summaries and verdict as JSON")
+        ->type_name("FILE");
+    compare_cmd->add_option("--svg", compare.svg, "write the figure as a self-contained SVG")
+        ->type_name("FILE");
+    compare_cmd->add_option("--title", compare.title, "the figure's title")->type_name("TEXT");
+    CLI::Option* accept =
+        compare_cmd
+            ->add_option("--accept-within", compare.accept_within_s,
+                         "check the acceptance: the first run settles within S s, the others never")
+            ->check(cli::number_in(0.0, 3600.0))
+            ->type_name("S");
     if (const auto rc = cli::parse(*app, args, out, err)) return *rc;
+    compare.accept = accept->count() > 0;
 
-    if (compare_cmd->parsed()) {
-      std::vector<RunSummary> runs;
-      for (const auto& file : summaries) runs.push_back(read_summary_json(file));
-      out << comparison_table(runs);
-      return 0;
-    }
+    if (compare_cmd->parsed()) return run_compare(summaries, compare, out, err);
     return run(o, out, err);
   } catch (const cli::UsageError& e) {
     err << "adit-dispatch: " << e.what() << '\n';

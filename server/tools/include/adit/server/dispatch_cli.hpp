@@ -10,7 +10,8 @@ namespace adit::server {
 ///
 ///     adit-dispatch run --scenario DIR --out DIR [--label L] [--domain N] [--task NAME|K]
 ///                       [--robot NAME] [--robot-id ID] [--timeout S]
-///     adit-dispatch compare SUMMARY.json...
+///     adit-dispatch compare SUMMARY.json... [--markdown FILE] [--json FILE] [--svg FILE]
+///                           [--title TEXT] [--accept-within S]
 ///
 /// `run` stands in for the server over Fast DDS (localhost-only profile). Before anything is
 /// sent it refuses (status 2) an unknown robot or task, a task for another platform than the
@@ -23,8 +24,10 @@ namespace adit::server {
 /// `<out>/<label>-observed.bt` and prints the summary. SIGINT / SIGTERM end the waits: what
 /// arrived is written all the same (status "interrupted") and the status is 128 + the signal.
 /// Exit status 0 when the result arrived and no progress sample is missing, 1 otherwise, 2 on
-/// a usage error. `compare` prints the summaries side by side. Errors go to `err`; never
-/// throws.
+/// a usage error. `compare` prints the summaries side by side, optionally writes them as
+/// Markdown and JSON and the figure (comparison_svg, from the `<label>.csv` beside each
+/// summary) as SVG, and with `--accept-within S` checks the acceptance (check_acceptance;
+/// status 1 when not met). Errors go to `err`; never throws.
 int run_dispatch_cli(std::span<const std::string> args, std::ostream& out, std::ostream& err);
 
 }  // namespace adit::server
