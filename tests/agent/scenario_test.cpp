@@ -1,6 +1,9 @@
 // Algorithm 1 end to end on the built-in simulator: one agent and the dispatcher in one
-// process over an InMemoryBus, on the generated scenario worlds, on the simulated clock.
+// process over an InMemoryBus, on the generated scenario worlds, on the simulated clock; the
+// paper's comparison on `receding` as adit-dispatch compare makes it.
 
+#include "adit/server/comparison_figure.hpp"
+#include "adit/server/run_report.hpp"
 #include "mission_harness.hpp"
 #include "test_support.hpp"
 
@@ -22,7 +25,14 @@ using adit::agent::AgentMode;
 using adit::core::ResultStatus;
 using adit::core::TaskPhase;
 using adit::core::TrackingMode;
+using adit::server::Acceptance;
 using adit::server::AssignmentRecord;
+using adit::server::check_acceptance;
+using adit::server::comparison_json;
+using adit::server::comparison_markdown;
+using adit::server::comparison_svg;
+using adit::server::RunSummary;
+using adit::server::summarize;
 using adit::test::HarnessOptions;
 using adit::test::MissionHarness;
 using adit::test::scenario_data;
@@ -98,6 +108,13 @@ std::set<std::size_t> reachable_in_truth(const adit::sim::World& world,
   return out;
 }
 
+// Every progress sample, in seq order.
+std::vector<adit::core::ProgressSample> samples_of(const AssignmentRecord& r) {
+  std::vector<adit::core::ProgressSample> out;
+  for (const auto& [seq, s] : r.progress) out.push_back(s);
+  return out;
+}
+
 // Inspecting samples only, in seq order.
 std::vector<adit::core::ProgressSample> inspecting(const AssignmentRecord& r) {
   std::vector<adit::core::ProgressSample> out;
@@ -128,6 +145,9 @@ TEST(Scenario, NominalCompletesOnTheGlobalPlan) {
               r.result->duration_s);
 }
 
+// The paper's comparison (deploy/compare.sh, issue 14) on the simulated clock: adaptive keeps
+// the viewing-distance error below 0.25 m within 5 s of inspection, baseline never; the same
+// seed gives the same figures, table and figure twice.
 TEST(Scenario, RecedingSurfaceAdaptiveClosesTheGapBaselineDoesNot) {
   const AssignmentRecord adaptive = run_mission("receding", AgentMode::kAdaptive);
   const AssignmentRecord baseline = run_mission("receding", AgentMode::kBaseline);
@@ -139,7 +159,8 @@ TEST(Scenario, RecedingSurfaceAdaptiveClosesTheGapBaselineDoesNot) {
   ASSERT_FALSE(a.empty());
   EXPECT_GT(adaptive.result->adaptive_share, 0.5);
   EXPECT_EQ(a.front().mode, TrackingMode::kAdaptive) << "adaptive mode triggers at once";
-  // Below 0.25 m within 15 s of inspection and stays there.
+  // Below 0.25 m within 5 s of inspection and stays there (counted here, and by the
+  // comparison's summary).
   const double start = a.front().stamp_s;
   std::optional<double> settled;
   for (const auto& s : a) {
@@ -149,7 +170,7 @@ TEST(Scenario, RecedingSurfaceAdaptiveClosesTheGapBaselineDoesNot) {
       settled = s.stamp_s - start;
   }
   ASSERT_TRUE(settled) << "the viewing-distance error never settled below 0.25 m";
-  EXPECT_LE(*settled, 15.0);
+  EXPECT_LE(*settled, 5.0);
 
   const auto b = inspecting(baseline);
   ASSERT_FALSE(b.empty());
@@ -159,11 +180,34 @@ TEST(Scenario, RecedingSurfaceAdaptiveClosesTheGapBaselineDoesNot) {
   EXPECT_GT(baseline.result->rms_distance_error, 1.0);
   EXPECT_EQ(baseline.result->adaptive_share, 0.0);
   EXPECT_GT(adaptive.result->mean_utility, baseline.result->mean_utility);
+
+  const std::vector<RunSummary> runs = {summarize("adaptive", adaptive),
+                                        summarize("baseline", baseline)};
+  EXPECT_LE(runs[0].settle_time_s, 5.0);
+  EXPECT_NEAR(runs[0].settle_time_s, *settled, 0.2) << "one tick apart at most";
+  EXPECT_LT(runs[0].steady_rms_error, 0.25);
+  EXPECT_TRUE(std::isnan(runs[1].settle_time_s)) << "baseline settled";
+  const Acceptance acceptance = check_acceptance(runs, 5.0);
+  EXPECT_TRUE(acceptance.met) << acceptance.verdict;
+  const auto figure = [](const std::vector<RunSummary>& s, const AssignmentRecord& x,
+                         const AssignmentRecord& y) {
+    return comparison_svg({{s[0], samples_of(x)}, {s[1], samples_of(y)}}, "receding");
+  };
+
+  const AssignmentRecord adaptive2 = run_mission("receding", AgentMode::kAdaptive);
+  const AssignmentRecord baseline2 = run_mission("receding", AgentMode::kBaseline);
+  const std::vector<RunSummary> runs2 = {summarize("adaptive", adaptive2),
+                                         summarize("baseline", baseline2)};
+  EXPECT_EQ(comparison_json(runs2, check_acceptance(runs2, 5.0)),
+            comparison_json(runs, acceptance));
+  EXPECT_EQ(comparison_markdown(runs2, std::nullopt), comparison_markdown(runs, std::nullopt));
+  EXPECT_EQ(figure(runs2, adaptive2, baseline2), figure(runs, adaptive, baseline));
   std::printf(
-      "receding: adaptive settles in %.1f s, utility %.3f vs baseline %.3f, RMS error %.3f vs "
-      "%.3f m\n",
-      *settled, adaptive.result->mean_utility, baseline.result->mean_utility,
-      adaptive.result->rms_distance_error, baseline.result->rms_distance_error);
+      "receding: adaptive settles in %.1f s (then RMS %.3f m), utility %.3f vs baseline %.3f, "
+      "RMS error %.3f vs %.3f m\n",
+      runs[0].settle_time_s, runs[0].steady_rms_error, adaptive.result->mean_utility,
+      baseline.result->mean_utility, adaptive.result->rms_distance_error,
+      baseline.result->rms_distance_error);
 }
 
 TEST(Scenario, RockfallIsReplannedAround) {
