@@ -40,6 +40,18 @@ add_library(adit::octomap ALIAS adit_octomap)
 target_include_directories(adit_octomap SYSTEM INTERFACE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(adit_octomap INTERFACE octomap octomath)
 
+# PCL 1.13 (registration, outlier removal in adit::mapping only): the components used, headers
+# as SYSTEM (-Werror stays clean), and not PCL_DEFINITIONS (build-machine compile flags). VTK
+# is an optional dependency of pcl_2d that Debian's VTK config cannot load without MPI: skip it.
+set(CMAKE_DISABLE_FIND_PACKAGE_VTK TRUE)
+find_package(PCL 1.13 REQUIRED COMPONENTS common kdtree search filters registration)
+add_library(adit_pcl INTERFACE)
+add_library(adit::pcl ALIAS adit_pcl)
+target_include_directories(adit_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
+target_link_libraries(adit_pcl INTERFACE ${PCL_COMMON_LIBRARIES} ${PCL_KDTREE_LIBRARIES}
+                                         ${PCL_SEARCH_LIBRARIES} ${PCL_FILTERS_LIBRARIES}
+                                         ${PCL_REGISTRATION_LIBRARIES})
+
 find_program(ADIT_FASTDDSGEN fastddsgen REQUIRED)
 
 if(ADIT_BUILD_TESTS)

@@ -11,7 +11,7 @@ PACKAGES=(
   libeigen3-dev libompl-dev liboctomap-dev libdynamicedt3d-dev libsqlite3-dev
   libnanoflann-dev liblzf-dev nlohmann-json3-dev libembree-dev libcli11-dev
   libtomlplusplus-dev libspdlog-dev libcpp-httplib-dev libssl-dev zlib1g-dev libbrotli-dev
-  pkg-config
+  libpcl-dev pkg-config
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev libyaml-cpp-dev iproute2 util-linux sqlite3
 )

@@ -7,8 +7,10 @@ add_library(adit_mapping
   src/occupancy_map.cpp
   src/path_planner.cpp
   src/pathway_graph.cpp
+  src/point_cloud.cpp
   src/point_cloud_io.cpp
   src/pose_repair.cpp
+  src/registration.cpp
   src/voxel_grid.cpp
 )
 add_library(adit::mapping ALIAS adit_mapping)
@@ -16,4 +18,6 @@ target_include_directories(adit_mapping PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
                                         PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(adit_mapping
   PUBLIC adit::core adit::octomap
-  PRIVATE dynamicedt3d adit::ompl liblzf::liblzf adit::options)
+  PRIVATE dynamicedt3d adit::ompl adit::pcl liblzf::liblzf adit::options)
+# GCC 12 -Warray-bounds false positive in Eigen's SSE float code inlined from PCL's GICP.
+set_source_files_properties(src/registration.cpp PROPERTIES COMPILE_OPTIONS -Wno-array-bounds)
