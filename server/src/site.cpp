@@ -4,16 +4,21 @@
 #include "adit/core/polygon.hpp"
 #include "adit/mapping/map_change.hpp"
 #include "adit/mapping/map_import.hpp"
+#include "adit/mapping/registration.hpp"
 #include "adit/server/api_json.hpp"
 #include "adit/server/event_hub.hpp"
 #include "adit/server/view_planning.hpp"
 
 #include <nlohmann/json.hpp>
 
+#include <Eigen/Geometry>
+
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <future>
 #include <iterator>
+#include <numbers>
 #include <set>
 #include <stdexcept>
 #include <utility>
@@ -95,7 +100,7 @@ storage::MapChange to_record(const mapping::MapChange& c, std::string_view map_i
   r.to_version = to;
   r.added = c.became_occupied;
   r.removed = c.became_free;
-  r.changed = 0;  // compare_maps counts known-to-known changes only: the two above
+  r.changed = 0;  // compare_maps counts surface that appeared or vanished: the two above
   for (const auto& region : c.regions) r.regions.push_back({region.box.min, region.box.max});
   return r;
 }
@@ -386,16 +391,21 @@ storage::Result<storage::MapVersionInfo> Site::import_map(const std::filesystem:
   info.provenance.imported_file = file.string();
 
   // Everything computed before anything is stored.
+  // The change from the version before: registered onto it first (a new survey has its own
+  // frame), compared only when the registration converged.
   std::optional<mapping::MapChange> change;
+  std::optional<mapping::RegistrationResult> registration;
+  const auto compare = [&](const mapping::OccupancyMap& before) {
+    if (before.resolution() != map.resolution()) return;
+    registration = mapping::register_maps(map, before);
+    if (registration->ok()) change = mapping::compare_maps(before, map, registration->transform);
+  };
   if (latest) {
     const auto previous = current_map(map_id);
     if (previous && previous->info().version == latest->version) {
-      if (previous->map().resolution() == map.resolution()) {
-        change = mapping::compare_maps(previous->map(), map);
-      }
+      compare(previous->map());
     } else if (const auto old = store_.map_blob(map_id, latest->version)) {
-      const auto before = mapping::OccupancyMap::from_blob(*old);
-      if (before.resolution() == map.resolution()) change = mapping::compare_maps(before, map);
+      compare(mapping::OccupancyMap::from_blob(*old));
     }
   }
   auto loaded = std::make_shared<LoadedMap>(
@@ -431,7 +441,22 @@ storage::Result<storage::MapVersionInfo> Site::import_map(const std::filesystem:
     }
   } else if (latest) {
     note("change from version " + std::to_string(latest->version),
-         "the versions differ in resolution");
+         registration ? "registration refused (" + std::string(to_string(registration->status)) +
+                            "): " + registration->reason
+                      : std::string("the versions differ in resolution"));
+  }
+  if (registration && registration->ok()) {
+    const core::RigidTransform& t = registration->transform;
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "version %llu onto %llu: fitness %.3f, RMSE %.3f m, rotation %.2f deg, "
+                  "translation (%.3f, %.3f, %.3f) m",
+                  static_cast<unsigned long long>(info.version),
+                  static_cast<unsigned long long>(latest->version), registration->fitness,
+                  registration->rmse_m,
+                  Eigen::AngleAxisd(t.rotation).angle() * 180.0 / std::numbers::pi,
+                  t.translation.x(), t.translation.y(), t.translation.z());
+    store_.append_event(std::string(actor), "map.register", subject, text);
   }
   for (const auto& [task_id, task_plans] : plans) {
     for (const auto kind : kPlatforms) {

@@ -464,35 +464,24 @@ TEST(PoseRepair, MovesAlongTheNormalOrDropsWithAReason) {
                std::invalid_argument);
 }
 
-TEST(MapChange, FindsAnAddedAndARemovedBlock) {
+TEST(MapChange, FindsAnAddedBlockNotASmallHole) {
   const OccupancyMap before = tunnel_map();
   OccupancyMap after = before;
-  // Added: a 1 x 1 x 1 m block on the floor (5 x 5 x 5 voxels, all free before).
+  // Added: a 1 x 1 x 1 m block on the floor (5 x 5 x 5 voxels, all free before). Its lower two
+  // layers lie within the tolerance (res sqrt 3 + 3 sigma = 0.5 m) of the floor.
   after.set_box(Box{Vec3(8.0, -1.0, 0.2), Vec3(9.0, 0.0, 1.2)}, Occupancy::kOccupied);
-  // Removed: a patch of the dividing wall's surface (both faces) cleared to free.
-  const Box patch{Vec3(14.4, -2.0, 0.8), Vec3(15.6, -1.2, 1.4)};
-  std::size_t patch_occupied = 0;
-  for (int i = 0; i < 200; ++i) {
-    for (int j = -20; j < 20; ++j) {
-      for (int k = 0; k < 20; ++k) {
-        const Vec3 c = kRes * (Vec3(i, j, k) + Vec3::Constant(0.5));
-        if (patch.contains(c) && before.is_occupied(c)) ++patch_occupied;
-      }
-    }
-  }
-  ASSERT_GT(patch_occupied, 0U);
-  after.set_box(patch, Occupancy::kFree);
+  // A hole through the dividing wall smaller than the tolerance: no change.
+  after.set_box(Box{Vec3(14.4, -2.0, 0.8), Vec3(15.6, -1.6, 1.2)}, Occupancy::kFree);
   const MapChange change = compare_maps(before, after);
-  EXPECT_EQ(change.became_occupied, 125U);
-  EXPECT_EQ(change.became_free, patch_occupied);
-  ASSERT_EQ(change.regions.size(), 2U);
+  EXPECT_EQ(change.became_occupied, 75U);
+  EXPECT_EQ(change.became_free, 0U);
+  ASSERT_EQ(change.regions.size(), 1U);
   const ChangedRegion& added = change.regions[0];
   EXPECT_EQ(added.kind, ChangeKind::kBecameOccupied);
-  EXPECT_EQ(added.voxels, 125U);
+  EXPECT_EQ(added.voxels, 75U);
   EXPECT_NEAR(added.box.min.x(), 8.0, 1e-6);
   EXPECT_NEAR(added.box.max.x(), 9.0, 1e-6);
-  EXPECT_NEAR(added.volume_m3, 1.0, 1e-9);
-  EXPECT_EQ(change.regions[1].kind, ChangeKind::kBecameFree);
+  EXPECT_GT(added.displacement_m, 0.5);  // more than the tolerance from the old surface
   const MapChange none = compare_maps(before, before);
   EXPECT_EQ(none.became_occupied + none.became_free, 0U);
   EXPECT_TRUE(none.regions.empty());

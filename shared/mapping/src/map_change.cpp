@@ -190,8 +190,8 @@ MapChange compare_maps(const OccupancyMap& before, const OccupancyMap& after,
     if (old_tree.nearest_squared(p) <= tol2 || !before.is_free(p)) continue;
     ++change.became_occupied;
     // From the old surface to p: the opposite of p's way to the old surface.
-    const Vec3 d = -displacement_at(p, new_tree, old_tree, res, options.max_displacement_m,
-                                    occupied_before);
+    const Vec3 d =
+        -displacement_at(p, new_tree, old_tree, res, options.max_displacement_m, occupied_before);
     Cell& c = appeared[pack(grid.coordToKey(p.x(), p.y(), p.z()))];
     c.displacement += d;
     c.distance += d.norm();

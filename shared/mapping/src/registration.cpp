@@ -100,8 +100,8 @@ LevelResult gicp(const Cloud::ConstPtr& source, const Cloud::ConstPtr& target,
     return r;
   }
   if (!g.hasConverged()) {
-    r.why = "GICP did not converge (no correspondences within " +
-            std::to_string(correspondence_m) + " m?)";
+    r.why = "GICP did not converge (no correspondences within " + std::to_string(correspondence_m) +
+            " m?)";
     return r;
   }
   r.transform = from_matrix(g.getFinalTransformation());
@@ -155,8 +155,8 @@ RegistrationResult register_points(std::span<const Vec3> source, std::span<const
   }
   RegistrationResult result;
   result.transform = initial_guess;
-  result.inlier_distance_m = options.inlier_distance_m > 0.0 ? options.inlier_distance_m
-                                                             : options.leaf_m;
+  result.inlier_distance_m =
+      options.inlier_distance_m > 0.0 ? options.inlier_distance_m : options.leaf_m;
 
   // Work in a frame centred on the target (PCL computes in float: 300 m coordinates would
   // lose a tenth of a millimetre per operation). guess_c = shift(-c) * guess * shift(c).
@@ -212,8 +212,8 @@ RegistrationResult register_points(std::span<const Vec3> source, std::span<const
   for (int l = options.levels - 1; l >= 0; --l) {
     const auto i = static_cast<std::size_t>(l);
     const double leaf = options.leaf_m * std::ldexp(1.0, l);
-    const LevelResult r = gicp(src[i], dst[i], current, options.correspondence_factor * leaf,
-                               options.max_iterations);
+    const LevelResult r =
+        gicp(src[i], dst[i], current, options.correspondence_factor * leaf, options.max_iterations);
     if (!r.converged) {
       result.status = RegistrationStatus::kNotConverged;
       result.reason = r.why + " at the " + std::to_string(leaf) + " m level";
@@ -223,8 +223,8 @@ RegistrationResult register_points(std::span<const Vec3> source, std::span<const
     current = r.transform;
   }
   result.transform = compose(compose(from_centre, current), to_centre);
-  const Score s = score(*src[0], internal::NearestPoints(*dst[0]), current,
-                        result.inlier_distance_m);
+  const Score s =
+      score(*src[0], internal::NearestPoints(*dst[0]), current, result.inlier_distance_m);
   result.fitness = s.fitness;
   result.rmse_m = s.rmse;
   if (s.fitness < options.min_fitness) {

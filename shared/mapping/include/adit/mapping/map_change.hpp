@@ -58,12 +58,12 @@ struct ChangeOptions {
 /// One connected region of moved surface.
 struct ChangedRegion {
   ChangeKind kind{ChangeKind::kBecameOccupied};
-  Box box;                             ///< box around the changed voxels, m (frame of `before`)
-  std::size_t voxels{0};               ///< changed surface voxels
-  double area_m2{0.0};                 ///< voxels * res^2
-  double volume_m3{0.0};               ///< area * displacement
-  double displacement_m{0.0};          ///< mean distance the surface moved, m
-  Vec3 direction{Vec3::Zero()};        ///< unit mean displacement, old surface -> new
+  Box box;                       ///< box around the changed voxels, m (frame of `before`)
+  std::size_t voxels{0};         ///< changed surface voxels
+  double area_m2{0.0};           ///< voxels * res^2
+  double volume_m3{0.0};         ///< area * displacement
+  double displacement_m{0.0};    ///< mean distance the surface moved, m
+  Vec3 direction{Vec3::Zero()};  ///< unit mean displacement, old surface -> new
 
   /// E.g. "3.1 m^2 moved 1.3 m back, into the rock (towards +x)".
   [[nodiscard]] std::string describe() const;

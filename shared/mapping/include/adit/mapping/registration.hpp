@@ -31,14 +31,14 @@ namespace adit::mapping {
 
 /// Parameters of `register_points`. Defaults suit 0.2-0.5 m mine maps.
 struct RegistrationOptions {
-  double leaf_m{0.5};                ///< finest downsampling leaf, m (> 0)
-  int levels{3};                     ///< coarse-to-fine levels, leaf doubling per level, [1, 6]
+  double leaf_m{0.5};                 ///< finest downsampling leaf, m (> 0)
+  int levels{3};                      ///< coarse-to-fine levels, leaf doubling per level, [1, 6]
   double correspondence_factor{4.0};  ///< max correspondence distance = factor * level leaf
-  int max_iterations{40};            ///< GICP iterations per level (work bound), >= 1
-  int yaw_candidates{1};             ///< coarse global step: yaws tried (1 = the guess only)
-  double inlier_distance_m{0.0};     ///< fitness inlier distance, m; 0 = leaf_m
-  double min_fitness{0.3};           ///< below this the result is refused, in [0, 1]
-  std::size_t min_points{50};        ///< fewer downsampled points in either cloud: refused
+  int max_iterations{40};             ///< GICP iterations per level (work bound), >= 1
+  int yaw_candidates{1};              ///< coarse global step: yaws tried (1 = the guess only)
+  double inlier_distance_m{0.0};      ///< fitness inlier distance, m; 0 = leaf_m
+  double min_fitness{0.3};            ///< below this the result is refused, in [0, 1]
+  std::size_t min_points{50};         ///< fewer downsampled points in either cloud: refused
 
   /// Throws std::invalid_argument naming the first out-of-range field.
   void validate() const;
@@ -54,13 +54,13 @@ enum class RegistrationStatus { kConverged, kTooFewPoints, kNotConverged, kLowFi
 /// and how well the source then lies on the target.
 struct RegistrationResult {
   RegistrationStatus status{RegistrationStatus::kNotConverged};
-  std::string reason;                ///< empty when converged; otherwise what went wrong
-  core::RigidTransform transform;    ///< source -> target (the best estimate even if refused)
-  double fitness{0.0};               ///< inlier fraction of the downsampled source, [0, 1]
-  double rmse_m{0.0};                ///< RMSE of the inliers' nearest distances, m
-  double inlier_distance_m{0.0};     ///< the distance `fitness` counted within, m
-  std::size_t source_points{0};      ///< downsampled source points scored
-  std::size_t target_points{0};      ///< downsampled target points scored
+  std::string reason;              ///< empty when converged; otherwise what went wrong
+  core::RigidTransform transform;  ///< source -> target (the best estimate even if refused)
+  double fitness{0.0};             ///< inlier fraction of the downsampled source, [0, 1]
+  double rmse_m{0.0};              ///< RMSE of the inliers' nearest distances, m
+  double inlier_distance_m{0.0};   ///< the distance `fitness` counted within, m
+  std::size_t source_points{0};    ///< downsampled source points scored
+  std::size_t target_points{0};    ///< downsampled target points scored
 
   /// True when status is kConverged.
   [[nodiscard]] bool ok() const { return status == RegistrationStatus::kConverged; }
@@ -88,8 +88,8 @@ struct RegistrationResult {
 /// an outlier when its mean distance to its `neighbours` nearest points exceeds the mean of
 /// that quantity over the cloud by more than `stddev_factor` standard deviations.
 struct OutlierFilter {
-  int neighbours{16};          ///< k of the mean neighbour distance, >= 1
-  double stddev_factor{3.0};   ///< threshold in standard deviations, > 0
+  int neighbours{16};         ///< k of the mean neighbour distance, >= 1
+  double stddev_factor{3.0};  ///< threshold in standard deviations, > 0
 
   /// Throws std::invalid_argument naming the first out-of-range field.
   void validate() const;
