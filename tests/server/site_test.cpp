@@ -127,7 +127,9 @@ TEST_F(SiteTest, ImportStoresVersionsGraphsPerPlatformAndTheChangeAndReplansTask
   EXPECT_EQ(m1->info().version, 1U) << "a mission keeps the version it started on";
   const auto change = store.map_change("drift", 1, 2);
   ASSERT_TRUE(change);
-  EXPECT_EQ(change->added, 2U * 6U * 7U);  // the slab's voxels
+  // The slab (2 x 6 x 7 voxels) registered onto version 1: its voxels more than the tolerance
+  // (res sqrt 3 + 3 sigma) from the walls and floor of version 1 are new surface.
+  EXPECT_EQ(change->added, 24U);
   EXPECT_EQ(change->removed, 0U);
   ASSERT_FALSE(change->regions.empty());
   EXPECT_NEAR(change->regions[0].min.x(), 9.0, 0.3);
