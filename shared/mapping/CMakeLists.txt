@@ -4,6 +4,7 @@ add_library(adit_mapping
   src/distance_map.cpp
   src/free_space.cpp
   src/map_change.cpp
+  src/map_import.cpp
   src/occupancy_map.cpp
   src/path_planner.cpp
   src/pathway_graph.cpp

@@ -7,13 +7,17 @@
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
+#include <malloc.h>
 #include <octomap/OcTree.h>
 
 #include <algorithm>
 #include <cstring>
 #include <fstream>
+#include <iostream>
+#include <functional>
 #include <limits>
 #include <random>
+#include <sstream>
 #include <string>
 
 namespace adit::mapping {
@@ -384,6 +388,252 @@ TEST(Import, ByExtensionWithClearErrors) {
   expect_invalid([&] { static_cast<void>(import_map(dir / "t.pcd", 1e-4)); }, "resolution");
 }
 
+// ---- Import defects of issue 15 (item 6), each with its case.
+
+std::filesystem::path write_file(const adit::test::TempDir& dir, const std::string& name,
+                                 const Bytes& b) {
+  std::ofstream(dir / name, std::ios::binary)
+      .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+  return dir / name;
+}
+
+// The 12 quads of a closed box [lo, hi] as OBJ text, each vertex written as `to_file` maps it.
+std::string box_obj(const Vec3& lo, const Vec3& hi, const std::function<Vec3(Vec3)>& to_file) {
+  std::ostringstream out;
+  out.precision(10);
+  for (int k = 0; k < 8; ++k) {
+    const Vec3 v(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), k & 4 ? hi.z() : lo.z());
+    const Vec3 f = to_file(v);
+    out << "v " << f.x() << ' ' << f.y() << ' ' << f.z() << '\n';
+  }
+  out << "f 1 2 4 3\nf 5 6 8 7\nf 1 2 6 5\nf 3 4 8 7\nf 1 3 7 5\nf 2 4 8 6\n";
+  return out.str();
+}
+
+TEST(ImportDefects, PcdHeaderLineOfSpacesIsSkipped) {
+  const std::string pcd =
+      "VERSION 0.7\n   \nFIELDS x y z\n \t \nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\n"
+      "HEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n";
+  const std::vector<Vec3> p = parse_pcd(text(pcd));
+  ASSERT_EQ(p.size(), 1U);
+  EXPECT_EQ(p[0], Vec3(1, 2, 3));
+}
+
+TEST(ImportDefects, HugeCountsAreRefusedByTheirLimitBeforeAllocating) {
+  const std::string v3 = "property float x\nproperty float y\nproperty float z\n";
+  // A binary PLY element of 1e18 records without properties (it used to loop over them).
+  expect_invalid(
+      [&] {
+        static_cast<void>(
+            parse_ply(text("ply\nformat binary_little_endian 1.0\n"
+                           "element junk 1000000000000000000\nelement vertex 1\n" +
+                           v3 + "end_header\n")));
+      },
+      "kMaxImportPoints");
+  expect_invalid(
+      [&] {
+        static_cast<void>(
+            parse_ply(text("ply\nformat binary_little_endian 1.0\n"
+                           "element vertex 100000000000000\n" +
+                           v3 + "end_header\n")));
+      },
+      "element 'vertex' count: 100000000000000 is over the limit of 50000000 (kMaxImportPoints)");
+  expect_invalid(
+      [&] {
+        static_cast<void>(
+            parse_ply(text("ply\nformat binary_little_endian 1.0\n"
+                           "element vertex 99999999999999999999999\n" +
+                           v3 + "end_header\n")));
+      },
+      "kMaxImportPoints");
+  // Under the limit, but more than the data holds: truncated before the points are allocated.
+  for (const char* format : {"ascii", "binary_little_endian"}) {
+    expect_invalid(
+        [&] {
+          static_cast<void>(
+              parse_ply(text(std::string("ply\nformat ") + format +
+                             " 1.0\nelement vertex 40000000\n" + v3 + "end_header\n1 2 3\n")));
+        },
+        "truncated: the elements up to 'vertex' (40000000 vertices) need at least");
+  }
+  const std::string head = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n";
+  expect_invalid(
+      [&] {
+        static_cast<void>(
+            parse_pcd(text(head + "WIDTH 1000000000\nHEIGHT 1\nPOINTS 1000000000\nDATA binary\n")));
+      },
+      "pcd WIDTH: 1000000000 is over the limit of 50000000 (kMaxImportPoints)");
+  expect_invalid(
+      [&] {
+        static_cast<void>(
+            parse_pcd(text(head + "WIDTH 40000 \nHEIGHT 40000\nPOINTS 1600000000\nDATA binary\n")));
+      },
+      "kMaxImportPoints");
+  for (const char* data : {"ascii", "binary"}) {
+    expect_invalid(
+        [&] {
+          static_cast<void>(parse_pcd(text(
+              head + "WIDTH 40000000\nHEIGHT 1\nPOINTS 40000000\nDATA " + data + "\n1 2 3\n")));
+        },
+        "truncated: ");
+  }
+  // binary_compressed claiming 480 MB from 6 bytes of LZF data.
+  Bytes lzf = text(head + "WIDTH 40000000\nHEIGHT 1\nPOINTS 40000000\nDATA binary_compressed\n");
+  for (const std::uint32_t v : {6U, 480'000'000U}) {
+    const auto* b = reinterpret_cast<const std::uint8_t*>(&v);
+    lzf.insert(lzf.end(), b, b + 4);
+  }
+  lzf.insert(lzf.end(), 6, 0);
+  expect_invalid([&] { static_cast<void>(parse_pcd(lzf)); }, "cannot hold 480000000");
+  std::string count = head;
+  count.replace(count.find("COUNT 1 1 1"), 11, "COUNT 1 1 100000");
+  expect_invalid([&] { static_cast<void>(parse_pcd(text(count))); }, "kMaxPcdFieldCount");
+}
+
+TEST(ImportDefects, PcdWhosePointsDisagreeWithItsDataIsRefused) {
+  const std::vector<Vec3> cloud = random_cloud(50, 9);
+  for (const PcdEncoding e :
+       {PcdEncoding::kAscii, PcdEncoding::kBinary, PcdEncoding::kBinaryCompressed}) {
+    const std::string file = [&] {
+      const Bytes b = write_pcd(cloud, e);
+      return std::string(b.begin(), b.end());
+    }();
+    const auto with_points = [&](const std::string& n) {
+      std::string f = file;
+      f.replace(f.find("WIDTH 50"), 8, "WIDTH " + n);
+      f.replace(f.find("POINTS 50"), 9, "POINTS " + n);
+      return text(f);
+    };
+    // POINTS smaller than the data: refused, not half imported.
+    const char* smaller = e == PcdEncoding::kBinaryCompressed ? "corrupt" : "inconsistent";
+    expect_invalid([&] { static_cast<void>(parse_pcd(with_points("25"))); }, smaller);
+    // POINTS larger than the data.
+    const char* larger = e == PcdEncoding::kBinaryCompressed ? "corrupt" : "truncated";
+    expect_invalid([&] { static_cast<void>(parse_pcd(with_points("51"))); }, larger);
+    // Data after the data section.
+    Bytes longer = text(file);
+    const std::string more = e == PcdEncoding::kAscii ? "1 2 3\n" : "0123456789ab";
+    longer.insert(longer.end(), more.begin(), more.end());
+    expect_invalid([&] { static_cast<void>(parse_pcd(longer)); }, "inconsistent");
+    EXPECT_EQ(parse_pcd(text(file)).size(), 50U);
+  }
+}
+
+TEST(ImportDefects, DetachedPointsAreDroppedAndCountedNotFatal) {
+  adit::test::TempDir dir;
+  const std::vector<Vec3> cloud = test::surface_cloud(test::tunnel_with_door(), 0.1);
+  const ImportedMap clean = import_map(
+      write_file(dir, "clean.pcd", write_pcd(cloud, PcdEncoding::kBinary)), 0.2, ImportOptions{});
+  EXPECT_TRUE(clean.report.dropped.empty());
+  EXPECT_EQ(clean.report.points_read, cloud.size());
+  EXPECT_EQ(clean.report.points_used, cloud.size());
+  // One point 5 km away; five at z = -128 m below the tunnel (floor at z = 0).
+  std::vector<Vec3> noisy = cloud;
+  noisy.insert(noisy.begin() + 7, Vec3(5000.0, 0.0, 1.0));
+  for (int k = 0; k < 5; ++k) noisy.push_back(Vec3(2.0 * k, 0.5, -128.0));
+  const ImportedMap r = import_map(
+      write_file(dir, "noisy.pcd", write_pcd(noisy, PcdEncoding::kBinary)), 0.2, ImportOptions{});
+  EXPECT_EQ(r.report.points_read, cloud.size() + 6);
+  EXPECT_EQ(r.report.points_used, cloud.size());
+  EXPECT_EQ(r.report.dropped_count(), 6U);
+  ASSERT_EQ(r.report.dropped.size(), 2U);
+  EXPECT_EQ(r.report.dropped[0].count, 1U);
+  EXPECT_NE(r.report.dropped[0].reason.find("20 m along x"), std::string::npos);
+  EXPECT_EQ(r.report.dropped[1].count, 5U);
+  EXPECT_NE(r.report.dropped[1].reason.find("along z"), std::string::npos);
+  EXPECT_EQ(r.map.to_bytes(), clean.map.to_bytes());  // as if they had never been there
+  EXPECT_NE(r.report.summary().find("; 5 points detached"), std::string::npos)
+      << r.report.summary();
+}
+
+TEST(ImportDefects, ExtentIsCheckedAgainstItsLimits) {
+  adit::test::TempDir dir;
+  // A line of points every 10 m (no detached one) 4 km long: 40,000 voxels of 0.1 m.
+  std::vector<Vec3> line;
+  for (int k = 0; k <= 400; ++k) line.push_back(Vec3(10.0 * k, 0, 0));
+  const auto f = write_file(dir, "line.ply", write_ply(line, PlyEncoding::kBinaryLittleEndian));
+  expect_invalid([&] { static_cast<void>(import_map(f, 0.1, ImportOptions{})); },
+                 "more than 32000 voxels of 0.1 m from the origin (kMaxVoxelsFromOrigin)");
+  EXPECT_NO_THROW(static_cast<void>(import_map(f, 0.5, ImportOptions{})));
+  // The edges of a 300 m cube: 1500^3 voxels of 0.2 m.
+  std::vector<Vec3> cube;
+  for (int k = 0; k <= 30; ++k) {
+    for (const Vec3& d : {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)})
+      cube.push_back(10.0 * k * d);
+  }
+  const auto c = write_file(dir, "cube.pcd", write_pcd(cube, PcdEncoding::kAscii));
+  expect_invalid([&] { static_cast<void>(import_map(c, 0.2, ImportOptions{})); },
+                 "(kMaxCloudCells)");
+}
+
+TEST(ImportDefects, MillimetreMeshIsRefusedBeforeSamplingAndImportsWithItsScale) {
+  adit::test::TempDir dir;
+  const Vec3 lo(0, 0, 0);
+  const Vec3 hi(8, 6, 3);
+  const auto f = write_file(dir, "box_mm.obj",
+                            text(box_obj(lo, hi, [](const Vec3& v) { return Vec3(v * 1000.0); })));
+  // Read as metres it is 8 km long: refused by the extent, before any sample is made.
+  expect_invalid([&] { static_cast<void>(import_map(f, 0.2, ImportOptions{})); },
+                 "kMaxVoxelsFromOrigin");
+  expect_invalid([&] { static_cast<void>(import_map(f, 0.2, ImportOptions{})); }, "scale mm");
+  const ImportedMap mm = import_map(f, 0.2, ImportOptions{UpAxis::kZ, parse_scale("mm")});
+  EXPECT_TRUE(mm.map.is_free(Vec3(4.0, 3.0, 1.5)));
+  EXPECT_TRUE(mm.map.is_occupied(Vec3(4.0, 3.0, 0.05)));
+  ASSERT_TRUE(mm.report.extent);
+  EXPECT_NEAR(mm.report.extent->max.x(), 8.0, 1e-9);
+  EXPECT_EQ(mm.report.points_read, 8U);
+  EXPECT_EQ(mm.report.triangles_read, 12U);
+  // One point per voxel the surface passes through: 2 (8 x 6 + 8 x 3 + 6 x 3) m^2 at 0.2 m.
+  EXPECT_GT(mm.report.points_used, 4'000U);
+  EXPECT_LT(mm.report.points_used, 6'000U);
+  // The same box in metres gives the same map.
+  const auto m = write_file(dir, "box.obj", text(box_obj(lo, hi, [](const Vec3& v) { return v; })));
+  EXPECT_EQ(import_map(m, 0.2).to_bytes(), mm.map.to_bytes());
+}
+
+TEST(ImportDefects, YUpMeshesAreTurnedZUp) {
+  adit::test::TempDir dir;
+  // A drift 8 m long, 6 m wide, 3 m high; written Y up: file (x, y, z) = map (x, z, -y).
+  const auto f = write_file(dir, "y_up.obj", text(box_obj(Vec3(0, 0, 0), Vec3(8, 6, 3), [](Vec3 v) {
+                              return Vec3(v.x(), v.z(), -v.y());
+                            })));
+  const ImportedMap y = import_map(f, 0.2, ImportOptions{parse_up_axis("Y"), 1.0});
+  ASSERT_TRUE(y.report.extent);
+  EXPECT_NEAR(y.report.extent->min.z(), 0.0, 1e-9);
+  EXPECT_NEAR(y.report.extent->max.z(), 3.0, 1e-9);
+  EXPECT_NEAR(y.report.extent->max.y(), 6.0, 1e-9);
+  EXPECT_TRUE(y.map.is_occupied(Vec3(4.0, 3.0, 0.05)));  // the floor is down
+  EXPECT_TRUE(y.map.is_free(Vec3(4.0, 3.0, 1.5)));
+  const auto m = write_file(dir, "z_up.obj",
+                            text(box_obj(Vec3(0, 0, 0), Vec3(8, 6, 3), [](Vec3 v) { return v; })));
+  EXPECT_EQ(import_map(m, 0.2).to_bytes(), y.map.to_bytes());
+  // Read as Z up, it stands 6 m tall on its side.
+  const ImportedMap z = import_map(f, 0.2, ImportOptions{});
+  EXPECT_NEAR(z.report.extent->min.z(), -6.0, 1e-9);
+}
+
+TEST(ImportDefects, OptionsAreParsedWithClearErrors) {
+  EXPECT_EQ(parse_up_axis("z"), UpAxis::kZ);
+  EXPECT_EQ(parse_up_axis("y"), UpAxis::kY);
+  EXPECT_EQ(to_string(UpAxis::kY), "y");
+  EXPECT_DOUBLE_EQ(parse_scale("m"), 1.0);
+  EXPECT_DOUBLE_EQ(parse_scale("CM"), 0.01);
+  EXPECT_DOUBLE_EQ(parse_scale("mm"), 0.001);
+  EXPECT_DOUBLE_EQ(parse_scale("0.0254"), 0.0254);
+  expect_invalid([] { static_cast<void>(parse_up_axis("x")); }, "accepted: z, y");
+  for (const char* bad : {"furlong", "0", "-1", "1e9", "", "nan"}) {
+    expect_invalid([&] { static_cast<void>(parse_scale(bad)); }, "accepted: m, cm, mm");
+  }
+  expect_invalid([] { ImportOptions{UpAxis::kZ, 0.0}.validate(); }, "ImportOptions.scale");
+  adit::test::TempDir dir;
+  const auto f = write_file(dir, "a.pcd", write_pcd(random_cloud(20, 1), PcdEncoding::kAscii));
+  expect_invalid(
+      [&] {
+        static_cast<void>(import_map(f, 0.2, ImportOptions{UpAxis::kZ, -2.0}));
+      },
+      "ImportOptions.scale");
+}
+
 TEST(FreeSpace, EnclosedVoxelsAreFreeAndRockStaysUnknown) {
   const OccupancyMap map = map_from_points(test::surface_cloud(test::tunnel_with_door(), 0.1), 0.2);
   EXPECT_TRUE(map.is_free(Vec3(5.0, 0.0, 1.5)));       // inside the tunnel
@@ -413,6 +663,80 @@ TEST(RealData, ImportsTheFreiburgOctoMap) {
   const MapStatistics s = map.statistics();
   EXPECT_GT(s.occupied_voxels, 10'000U);
   EXPECT_GT(s.free_voxels, s.occupied_voxels);
+}
+
+// Peak resident memory of this process since the last reset_peak_rss(), kB (VmHWM).
+std::size_t peak_rss_kb() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stoul(line.substr(6));
+  }
+  return 0;
+}
+
+// Resets VmHWM to the current RSS (Linux >= 4.0); false where that is not allowed.
+bool reset_peak_rss() {
+  std::ofstream out("/proc/self/clear_refs");
+  out << "5";
+  out.flush();
+  return static_cast<bool>(out);
+}
+
+// The SubT cave tiles (Blender exports, Y up, in metres: each tile's floor lies at y ~ 0 and
+// its ceiling up to 48-67 m above, over 261 x 114 m (straight) and 183 x 153 m (corner01); in
+// centimetres or millimetres a cave would be 2.6 m or 26 cm long). Imported with up = y at
+// 0.5 m within a bounded memory: the peak RSS grows by at most kBoundMb over the import
+// (heap freed before returned first, so that one tile's import does not hide the next's).
+TEST(RealData, SubtCaveTilesImportYUpInMetresWithinBoundedMemory) {
+  constexpr std::size_t kBoundMb = 300;
+  for (const char* name : {"straight", "corner01"}) {
+    const std::string relative = std::string("maps/subt_cave/") + name + ".obj";
+    ADIT_REQUIRE_DATA(file, relative);
+    malloc_trim(0);
+    const bool measured = reset_peak_rss();
+    const std::size_t before = peak_rss_kb();
+    const ImportedMap imported = import_map(file, 0.5, ImportOptions{UpAxis::kY, 1.0});
+    const std::size_t peak = peak_rss_kb();
+    const ImportReport& r = imported.report;
+    std::cout << name << ": " << r.summary() << "; peak RSS +" << (peak - before) / 1024 << " MB\n";
+    if (measured) {
+      EXPECT_LE(peak - before, kBoundMb * 1024) << name;
+    } else {
+      ADD_FAILURE() << "/proc/self/clear_refs cannot reset the peak RSS";
+    }
+    ASSERT_TRUE(r.extent);
+    // Up is the file's y: the floor lies within a few metres of z = 0, the cave rises above.
+    EXPECT_GT(r.extent->min.z(), -10.0) << name;
+    EXPECT_LT(r.extent->min.z(), 0.0) << name;
+    EXPECT_GT(r.extent->max.z(), 40.0) << name;
+    EXPECT_LT(r.extent->max.z(), 70.0) << name;
+    EXPECT_GT(r.extent->max.x() - r.extent->min.x(), 150.0) << name;
+    EXPECT_EQ(r.dropped_count(), 0U) << name;
+    const MapStatistics s = imported.map.statistics();
+    EXPECT_GT(s.occupied_voxels, 100'000U) << name;
+    EXPECT_GT(s.free_voxels, 0U) << name;
+  }
+}
+
+// The Jinchuan merge holds one detached point (y = 136 m, 118 m past the rest, and z = -59 m,
+// 56 m below the floor): dropped and counted; the raw scan of the later visit 13 (its
+// binary_compressed data padded with zeros, as PCL writes it).
+TEST(RealData, JinchuanImportsDropTheirDetachedPoints) {
+  ADIT_REQUIRE_DATA(file, "maps/jinchuan_mine/21_all_25_all_downsampled.pcd");
+  const ImportedMap imported = import_map(file, 0.5, ImportOptions{});
+  const ImportReport& r = imported.report;
+  std::cout << r.summary() << "\n";
+  EXPECT_EQ(r.points_read, 41'238U);
+  EXPECT_EQ(r.points_used, 41'237U);
+  ASSERT_EQ(r.dropped.size(), 1U);
+  EXPECT_EQ(r.dropped[0].count, 1U);
+  EXPECT_NE(r.dropped[0].reason.find("along y"), std::string::npos);
+  ADIT_REQUIRE_DATA(raw, "maps/jinchuan_mine/2025-05-13-10-25-38.pcd");
+  const ImportedMap scan = import_map(raw, 0.5, ImportOptions{});
+  std::cout << scan.report.summary() << "\n";
+  EXPECT_EQ(scan.report.points_read, 239'171U);
+  EXPECT_EQ(scan.report.dropped_count(), 13U);  // 13 points more than 20 m past the scan's x
 }
 
 }  // namespace

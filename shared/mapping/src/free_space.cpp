@@ -45,15 +45,7 @@ class Bits {
   std::vector<std::uint64_t> words_;
 };
 
-constexpr std::int64_t kMaxCloudCells = 2'000'000'000;
-constexpr int kMaxKey = 32'000;  // OctoMap keys span +-32768 voxels around the origin
-
-std::string lower_extension(const std::filesystem::path& file) {
-  std::string ext = file.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext;
-}
+constexpr int kMaxKey = kMaxVoxelsFromOrigin;  // OctoMap keys span +-32768 voxels around the origin
 
 }  // namespace
 
@@ -186,25 +178,6 @@ OccupancyMap map_from_points(std::span<const Vec3> points, double resolution_m,
   tree.updateInnerOccupancy();
   tree.prune();
   return map;
-}
-
-OccupancyMap import_map(const std::filesystem::path& file, double resolution_m,
-                        const FreeSpaceRule& rule) {
-  const std::string ext = lower_extension(file);
-  if (ext == ".bt" || ext == ".ot") {
-    return OccupancyMap::from_bytes(read_file_bytes(file),
-                                    ext == ".bt" ? MapFormat::kBt : MapFormat::kOt);
-  }
-  if (ext == ".pcd") return map_from_points(parse_pcd(read_file_bytes(file)), resolution_m, rule);
-  if (ext == ".ply") return map_from_points(parse_ply(read_file_bytes(file)), resolution_m, rule);
-  if (ext == ".obj") {
-    OccupancyMap check(resolution_m);  // validates the resolution before sampling
-    static_cast<void>(check);
-    return map_from_points(sample_surface(parse_obj(read_file_bytes(file)), resolution_m / 2),
-                           resolution_m, rule);
-  }
-  throw std::invalid_argument("map file '" + file.string() + "': extension '" + ext +
-                              "' unknown; accepted: .bt, .ot, .pcd, .ply, .obj");
 }
 
 }  // namespace adit::mapping

@@ -58,13 +58,25 @@ double parse_number(const std::string& token, std::string_view what) {
   return v;
 }
 
-std::size_t parse_count(const std::string& token, std::string_view what) {
+// A decimal count up to `limit` (named `limit_name` in the error).
+std::size_t parse_count(const std::string& token, std::string_view what, std::size_t limit,
+                        std::string_view limit_name) {
   std::size_t v = 0;
   const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
+  if (ec == std::errc::result_out_of_range ||
+      (ec == std::errc() && ptr == token.data() + token.size() && v > limit)) {
+    throw std::invalid_argument(std::string(what) + ": " + token + " is over the limit of " +
+                                std::to_string(limit) + " (" + std::string(limit_name) + ")");
+  }
   if (ec != std::errc() || ptr != token.data() + token.size()) {
-    throw std::invalid_argument(std::string(what) + ": '" + token + "' is not a count");
+    throw std::invalid_argument(std::string(what) + ": '" + token +
+                                "' is not a count (a decimal integer)");
   }
   return v;
+}
+
+std::size_t parse_points(const std::string& token, std::string_view what) {
+  return parse_count(token, what, kMaxImportPoints, "kMaxImportPoints");
 }
 
 void check_point(const Vec3& p, std::size_t index, std::string_view what) {
@@ -160,8 +172,8 @@ std::vector<Vec3> parse_pcd(std::span<const std::uint8_t> bytes) {
   std::string line;
   bool saw_version_or_fields = false;
   while (data.empty() && reader.next(line)) {
-    if (line.empty() || line[0] == '#') continue;
     const auto tok = split(line);
+    if (tok.empty() || tok[0][0] == '#') continue;  // blank (or only spaces), comment
     const std::string& key = tok[0];
     if (key == "VERSION") {
       saw_version_or_fields = true;
@@ -178,9 +190,9 @@ std::vector<Vec3> parse_pcd(std::span<const std::uint8_t> bytes) {
       for (std::size_t i = 0; i < fields.size(); ++i) {
         const std::string& v = tok[i + 1];
         if (key == "SIZE") {
-          fields[i].size = parse_count(v, "pcd SIZE");
+          fields[i].size = parse_count(v, "pcd SIZE", 8, "a scalar of 1, 2, 4 or 8 bytes");
         } else if (key == "COUNT") {
-          fields[i].count = parse_count(v, "pcd COUNT");
+          fields[i].count = parse_count(v, "pcd COUNT", kMaxPcdFieldCount, "kMaxPcdFieldCount");
         } else if (v == "F" || v == "I" || v == "U") {
           fields[i].type = v == "F" ? Scalar::kFloat : v == "I" ? Scalar::kInt : Scalar::kUint;
         } else {
@@ -188,11 +200,11 @@ std::vector<Vec3> parse_pcd(std::span<const std::uint8_t> bytes) {
         }
       }
     } else if (key == "WIDTH" && tok.size() == 2) {
-      width = parse_count(tok[1], "pcd WIDTH");
+      width = parse_points(tok[1], "pcd WIDTH");
     } else if (key == "HEIGHT" && tok.size() == 2) {
-      height = parse_count(tok[1], "pcd HEIGHT");
+      height = parse_points(tok[1], "pcd HEIGHT");
     } else if (key == "POINTS" && tok.size() == 2) {
-      points_decl = parse_count(tok[1], "pcd POINTS");
+      points_decl = parse_points(tok[1], "pcd POINTS");
     } else if (key == "VIEWPOINT") {
     } else if (key == "DATA" && tok.size() == 2) {
       data = tok[1];
@@ -225,15 +237,40 @@ std::vector<Vec3> parse_pcd(std::span<const std::uint8_t> bytes) {
   if (xyz[0] < 0 || xyz[1] < 0 || xyz[2] < 0) {
     throw std::invalid_argument("pcd: wrong header: FIELDS must include x, y and z");
   }
+  // Both at most kMaxImportPoints: the product does not overflow.
   const std::size_t n = points_decl.value_or(width * height);
+  if (n > kMaxImportPoints) {
+    throw std::invalid_argument("pcd: WIDTH x HEIGHT " + std::to_string(n) +
+                                " is over the limit of " + std::to_string(kMaxImportPoints) +
+                                " points (kMaxImportPoints)");
+  }
   if (n != width * height) {
     throw std::invalid_argument("pcd: wrong header: POINTS " + std::to_string(n) +
                                 " != WIDTH x HEIGHT " + std::to_string(width * height));
   }
   if (n == 0) throw std::invalid_argument("pcd: the cloud is empty (POINTS 0)");
+  if (data != "ascii" && data != "binary" && data != "binary_compressed") {
+    throw std::invalid_argument("pcd: wrong header: DATA '" + data +
+                                "'; accepted: ascii, binary, binary_compressed");
+  }
 
-  std::vector<Vec3> out(n);
   const std::size_t data_pos = reader.position();
+  const std::size_t available = bytes.size() - data_pos;
+  // Counts are checked against the data before anything of their size is allocated.
+  if (data == "ascii" && n > (available + 1) / (2 * values_per_point)) {  // last line: no \n
+    throw std::invalid_argument("pcd: truncated: POINTS " + std::to_string(n) + " of " +
+                                std::to_string(values_per_point) + " values need at least " +
+                                std::to_string(n * 2 * values_per_point) + " bytes, the data has " +
+                                std::to_string(available));
+  }
+  if (data == "binary" && available != n * step) {
+    throw std::invalid_argument(
+        std::string(available < n * step ? "pcd: truncated: " : "pcd: inconsistent: ") +
+        std::to_string(available) + " data bytes, POINTS " + std::to_string(n) + " x " +
+        std::to_string(step) + " bytes per point = " + std::to_string(n * step) +
+        (available < n * step ? "" : " (the data holds more than POINTS says)"));
+  }
+  std::vector<Vec3> out(data == "ascii" || data == "binary" ? n : 0);
   if (data == "ascii") {
     std::size_t i = 0;
     while (i < n && reader.next(line)) {
@@ -256,13 +293,14 @@ std::vector<Vec3> parse_pcd(std::span<const std::uint8_t> bytes) {
       throw std::invalid_argument("pcd: truncated: " + std::to_string(i) + " of " +
                                   std::to_string(n) + " points present");
     }
+    while (reader.next(line)) {
+      if (!split(line).empty()) {
+        throw std::invalid_argument("pcd: inconsistent: the data holds more than POINTS " +
+                                    std::to_string(n) + " points");
+      }
+    }
     return out;
   }
-  if (data != "binary" && data != "binary_compressed") {
-    throw std::invalid_argument("pcd: wrong header: DATA '" + data +
-                                "'; accepted: ascii, binary, binary_compressed");
-  }
-  const std::size_t available = bytes.size() - data_pos;
   std::vector<std::uint8_t> raw;
   const std::uint8_t* base = bytes.data() + data_pos;
   if (data == "binary_compressed") {
@@ -275,11 +313,25 @@ std::vector<Vec3> parse_pcd(std::span<const std::uint8_t> bytes) {
       throw std::invalid_argument("pcd: truncated: compressed data of " + std::to_string(packed) +
                                   " bytes, " + std::to_string(available - 8) + " present");
     }
+    // Writers pad the file with zeros after the compressed data (PCL: 3,468 bytes in the
+    // Jinchuan scan); anything else there is data POINTS does not account for.
+    if (std::any_of(base + 8 + packed, base + available, [](std::uint8_t c) { return c != 0; })) {
+      throw std::invalid_argument("pcd: inconsistent: " + std::to_string(available - 8 - packed) +
+                                  " bytes after the compressed data of " + std::to_string(packed) +
+                                  " bytes are not zero padding");
+    }
     if (unpacked != n * step) {
       throw std::invalid_argument("pcd: corrupt: uncompressed size " + std::to_string(unpacked) +
                                   " != POINTS x point size " + std::to_string(n * step));
     }
+    // LZF stores at most 264 bytes in a 3-byte back reference: a bigger claim is corrupt, and
+    // is refused before allocating it.
+    if (unpacked / 88 > packed + 1) {
+      throw std::invalid_argument("pcd: corrupt: " + std::to_string(packed) +
+                                  " bytes of LZF data cannot hold " + std::to_string(unpacked));
+    }
     raw.resize(unpacked);
+    out.resize(n);
     const unsigned got = lzf_decompress(base + 8, packed, raw.data(), unpacked);
     if (got != unpacked) {
       throw std::invalid_argument("pcd: corrupt: LZF data does not decompress to " +
@@ -296,10 +348,6 @@ std::vector<Vec3> parse_pcd(std::span<const std::uint8_t> bytes) {
       }
     }
   } else {
-    if (available < n * step) {
-      throw std::invalid_argument("pcd: truncated: " + std::to_string(available) +
-                                  " data bytes, expected " + std::to_string(n * step));
-    }
     for (int a = 0; a < 3; ++a) {
       const auto fi = static_cast<std::size_t>(xyz[a]);
       std::size_t offset = 0;
@@ -409,7 +457,7 @@ std::vector<Vec3> parse_ply(std::span<const std::uint8_t> bytes) {
     if (tok[0] == "format" && tok.size() >= 2) {
       format = tok[1];
     } else if (tok[0] == "element" && tok.size() == 3) {
-      elements.push_back({tok[1], parse_count(tok[2], "ply element count"), {}});
+      elements.push_back({tok[1], parse_points(tok[2], "ply element '" + tok[1] + "' count"), {}});
     } else if (tok[0] == "property" && !elements.empty() && tok.size() >= 3) {
       PlyProperty p;
       if (tok[1] == "list" && tok.size() == 5) {
@@ -451,6 +499,25 @@ std::vector<Vec3> parse_ply(std::span<const std::uint8_t> bytes) {
     throw std::invalid_argument("ply: the vertex element lacks scalar x, y or z");
   }
   if (vertex->count == 0) throw std::invalid_argument("ply: the cloud is empty (0 vertices)");
+  // The records up to the vertices must fit in the data before the points are allocated: an
+  // ascii record is a line (the vertex's of at least two bytes per value), a binary one at
+  // least its scalars and list counts.
+  const std::size_t remaining = bytes.size() - reader.position();
+  std::size_t need_min = 0;
+  for (auto e = elements.begin(); e != std::next(vertex); ++e) {
+    std::size_t record = 0;
+    for (const PlyProperty& p : e->properties) {
+      record += format == "ascii" ? 2 : p.list ? p.count_size : p.size;
+    }
+    if (format == "ascii") record = std::max<std::size_t>(record, 1);
+    need_min += e->count * record;  // <= 5e7 records x (properties x 8) bytes each
+  }
+  if (need_min > remaining + 1) {  // + 1: the last line may lack its end of line
+    throw std::invalid_argument("ply: truncated: the elements up to 'vertex' (" +
+                                std::to_string(vertex->count) + " vertices) need at least " +
+                                std::to_string(need_min) + " bytes, the data has " +
+                                std::to_string(remaining));
+  }
 
   std::vector<Vec3> out(vertex->count);
   if (format == "ascii") {
@@ -493,7 +560,11 @@ std::vector<Vec3> parse_ply(std::span<const std::uint8_t> bytes) {
           need(p.count_size, e->name);
           const double count = read_scalar(bytes.data() + pos, p.count_type, p.count_size);
           pos += p.count_size;
-          const auto len = static_cast<std::size_t>(std::max(0.0, count)) * p.size;
+          if (!(count >= 0.0) || count > static_cast<double>(bytes.size() - pos)) {
+            throw std::invalid_argument("ply: truncated: a list of element '" + e->name +
+                                        "' claims " + std::to_string(count) + " entries");
+          }
+          const auto len = static_cast<std::size_t>(count) * p.size;
           need(len, e->name);
           pos += len;
           continue;
@@ -557,6 +628,10 @@ Mesh parse_obj(std::span<const std::uint8_t> bytes) {
       const Vec3 v(parse_number(tok[1], where), parse_number(tok[2], where),
                    parse_number(tok[3], where));
       check_point(v, mesh.vertices.size(), "obj vertex");
+      if (mesh.vertices.size() == kMaxImportPoints) {
+        throw std::invalid_argument(where + ": more than " + std::to_string(kMaxImportPoints) +
+                                    " vertices (kMaxImportPoints)");
+      }
       mesh.vertices.push_back(v);
     } else if (tok[0] == "f") {
       if (tok.size() < 4) throw std::invalid_argument(where + ": a face needs at least 3 vertices");
@@ -575,6 +650,10 @@ Mesh parse_obj(std::span<const std::uint8_t> bytes) {
                                       " out of range (" + std::to_string(nv) + " vertices so far)");
         }
         face.push_back(zero_based);
+      }
+      if (mesh.triangles.size() + face.size() - 2 > kMaxImportPoints) {
+        throw std::invalid_argument(where + ": more than " + std::to_string(kMaxImportPoints) +
+                                    " triangles (kMaxImportPoints)");
       }
       for (std::size_t i = 1; i + 1 < face.size(); ++i) {
         mesh.triangles.push_back({static_cast<std::uint32_t>(face[0]),

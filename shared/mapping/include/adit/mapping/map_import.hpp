@@ -5,7 +5,10 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <span>
+#include <string>
+#include <string_view>
 #include <vector>
 
 // Import of maps from files: OctoMap trees as they are, point clouds and meshes through the
@@ -30,6 +33,74 @@
 
 namespace adit::mapping {
 
+// Limits of an import (shared/mapping/README.md, "Import limits"), checked before anything of
+// that size is allocated; an error names the file's field or line and the limit.
+
+/// Points of a point cloud, vertices of a mesh and records of any PLY element (1.2 GB of
+/// points as doubles).
+inline constexpr std::size_t kMaxImportPoints = 50'000'000;
+/// Surface samples a mesh may need at resolution / 2 (they are merged into voxels as they are
+/// made, so memory is bounded by the occupied voxels, not by this).
+inline constexpr std::size_t kMaxMeshSamples = 500'000'000;
+/// COUNT of one PCD field (values per point).
+inline constexpr std::size_t kMaxPcdFieldCount = 4'096;
+/// Voxels from the origin along an axis (OctoMap keys span +-32768 voxels).
+inline constexpr int kMaxVoxelsFromOrigin = 32'000;
+/// Voxels in the box of a cloud (the free-space derivation holds two bits per voxel).
+inline constexpr std::int64_t kMaxCloudCells = 2'000'000'000;
+/// A point (or mesh triangle) separated from the bulk of the cloud along x, y or z by an empty
+/// slab wider than this, m, is detached: dropped and counted in the ImportReport.
+inline constexpr double kDetachedGapM = 20.0;
+
+/// Which axis of the file points up; the map's is z.
+enum class UpAxis { kZ, kY };
+
+/// How to read a file's coordinates, applied to every point before anything else.
+struct ImportOptions {
+  UpAxis up{UpAxis::kZ};  ///< kY: a file's (x, y, z) is the map's (x, -z, y)
+  double scale{1.0};      ///< metres per file unit, in [1e-6, 1e6] (mm: 0.001, cm: 0.01)
+
+  /// Throws std::invalid_argument naming the field when scale is out of range.
+  void validate() const;
+};
+
+/// "z" or "y" (case-insensitive); throws std::invalid_argument naming what is accepted.
+[[nodiscard]] UpAxis parse_up_axis(std::string_view text);
+/// "z" / "y".
+[[nodiscard]] std::string_view to_string(UpAxis up);
+/// Metres per file unit from "m", "cm", "mm" or a number in [1e-6, 1e6] ("0.001"); throws
+/// std::invalid_argument naming what is accepted.
+[[nodiscard]] double parse_scale(std::string_view text);
+
+/// Points an import rule dropped.
+struct DroppedPoints {
+  std::string reason;  ///< what was dropped and by which rule
+  std::size_t count{0};
+};
+
+/// What an import read and what it kept: counts read, dropped (and why), used. Rules that drop
+/// points append to `dropped` in the order they run.
+struct ImportReport {
+  std::string format;             ///< the file's extension without the dot ("pcd")
+  ImportOptions options;          ///< as applied
+  std::size_t points_read{0};     ///< points of a cloud, vertices of a mesh (0 for .bt/.ot)
+  std::size_t triangles_read{0};  ///< triangles of a mesh (0 otherwise)
+  std::size_t points_used{0};     ///< points the map was built from (a mesh: one per voxel)
+  std::vector<DroppedPoints> dropped;
+  std::optional<Box> extent;  ///< box of the points used, metres, in the map's frame
+
+  /// Sum of `dropped` counts.
+  [[nodiscard]] std::size_t dropped_count() const;
+  /// One line for logs and events: "41238 points read, 2 dropped (...), 41236 used".
+  [[nodiscard]] std::string summary() const;
+};
+
+/// A map and how its file was read.
+struct ImportedMap {
+  OccupancyMap map;
+  ImportReport report;
+};
+
 /// Encoding of the data section of a `.pcd` file.
 enum class PcdEncoding { kAscii, kBinary, kBinaryCompressed };
 /// Encoding of a `.ply` file.
@@ -43,8 +114,9 @@ struct Mesh {
 
 /// Parses a `.pcd` (v0.7; ascii, binary, binary_compressed with LZF) and returns the x y z of
 /// every point; other fields are skipped. Throws std::invalid_argument on a wrong header,
-/// missing x/y/z fields, a truncated or corrupt data section, a NaN/infinite point or an empty
-/// cloud, naming the problem.
+/// missing x/y/z fields, counts over the limits above or more than the data holds, a data
+/// section shorter (truncated) or longer (inconsistent) than POINTS says, corrupt LZF data, a
+/// NaN/infinite point or an empty cloud, naming the problem.
 [[nodiscard]] std::vector<Vec3> parse_pcd(std::span<const std::uint8_t> bytes);
 /// Writes x y z float32 points as a `.pcd` of the given encoding; throws
 /// std::invalid_argument on an empty cloud or a non-finite point.
@@ -52,7 +124,8 @@ struct Mesh {
                                                   PcdEncoding encoding);
 
 /// Parses a `.ply` (ascii or binary_little_endian; vertex x y z of any numeric type, other
-/// properties and elements skipped). Throws std::invalid_argument as parse_pcd.
+/// properties and elements skipped). Throws std::invalid_argument as parse_pcd (an element
+/// count over kMaxImportPoints or over what the data can hold included).
 [[nodiscard]] std::vector<Vec3> parse_ply(std::span<const std::uint8_t> bytes);
 /// Writes x y z float32 vertices as a `.ply`; throws as write_pcd.
 [[nodiscard]] std::vector<std::uint8_t> write_ply(std::span<const Vec3> points,
@@ -60,7 +133,8 @@ struct Mesh {
 
 /// Parses a Wavefront `.obj` (v and f records; polygons fan-triangulated; negative indices
 /// allowed; other records ignored). Throws std::invalid_argument on a bad record, an index
-/// out of range, a non-finite vertex or a mesh without triangles.
+/// out of range, a non-finite vertex, more than kMaxImportPoints vertices or triangles, or a
+/// mesh without triangles.
 [[nodiscard]] Mesh parse_obj(std::span<const std::uint8_t> bytes);
 /// Points on the surface of `mesh`, no farther than `spacing_m` (> 0) from any surface point's
 /// nearest sample; throws std::invalid_argument on a bad spacing.
@@ -82,10 +156,16 @@ struct FreeSpaceRule {
 [[nodiscard]] OccupancyMap map_from_points(std::span<const Vec3> points, double resolution_m,
                                            const FreeSpaceRule& rule = {});
 
-/// Reads a map file by its extension: `.bt`/`.ot` as they are (`resolution_m` ignored; use 0),
-/// `.pcd`/`.ply` via map_from_points, `.obj` sampled at resolution / 2 then map_from_points.
-/// Throws std::invalid_argument for an unreadable file, an unknown extension (accepted: bt,
-/// ot, pcd, ply, obj) or any of the parse errors above.
+/// Reads a map file by its extension: `.bt`/`.ot` as they are (`resolution_m` and `options`
+/// ignored; use 0), `.pcd`/`.ply` via map_from_points, `.obj` sampled at resolution / 2 into
+/// voxels, then map_from_points. In order: parse (limits above), `options` (scale, up axis),
+/// detached points (or triangles) dropped (kDetachedGapM), the extent checked
+/// (kMaxVoxelsFromOrigin, kMaxCloudCells), then (a mesh) sampled. Throws std::invalid_argument
+/// for an unreadable file, an unknown extension (accepted: bt, ot, pcd, ply, obj), bad options,
+/// an extent over the limits (naming them) or any of the parse errors above.
+[[nodiscard]] ImportedMap import_map(const std::filesystem::path& file, double resolution_m,
+                                     const ImportOptions& options, const FreeSpaceRule& rule = {});
+/// import_map with default options, the map only.
 [[nodiscard]] OccupancyMap import_map(const std::filesystem::path& file, double resolution_m,
                                       const FreeSpaceRule& rule = {});
 
