@@ -87,6 +87,23 @@ paths:
           schema:
             type: string
             enum: [pcd, ply, obj, bt, ot]
+        - name: up
+          in: query
+          required: false
+          description: |
+            The file's up axis (point clouds and meshes; default z). A Y-up file's (x, y, z)
+            is the map's (x, -z, y). Anything else is 400 with `field` = `up`.
+          schema:
+            type: string
+            enum: [z, y]
+        - name: scale
+          in: query
+          required: false
+          description: |
+            Metres per file unit (point clouds and meshes; default m): `m`, `cm`, `mm` or a
+            number in [1e-6, 1e6]. Anything else is 400 with `field` = `scale`.
+          schema:
+            type: string
       requestBody:
         required: true
         content:
@@ -96,11 +113,17 @@ paths:
               format: binary
       responses:
         "201":
-          description: The stored version
+          description: The stored version, with how the file was read (`import`)
           content:
             application/json:
               schema:
-                $ref: "#/components/schemas/MapVersion"
+                allOf:
+                  - $ref: "#/components/schemas/MapVersion"
+                  - type: object
+                    required: [import]
+                    properties:
+                      import:
+                        $ref: "#/components/schemas/ImportReport"
         "400":
           $ref: "#/components/responses/BadRequest"
         "401":
@@ -1209,6 +1232,56 @@ components:
               description: The mission whose robots observed it
         created_s:
           type: number
+
+    ImportReport:
+      type: object
+      description: |
+        How an imported file was read (shared/mapping/README.md, "Import"): the counts read,
+        the points dropped and why (e.g. detached from the rest by an empty slab wider than
+        20 m), the points used. For `.bt`/`.ot` the counts are 0.
+      required: [format, up, scale, points_read, triangles_read, points_used, dropped, extent, summary]
+      properties:
+        format:
+          type: string
+        up:
+          type: string
+          enum: [z, y]
+        scale:
+          type: number
+          description: Metres per file unit, as applied
+        points_read:
+          type: integer
+          description: Points of a cloud, vertices of a mesh
+        triangles_read:
+          type: integer
+        points_used:
+          type: integer
+          description: Points the map was built from (a mesh - one per occupied voxel)
+        dropped:
+          type: array
+          items:
+            type: object
+            required: [reason, count]
+            properties:
+              reason:
+                type: string
+              count:
+                type: integer
+        extent:
+          type: object
+          nullable: true
+          description: Box of the points used, m, in the map's frame
+          properties:
+            min:
+              type: array
+              items:
+                type: number
+            max:
+              type: array
+              items:
+                type: number
+        summary:
+          type: string
 
     MapSummary:
       type: object

@@ -30,6 +30,41 @@ storage::MapVersionInfo latest_or_404(const ApiContext& ctx, const std::string& 
   return std::move(*latest);
 }
 
+// The import report of a map upload (mapping::ImportReport) as its JSON.
+json report_json(const mapping::ImportReport& r) {
+  json dropped = json::array();
+  for (const mapping::DroppedPoints& d : r.dropped) {
+    dropped.push_back({{"reason", d.reason}, {"count", d.count}});
+  }
+  json extent = nullptr;
+  if (r.extent) {
+    extent = {{"min", {r.extent->min.x(), r.extent->min.y(), r.extent->min.z()}},
+              {"max", {r.extent->max.x(), r.extent->max.y(), r.extent->max.z()}}};
+  }
+  return {{"format", r.format},
+          {"up", std::string(mapping::to_string(r.options.up))},
+          {"scale", r.options.scale},
+          {"points_read", r.points_read},
+          {"triangles_read", r.triangles_read},
+          {"points_used", r.points_used},
+          {"dropped", dropped},
+          {"extent", extent},
+          {"summary", r.summary()}};
+}
+
+// An optional query parameter parsed by `parse`; 400 naming it when `parse` refuses it.
+template <typename Parse>
+auto query_option(const ApiRequest& req, const char* name, Parse parse,
+                  decltype(parse(std::string_view{})) fallback) {
+  const auto value = req.query_value(name);
+  if (!value) return fallback;
+  try {
+    return parse(*value);
+  } catch (const std::invalid_argument& e) {
+    throw ApiError::bad_request(std::string(name) + ": " + e.what(), name);
+  }
+}
+
 json map_summary(const ApiContext& ctx, const std::string& map_id) {
   const auto latest = ctx.store.latest_map_version(map_id);
   return {{"map_id", map_id}, {"latest", latest ? json_of(*latest) : json(nullptr)}};
@@ -111,17 +146,23 @@ void add_maps(HttpApi& api, const Context& ctx) {
                   "; expected the file's extension: " + accepted,
               "format");
         }
+        mapping::ImportOptions options;
+        options.up = query_option(req, "up", mapping::parse_up_axis, mapping::UpAxis::kZ);
+        options.scale = query_option(req, "scale", mapping::parse_scale, 1.0);
         // The upload's file renamed with its extension, by which import_map reads it.
         RemoveOnExit file{req.body_file.string() + "." + *format};
         std::filesystem::rename(req.body_file, file.path);
         storage::Result<storage::MapVersionInfo> imported;
+        mapping::ImportReport report;
         try {
-          imported = ctx->site.import_map(file.path, *name, req.actor);
+          imported = ctx->site.import_map(file.path, *name, req.actor, options, &report);
         } catch (const std::invalid_argument& e) {
           throw ApiError::bad_request(
               "body: the uploaded ." + *format + " file was not imported: " + e.what(), "body");
         }
-        return ApiResponse::created(json_of(take(std::move(imported), "name")));
+        json body = json_of(take(std::move(imported), "name"));
+        body["import"] = report_json(report);
+        return ApiResponse::created(std::move(body));
       },
       RouteOptions{.upload = true, .open = false});
 

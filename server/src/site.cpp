@@ -119,6 +119,7 @@ using nlohmann::json;
 struct SiteMapEntry {
   std::string id;
   std::filesystem::path file;
+  mapping::ImportOptions options;
   std::vector<TaskDefinition> tasks;
 };
 
@@ -154,6 +155,17 @@ std::vector<SiteMapEntry> read_site(const std::filesystem::path& dir) {
       r.fail(path + ".file", "expected a file name relative to " + dir.string());
     }
     e.file = dir / relative;
+    if (const json* up = r.find(maps[i], path, "up")) {
+      e.options.up = r.checked(path + ".up",
+                               [&] { return mapping::parse_up_axis(r.text(*up, path + ".up")); });
+    }
+    if (const json* scale = r.find(maps[i], path, "scale")) {
+      e.options.scale = r.checked(path + ".scale", [&] {
+        return scale->is_string()
+                   ? mapping::parse_scale(r.text(*scale, path + ".scale"))
+                   : mapping::parse_scale(std::to_string(r.number(*scale, path + ".scale")));
+      });
+    }
     if (!std::filesystem::is_regular_file(e.file)) {
       r.fail(path + ".file", e.file.string() + " is not a file");
     }
@@ -356,16 +368,18 @@ void Site::publish(std::shared_ptr<const LoadedMap> map) {
 
 storage::Result<storage::MapVersionInfo> Site::import_map(const std::filesystem::path& file,
                                                           std::string_view map_id,
-                                                          std::string_view actor) {
+                                                          std::string_view actor,
+                                                          const mapping::ImportOptions& options,
+                                                          mapping::ImportReport* report) {
   if (map_id.empty()) throw std::invalid_argument("import_map: the map id must not be empty");
   if (core::parse_observed_map_id(map_id)) {
     throw std::invalid_argument("import_map: '" + std::string(map_id) +
                                 "' is an observed map's id (robots store those)");
   }
   const std::lock_guard write(write_mutex_);
-  mapping::OccupancyMap map = [&] {
+  auto [map, import_report] = [&] {
     try {
-      return mapping::import_map(file, options_.import_resolution_m);
+      return mapping::import_map(file, options_.import_resolution_m, options);
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument("import_map: " + file.string() + ": " + e.what());
     }
@@ -413,6 +427,10 @@ storage::Result<storage::MapVersionInfo> Site::import_map(const std::filesystem:
   if (!stored.ok()) return stored;
   loaded->info_ = stored.value;
   const std::string subject = "map:" + info.map_id;
+  store_.append_event(std::string(actor), "map.import", subject,
+                      "version " + std::to_string(info.version) + " from " + file.string() + ": " +
+                          import_report.summary());
+  if (report != nullptr) *report = import_report;
   const auto note = [&](const std::string& what, const std::string& reason) {
     store_.append_event(
         std::string(actor), "map.import", subject,
@@ -529,7 +547,7 @@ storage::Result<SiteImport> Site::import_site(const std::filesystem::path& dir,
   const std::vector<SiteMapEntry> entries = read_site(dir);
   storage::Result<SiteImport> out;
   for (std::size_t i = 0; i < entries.size(); ++i) {
-    const auto r = import_map(entries[i].file, entries[i].id, actor);
+    const auto r = import_map(entries[i].file, entries[i].id, actor, entries[i].options);
     if (!r.ok()) {
       return refuse<SiteImport>(r.outcome, "site.json $.maps[" + std::to_string(i) + "] ('" +
                                                entries[i].id + "'): " + r.reason);

@@ -187,6 +187,7 @@ TEST_F(ApiRoutesTest, MapsAreListedShownAndImportedByUpload) {
   EXPECT_EQ(up.body["version"], 2);
   EXPECT_EQ(up.body["resolution"], 0.25);
   EXPECT_EQ(up.body["size_bytes"], bt.size());
+  EXPECT_EQ(up.body["import"]["format"], "bt");
   EXPECT_EQ(store_->latest_map_version("u")->version, 2U);
   // The renamed upload is gone.
   for (const auto& e : fs::directory_iterator(dir_.path())) {
@@ -218,6 +219,35 @@ TEST_F(ApiRoutesTest, MapsAreListedShownAndImportedByUpload) {
   expect_error(get("/api/v1/maps/u/versions/zero"), 400, "bad_request", "v");
 }
 
+// The map's cloud written Y up at half scale with a point 5 km away, uploaded with up=y and
+// scale=2: the same map as version 1 (no change), the far point dropped and reported.
+TEST_F(ApiRoutesTest, UploadTakesUpAxisAndScaleAndReportsDroppedPoints) {
+  std::vector<core::Vec3> cloud;
+  for (const auto& p : mapping::test::surface_cloud(u_drifts(), 0.1)) {
+    const core::Vec3 f = p.cast<float>().cast<double>();  // as u.pcd holds it (float32)
+    cloud.emplace_back(f.x() / 2, f.z() / 2, -f.y() / 2);
+  }
+  cloud.emplace_back(2500.0, 0.0, 0.0);
+  const auto ply = mapping::write_ply(cloud, mapping::PlyEncoding::kBinaryLittleEndian);
+  const Reply up = post("/api/v1/maps?name=u&format=ply&up=y&scale=2",
+                        std::string(ply.begin(), ply.end()), "application/octet-stream");
+  ASSERT_EQ(up.status, 201) << up.raw;
+  EXPECT_EQ(up.body["version"], 2);
+  const json& report = up.body["import"];
+  EXPECT_EQ(report["up"], "y");
+  EXPECT_EQ(report["scale"], 2.0);
+  EXPECT_EQ(report["points_read"], cloud.size());
+  EXPECT_EQ(report["points_used"], cloud.size() - 1);
+  ASSERT_EQ(report["dropped"].size(), 1U);
+  EXPECT_EQ(report["dropped"][0]["count"], 1);
+  const Reply change = get("/api/v1/maps/u/changes?from=1&to=2");
+  ASSERT_EQ(change.status, 200) << change.raw;
+  EXPECT_EQ(change.body["added"], 0);
+  EXPECT_EQ(change.body["removed"], 0);
+  EXPECT_EQ(store_->latest_map_version("u")->checksum,
+            store_->map_versions("u", {0, 10}).items.front().checksum);
+}
+
 TEST_F(ApiRoutesTest, ABadUploadIsRefusedNamingWhatIsWrongAndNothingIsStored) {
   const auto before = test::digest(db_file_);
   const std::string junk = "# .PCD v0.7\nFIELDS nonsense\n";
@@ -233,6 +263,14 @@ TEST_F(ApiRoutesTest, ABadUploadIsRefusedNamingWhatIsWrongAndNothingIsStored) {
   expect_error(
       post("/api/v1/maps?name=u/observed/spot/a1&format=pcd", junk, "application/octet-stream"),
       400, "bad_request", "name");
+  const Reply up = post("/api/v1/maps?name=v&format=pcd&up=x", junk, "application/octet-stream");
+  expect_error(up, 400, "bad_request", "up");
+  EXPECT_NE(up.body["message"].get<std::string>().find("accepted: z, y"), std::string::npos);
+  const Reply scale =
+      post("/api/v1/maps?name=v&format=pcd&scale=furlong", junk, "application/octet-stream");
+  expect_error(scale, 400, "bad_request", "scale");
+  EXPECT_NE(scale.body["message"].get<std::string>().find("accepted: m, cm, mm"),
+            std::string::npos);
   // A file over api.max_upload_bytes never reaches the route.
   HttpOptions small;
   small.max_upload_bytes = 1024;

@@ -386,6 +386,14 @@ TEST_F(SiteTest, AMalformedSiteFileIsNamedAndStoresNothing) {
                    "platform": "boat"}]}]})");
   test::expect_invalid([&] { static_cast<void>(site.import_site(dir.path(), "ops")); },
                        "$.maps[0].tasks[0].platform");
+  write(R"({"format": "adit-site", "version": 1, "maps": [{"id": "drift", "file": "drift-v1.bt",
+        "up": "x"}]})");
+  test::expect_invalid([&] { static_cast<void>(site.import_site(dir.path(), "ops")); },
+                       "$.maps[0].up: up axis 'x' is not accepted; accepted: z, y");
+  write(R"({"format": "adit-site", "version": 1, "maps": [{"id": "drift", "file": "drift-v1.bt",
+        "up": "y", "scale": 0}]})");
+  test::expect_invalid([&] { static_cast<void>(site.import_site(dir.path(), "ops")); },
+                       "$.maps[0].scale");
   EXPECT_EQ(test::digest(db_file), before);
   EXPECT_EQ(site.current_map("drift"), nullptr);
 }

@@ -50,10 +50,11 @@ void add_backup_site_commands(CLI::App& app, Action& chosen);
 /// The format of a map file: `format` when given, else its extension (lower case). Throws
 /// cli::UsageError when neither is one of bt, ot, pcd, ply, obj.
 std::string map_format(const std::filesystem::path& file, const std::string& format);
-/// POST /maps?name=NAME&format=FORMAT with the file's bytes (an indicator when err is a
-/// terminal); the stored MapVersion.
+/// POST /maps?name=NAME&format=FORMAT[&up=UP][&scale=SCALE] (empty: not sent) with the file's
+/// bytes (an indicator when err is a terminal); the stored MapVersion with its `import` report.
 nlohmann::json upload_map(Context& c, const std::filesystem::path& file, const std::string& name,
-                          const std::string& format);
+                          const std::string& format, const std::string& up = "",
+                          const std::string& scale = "");
 
 /// Columns and cells of a robot in `robot list` and `status`.
 std::vector<std::string> robot_columns();

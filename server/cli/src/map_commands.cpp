@@ -59,11 +59,14 @@ std::string map_format(const std::filesystem::path& file, const std::string& for
 }
 
 json upload_map(Context& c, const std::filesystem::path& file, const std::string& name,
-                const std::string& format) {
+                const std::string& format, const std::string& up, const std::string& scale) {
   UploadIndicator indicator(c.err, c.err_tty, name);
-  return c.api.upload(
-      "/maps", {{"name", name}, {"format", format}}, file,
-      [&](std::uint64_t sent, std::uint64_t total) { indicator.sent(sent, total); });
+  Query query{{"name", name}, {"format", format}};
+  if (!up.empty()) query.emplace_back("up", up);
+  if (!scale.empty()) query.emplace_back("scale", scale);
+  return c.api.upload("/maps", query, file, [&](std::uint64_t sent, std::uint64_t total) {
+    indicator.sent(sent, total);
+  });
 }
 
 void add_map_commands(CLI::App& app, Action& chosen) {
@@ -76,6 +79,8 @@ void add_map_commands(CLI::App& app, Action& chosen) {
     std::string file;
     std::string name;
     std::string format;
+    std::string up;
+    std::string scale;
   };
   auto imp = std::make_shared<Import>();
   CLI::App* import = map->add_subcommand(
@@ -91,6 +96,13 @@ void add_map_commands(CLI::App& app, Action& chosen) {
   import->add_option("--format", imp->format, "file format; default: FILE's extension")
       ->check(cli::one_of(kMapFormats))
       ->type_name("FORMAT");
+  import->add_option("--up", imp->up, "the file's up axis: z (default) or y (e.g. SubT meshes)")
+      ->check(cli::one_of({"z", "y"}))
+      ->type_name("AXIS");
+  import
+      ->add_option("--scale", imp->scale,
+                   "metres per file unit: m (default), cm, mm or a number (the server checks it)")
+      ->type_name("mm|cm|m|F");
   on_parsed(import, chosen, [imp](Context& c) {
     if (imp->name.empty()) throw cli::UsageError("--name: expected a map id (not empty)");
     const std::filesystem::path file(imp->file);
@@ -98,8 +110,11 @@ void add_map_commands(CLI::App& app, Action& chosen) {
       throw cli::UsageError("FILE: " + imp->file + " is not a readable file");
     }
     const std::string format = map_format(file, imp->format);
-    const json v = upload_map(c, file, imp->name, format);
-    if (!print_json(c, v)) print_version(c, v);
+    const json v = upload_map(c, file, imp->name, format, imp->up, imp->scale);
+    if (!print_json(c, v)) {
+      print_version(c, v);
+      if (const json* r = find(v, "import.summary")) c.out << "  read: " << text(*r, "") << '\n';
+    }
     return kExitOk;
   });
 

@@ -284,6 +284,7 @@ std::size_t ImportReport::dropped_count() const {
 }
 
 std::string ImportReport::summary() const {
+  if (format == "bt" || format == "ot") return format + ": an OctoMap, read as it is";
   std::string out =
       format + ", up " + std::string(to_string(options.up)) + ", scale " + metres(options.scale) +
       ": " + std::to_string(points_read) +

@@ -4,6 +4,7 @@
 #include "adit/core/geometry.hpp"
 #include "adit/core/mission.hpp"
 #include "adit/core/platform.hpp"
+#include "adit/mapping/map_import.hpp"
 #include "adit/mapping/collision_checker.hpp"
 #include "adit/mapping/occupancy_map.hpp"
 #include "adit/mapping/pathway_graph.hpp"
@@ -145,14 +146,19 @@ class Site {
   /// live `map.changed` event (the stored MapChange).
   Site(storage::SqliteStore& store, SiteOptions options, EventHub* hub = nullptr);
 
-  /// Imports a map file (`.bt .ot .pcd .ply .obj`, mapping::import_map) as the next version of
-  /// `map_id` (stored as `.bt`, provenance the file), with its graph per platform, the change
-  /// from the version before (when both have one resolution) and every non-deleted task of the
-  /// map re-planned on it. Throws std::invalid_argument naming the file when it fails to
-  /// import or holds no known voxel, or on an empty or observed map id: nothing stored.
+  /// Imports a map file (`.bt .ot .pcd .ply .obj`, mapping::import_map with `options`: up
+  /// axis, scale) as the next version of `map_id` (stored as `.bt`, provenance the file), with
+  /// its graph per platform, the change from the version before (when both have one
+  /// resolution) and every non-deleted task of the map re-planned on it; a `map.import` event
+  /// carries the import report's summary (counts read, dropped and why, used), which is also
+  /// written to `report` when given. Throws std::invalid_argument naming the file when it
+  /// fails to import or holds no known voxel, or on an empty or observed map id or bad
+  /// options: nothing stored.
   storage::Result<storage::MapVersionInfo> import_map(const std::filesystem::path& file,
                                                       std::string_view map_id,
-                                                      std::string_view actor);
+                                                      std::string_view actor,
+                                                      const mapping::ImportOptions& options = {},
+                                                      mapping::ImportReport* report = nullptr);
   /// Stores a map a robot observed during a mission as a map version with provenance
   /// `mission_id` (kNotFound for an unknown mission, kConflict when that version is stored).
   /// Throws std::invalid_argument when blob.map_id is not a core::observed_map_id or the blob
