@@ -728,15 +728,24 @@ TEST(RealData, JinchuanImportsDropTheirDetachedPoints) {
   const ImportReport& r = imported.report;
   std::cout << r.summary() << "\n";
   EXPECT_EQ(r.points_read, 41'238U);
-  EXPECT_EQ(r.points_used, 41'237U);
-  ASSERT_EQ(r.dropped.size(), 1U);
+  // Then the statistical outlier filter: a few isolated points (edges of the downsampled
+  // cloud), at most 2 % of it; none without the filter.
+  ASSERT_EQ(r.dropped.size(), 2U);
   EXPECT_EQ(r.dropped[0].count, 1U);
   EXPECT_NE(r.dropped[0].reason.find("along y"), std::string::npos);
+  EXPECT_NE(r.dropped[1].reason.find("isolated"), std::string::npos);
+  EXPECT_LT(r.dropped[1].count, 41'238U / 50);
+  EXPECT_EQ(r.points_used, 41'237U - r.dropped[1].count);
+  ImportOptions unfiltered;
+  unfiltered.remove_outliers = false;
+  EXPECT_EQ(import_map(file, 0.5, unfiltered).report.points_used, 41'237U);
   ADIT_REQUIRE_DATA(raw, "maps/jinchuan_mine/2025-05-13-10-25-38.pcd");
   const ImportedMap scan = import_map(raw, 0.5, ImportOptions{});
   std::cout << scan.report.summary() << "\n";
   EXPECT_EQ(scan.report.points_read, 239'171U);
-  EXPECT_EQ(scan.report.dropped_count(), 13U);  // 13 points more than 20 m past the scan's x
+  ASSERT_GE(scan.report.dropped.size(), 1U);
+  EXPECT_EQ(scan.report.dropped[0].count, 13U);  // 13 points more than 20 m past the scan's x
+  EXPECT_LT(scan.report.dropped_count(), 239'171U / 50);
 }
 
 }  // namespace

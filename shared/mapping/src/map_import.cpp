@@ -3,6 +3,7 @@
 // (shared/mapping/README.md, "Import").
 
 #include "adit/mapping/map_import.hpp"
+#include "adit/mapping/registration.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -133,6 +134,18 @@ std::vector<Vec3> cloud_points(std::vector<Vec3> points, double resolution_m,
   drop_detached(
       points, [](const Vec3& p, int a) { return p[a]; }, [](const Vec3& p, int a) { return p[a]; },
       "points", report);
+  if (options.remove_outliers) {
+    const OutlierFilter filter;
+    FilteredPoints kept = remove_statistical_outliers(points, filter);
+    if (kept.removed > 0) {
+      report.dropped.push_back({"isolated points (mean distance to their " +
+                                    std::to_string(filter.neighbours) + " nearest over " +
+                                    std::to_string(filter.stddev_factor).substr(0, 3) +
+                                    " standard deviations above the cloud's)",
+                                kept.removed});
+    }
+    points = std::move(kept.points);
+  }
   const Box box = box_of(points);  // never empty: the largest group has at least one point
   check_extent(box, resolution_m, options);
   report.extent = box;

@@ -59,6 +59,9 @@ enum class UpAxis { kZ, kY };
 struct ImportOptions {
   UpAxis up{UpAxis::kZ};  ///< kY: a file's (x, y, z) is the map's (x, -z, y)
   double scale{1.0};      ///< metres per file unit, in [1e-6, 1e6] (mm: 0.001, cm: 0.01)
+  /// Point clouds: isolated points removed (remove_statistical_outliers, counted in the
+  /// report) after the detached ones; false keeps every point. Meshes are not filtered.
+  bool remove_outliers{true};
 
   /// Throws std::invalid_argument naming the field when scale is out of range.
   void validate() const;
