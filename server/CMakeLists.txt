@@ -16,6 +16,7 @@ add_library(adit_server
   src/json_reader.cpp
   src/logging.cpp
   src/mission_planner.cpp
+  src/mission_report.cpp
   src/schedule.cpp
   src/server_app.cpp
   src/server_cli.cpp

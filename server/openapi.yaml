@@ -547,6 +547,34 @@ paths:
         "404":
           $ref: "#/components/responses/NotFound"
 
+  /api/v1/missions/{id}/report:
+    parameters:
+      - $ref: "#/components/parameters/id"
+    get:
+      summary: The mission report, one self-contained HTML page
+      description: |
+        Made from the database for a mission in any state: a top view of the map (floor
+        plan, ROIs, view poses, each robot's path with adaptive-tracking segments), each
+        run's time series as SVG charts (viewing distance vs d_view, Gamma_s vs the
+        threshold, RMSE before/after alignment, utility; at most 2,000 points per line),
+        tables of tasks, robots and events, and for routine monitoring the tasks' earlier
+        runs and the map change since the last visit. No script and no external resource:
+        it opens offline. Every string from the database is HTML-escaped.
+      operationId: missionReport
+      responses:
+        "200":
+          description: The report
+          content:
+            text/html:
+              schema:
+                type: string
+        "400":
+          $ref: "#/components/responses/BadRequest"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "404":
+          $ref: "#/components/responses/NotFound"
+
   /api/v1/missions/{id}/cancel:
     parameters:
       - $ref: "#/components/parameters/id"

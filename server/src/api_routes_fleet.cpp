@@ -1,5 +1,6 @@
 // Routes of the fleet and its work: /api/v1/robots, /api/v1/missions, /api/v1/schedules.
 
+#include "adit/server/mission_report.hpp"
 #include "adit/server/schedule.hpp"
 
 #include "api_routes_internal.hpp"
@@ -147,6 +148,17 @@ void add_missions(HttpApi& api, const Context& ctx) {
     }
     ApiResponse r;
     r.body = std::move(out);
+    return r;
+  });
+
+  // The mission report (issue 14): one self-contained HTML page from the database.
+  api.route("GET", "/api/v1/missions/{id}/report", [ctx](const ApiRequest& req) {
+    const std::int64_t id = req.id_param("id");
+    auto page = render_mission_report(ctx->store, id);
+    if (!page) throw ApiError::not_found("mission " + std::to_string(id) + " is not known", "id");
+    ApiResponse r;
+    r.text = std::move(*page);
+    r.content_type = "text/html; charset=utf-8";
     return r;
   });
 

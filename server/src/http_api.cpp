@@ -596,6 +596,11 @@ struct HttpApi::Impl {
       return;
     }
     if (response.status == 204) return;
+    if (!response.text.empty()) {
+      res.set_content(response.text, response.content_type.empty() ? "text/plain; charset=utf-8"
+                                                                   : response.content_type);
+      return;
+    }
     res.set_content(response.body.dump(), "application/json; charset=utf-8");
   }
 };

@@ -15,7 +15,7 @@ target_include_directories(bench_server PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
 # The HTTP edge (issue 13): framework, routes and the OpenAPI document, over loopback HTTP.
 adit_add_test(test_api
   SOURCES api_events_test.cpp api_history_test.cpp api_openapi_test.cpp api_routes_test.cpp
-          http_api_test.cpp
+          http_api_test.cpp mission_report_test.cpp
   LIBS adit::server adit::httplib SQLite::SQLite3 yaml-cpp)
 target_include_directories(test_api PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../mapping
   ${CMAKE_CURRENT_SOURCE_DIR}/../storage)

@@ -536,6 +536,21 @@ TEST_F(ApiRoutesTest, MissionsStartShowTheirLiveStateAndCancel) {
   EXPECT_EQ(get("/api/v1/missions?status=aborted").body["items"].size(), 1U);
 }
 
+TEST_F(ApiRoutesTest, AMissionsReportIsOneHtmlPageAndAnUnknownMissionIs404) {
+  const std::int64_t a = add_task("north <wall>", 10.0);
+  const Reply started = post("/api/v1/missions", json{{"map", "u"}, {"tasks", {a}}});
+  ASSERT_EQ(started.status, 201) << started.raw;
+  const std::string id = std::to_string(started.body["id"].get<std::int64_t>());
+  const Reply report = get("/api/v1/missions/" + id + "/report");
+  ASSERT_EQ(report.status, 200) << report.raw;
+  EXPECT_EQ(report.content_type, "text/html; charset=utf-8");
+  EXPECT_EQ(report.raw.rfind("<!DOCTYPE html>", 0), 0U);
+  EXPECT_NE(report.raw.find("data-task=\"" + std::to_string(a) + "\""), std::string::npos);
+  EXPECT_NE(report.raw.find("north &lt;wall&gt;"), std::string::npos);
+  expect_error(get("/api/v1/missions/999/report"), 404, "not_found", "id");
+  expect_error(get("/api/v1/missions/x/report"), 400, "bad_request", "id");
+}
+
 TEST_F(ApiRoutesTest, SchedulesAreCreatedEnabledAndDeleted) {
   const std::int64_t a = add_task("a", 10.0);
   const Reply created = post("/api/v1/schedules",

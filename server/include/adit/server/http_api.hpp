@@ -98,9 +98,11 @@ struct ApiRequest {
 /// What a handler answers.
 struct ApiResponse {
   int status{200};
-  nlohmann::json body;  ///< sent as JSON (not for 204, `file` or `stream`)
+  nlohmann::json body;  ///< sent as JSON (not for 204, `text`, `file` or `stream`)
+  /// When not empty: sent as the body, of `content_type` (e.g. an HTML page), instead of `body`.
+  std::string text;
   std::vector<std::pair<std::string, std::string>> headers;
-  std::string content_type;  ///< of `file` / `stream`
+  std::string content_type;  ///< of `text` / `file` / `stream`
   /// Sent as the body; removed after sending when `remove_file` (e.g. a backup copy).
   std::filesystem::path file;
   bool remove_file{false};
