@@ -10,6 +10,7 @@ add_library(adit_cli_client
   src/json_view.cpp
   src/map_commands.cpp
   src/progress.cpp
+  src/report_command.cpp
   src/run_cli.cpp
   src/sse.cpp
   src/status_command.cpp

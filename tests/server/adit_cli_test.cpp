@@ -388,7 +388,7 @@ TEST(AditCli, HelpListsCommandsAndExitCodes) {
   const CliRun r = adit({"--help"});
   EXPECT_EQ(r.status, 0);
   for (const char* word : {"map", "task", "robot", "mission", "status", "history", "backup", "site",
-                           "ADIT_SERVER", "ADIT_TOKEN", "4  unauthorized"}) {
+                           "report", "ADIT_SERVER", "ADIT_TOKEN", "4  unauthorized"}) {
     EXPECT_TRUE(contains(r.out, word)) << word;
   }
   const CliRun sub = adit({"history", "near", "--help"});
@@ -427,6 +427,9 @@ TEST(AditCli, UsageErrorsNameTheArgumentAndExit2) {
   expect_usage({"mission", "list", "--status", "lost"}, "--status");
   expect_usage({"map", "import", "/nonexistent/file.pcd", "--name", "m"},
                "FILE: /nonexistent/file.pcd is not a readable file");
+  expect_usage({"report", "mission", "x", "--out", "r"}, "ID: 'x' is not an id");
+  expect_usage({"report", "mission", "3"}, "--out");
+  expect_usage({"report"}, "report: expected a command: mission");
   expect_usage({"map"}, "map");  // a group needs its command
   expect_usage({"frobnicate"}, "frobnicate");
   expect_usage({"map", "list", "--timeout", "0"},
@@ -705,6 +708,54 @@ TEST(AditCliServer, BackupThatIsNotADatabaseLeavesNoFile) {
   EXPECT_EQ(r.status, 5);
   EXPECT_TRUE(contains(r.err, "not an SQLite database")) << r.err;
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+}
+
+TEST(AditCliServer, ReportMissionWritesTheServersPageIntoTheFolder) {
+  const std::string page = "<!DOCTYPE html>\n<html><body>mission 7</body></html>\n";
+  FakeServer fake;
+  fake.get("/api/v1/missions/7/report", [&](const httplib::Request&, httplib::Response& res) {
+    res.status = 200;
+    res.set_content(page, "text/html; charset=utf-8");
+  });
+  fake.get("/api/v1/missions/8/report", [](const httplib::Request&, httplib::Response& res) {
+    reply(res, 404, error_body("not_found", "mission 8 is not known", "id"));
+  });
+  fake.get("/api/v1/missions/9/report", [](const httplib::Request&, httplib::Response& res) {
+    reply(res, 200, json{{"not", "a page"}});
+  });
+  fake.start();
+  TempDir dir;
+  const auto out = dir / "report" / "sub";  // made when absent
+  const CliRun r = adit({"--server", fake.url(), "report", "mission", "7", "--out", out.string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto file = out / "mission-7.html";
+  EXPECT_EQ(r.out, file.string() + "\n");
+  std::ifstream in(file, std::ios::binary);
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(in)), {}), page);
+  EXPECT_FALSE(std::filesystem::exists(file.string() + ".partial"));
+  const CliRun js =
+      adit({"--server", fake.url(), "--json", "report", "mission", "7", "--out", out.string()});
+  ASSERT_EQ(js.status, 0) << js.err;
+  EXPECT_EQ(json::parse(js.out)["size_bytes"], page.size());
+
+  // An unknown mission: the server's refusal, exit 1, no folder made.
+  const auto other = dir / "other";
+  const CliRun unknown =
+      adit({"--server", fake.url(), "report", "mission", "8", "--out", other.string()});
+  EXPECT_EQ(unknown.status, 1);
+  EXPECT_TRUE(contains(unknown.err, "mission 8 is not known")) << unknown.err;
+  EXPECT_FALSE(std::filesystem::exists(other));
+  // An answer that is not a page: exit 5, nothing written.
+  const CliRun bad =
+      adit({"--server", fake.url(), "report", "mission", "9", "--out", other.string()});
+  EXPECT_EQ(bad.status, 5);
+  EXPECT_TRUE(contains(bad.err, "not text/html")) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(other));
+  // --out naming a file: refused, naming --out.
+  const CliRun onto =
+      adit({"--server", fake.url(), "report", "mission", "7", "--out", file.string()});
+  EXPECT_EQ(onto.status, 2);
+  EXPECT_TRUE(contains(onto.err, "--out: '" + file.string() + "' is not a folder")) << onto.err;
 }
 
 TEST(AditCliServer, StatusJsonIsOneObjectOfRobotsAndRunningMissions) {

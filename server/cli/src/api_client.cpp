@@ -169,6 +169,19 @@ json ApiClient::get(const std::string& path, const Query& query) {
   return json_of(res.body, "GET " + t);
 }
 
+std::string ApiClient::get_text(const std::string& path, std::string_view content_type) {
+  const std::string t = target(path, {});
+  const auto r = http_->Get(t);
+  const auto& res = answered(r, options_.server, options_.timeout_s);
+  if (exit_status_of_http(res.status) != kExitOk) throw error_of(res.status, res.body);
+  const std::string type = res.get_header_value("Content-Type");
+  if (type.rfind(content_type, 0) != 0) {
+    throw BadAnswerError("the server's answer to GET " + t + " is '" + type + "', not " +
+                         std::string(content_type));
+  }
+  return res.body;
+}
+
 json ApiClient::post(const std::string& path, const json& body, const Query& query) {
   const std::string t = target(path, query);
   const auto r = http_->Post(t, body.dump(), "application/json");

@@ -46,6 +46,8 @@ void add_status_command(CLI::App& app, Action& chosen);
 void add_history_commands(CLI::App& app, Action& chosen);
 /// Adds `backup FILE` and `site import DIR`.
 void add_backup_site_commands(CLI::App& app, Action& chosen);
+/// Adds `report mission ID --out DIR`.
+void add_report_command(CLI::App& app, Action& chosen);
 
 /// The format of a map file: `format` when given, else its extension (lower case). Throws
 /// cli::UsageError when neither is one of bt, ot, pcd, ply, obj.

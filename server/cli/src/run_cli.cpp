@@ -65,7 +65,7 @@ int run_cli(std::span<const std::string> args, std::ostream& out, std::ostream& 
   try {
     const auto app = cli::make_app(
         "The Adit operator command: maps, tasks, robots, missions, live status, mission "
-        "history and backups of an adit-server, over its REST API (/api/v1).",
+        "history, mission reports and backups of an adit-server, over its REST API (/api/v1).",
         "adit");
     app->footer(kFooter);
     app->fallthrough();  // the global options may follow the command too
@@ -96,6 +96,7 @@ int run_cli(std::span<const std::string> args, std::ostream& out, std::ostream& 
     internal::add_status_command(*app, chosen);
     internal::add_history_commands(*app, chosen);
     internal::add_backup_site_commands(*app, chosen);
+    internal::add_report_command(*app, chosen);
 
     if (const auto rc = cli::parse(*app, args, out, err)) return *rc;
     if (!chosen) return missing_command(*app, err);

@@ -91,6 +91,9 @@ class ApiClient {
 
   /// GET; the JSON answer.
   nlohmann::json get(const std::string& path, const Query& query = {});
+  /// GET a page that is not JSON (e.g. the mission report); its body. Throws BadAnswerError
+  /// unless the answer's content type starts with `content_type` (e.g. "text/html").
+  std::string get_text(const std::string& path, std::string_view content_type);
   /// POST a JSON body; the JSON answer (null for an empty one).
   nlohmann::json post(const std::string& path, const nlohmann::json& body, const Query& query = {});
   /// DELETE; the JSON answer (null for 204).
