@@ -46,5 +46,12 @@ if(ADIT_BUILD_TESTS)
   find_package(GTest REQUIRED)                        # GTest::gtest_main, GTest::gmock
   find_package(benchmark REQUIRED)                    # benchmark::benchmark
   find_package(yaml-cpp 0.7 REQUIRED)                 # yaml-cpp (test of server/openapi.yaml)
+  find_package(PNG REQUIRED)                          # PNG::PNG (the report's browser test)
+  # Headless browser of the mission report's test (Debian chromium); the test fails naming it
+  # when absent.
+  find_program(ADIT_CHROMIUM chromium)
+  if(NOT ADIT_CHROMIUM)
+    set(ADIT_CHROMIUM /usr/bin/chromium)
+  endif()
   include(GoogleTest)
 endif()

@@ -14,6 +14,7 @@ PACKAGES=(
   pkg-config
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev libyaml-cpp-dev iproute2 util-linux sqlite3
+  libpng-dev chromium
 )
 
 missing=()

@@ -4,16 +4,18 @@ adit_add_test(test_agent
     aerial_test.cpp
     cli_test.cpp
     mission_harness.cpp
+    mission_report_browser_test.cpp
     process_test.cpp
     robustness_test.cpp
     scenario_test.cpp
     server_process_test.cpp
     tracking_controller_test.cpp
   LIBS adit::agent adit::dispatch_tool adit::sim adit::mapping adit::wire adit::octomap
-       adit::cli_client adit::httplib nlohmann_json::nlohmann_json OpenSSL::Crypto)
+       adit::cli_client adit::httplib nlohmann_json::nlohmann_json OpenSSL::Crypto PNG::PNG)
 target_compile_definitions(test_agent PRIVATE ADIT_AGENT_EXE="$<TARGET_FILE:adit-agent>"
                                               ADIT_DISPATCH_EXE="$<TARGET_FILE:adit-dispatch>"
-                                              ADIT_SERVER_EXE="$<TARGET_FILE:adit-server>")
+                                              ADIT_SERVER_EXE="$<TARGET_FILE:adit-server>"
+                                              ADIT_CHROMIUM="${ADIT_CHROMIUM}")
 add_dependencies(test_agent adit-agent adit-dispatch adit-server)
 
 adit_add_bench(bench_agent
