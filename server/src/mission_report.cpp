@@ -703,7 +703,7 @@ std::string views_of(const Run& run) {
 std::string tasks_table(const ReportData& d) {
   std::string s =
       "<table class=\"tasks\"><thead><tr><th>task</th><th>robot</th><th>traversable "
-      "distance (m)</th><th>duration (s)</th><th>views visited / planned</th><th>mean "
+      "distance (m)</th><th>duration (s, robot clock)</th><th>views visited / planned</th><th>mean "
       "utility</th><th>adaptive share</th><th>result</th><th>dropped views</th></tr></thead>"
       "<tbody>";
   for (const TaskData& t : d.tasks) {
@@ -983,7 +983,9 @@ std::optional<std::string> render_mission_report(const storage::SqliteStore& sto
 
   h += "<h2>Tasks</h2>" + tasks_table(d);
   h += "<p class=\"note\">Traversable distance: the allocation's distance from the robot to "
-       "the task over the pathway graph. Adaptive share: the fraction of inspection samples "
+       "the task over the pathway graph. Duration and the charts' times are on the robot's clock "
+       "(a simulated robot may run faster than the server's). Adaptive share: the fraction of "
+       "inspection samples "
        "tracked on the local (adaptive) plan.</p>";
 
   h += "<h2>Time series</h2>";

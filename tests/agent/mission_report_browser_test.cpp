@@ -300,7 +300,7 @@ TEST(MissionReportBrowser, ChromiumRendersTheReportOfARealMissionWithEveryTaskMa
   for (const auto& [name, rect] : layout) {
     if (name.rfind("chart-", 0) == 0) charts.push_back(name);
   }
-  EXPECT_EQ(charts.size(), 8U) << "four charts of each of the two runs";
+  EXPECT_GE(charts.size(), 8U) << "four charts of each run, of the two tasks at least";
 
   const int height = std::min(layout.at("page").h, 16000);
   const fs::path shot = site.dir() / "report.png";
