@@ -256,15 +256,12 @@ if [ "$watch_rc" -ne 0 ] && ! grep -q "every task reached a final state" "$out/w
 fi
 
 echo "== report"
-if "$adit_exe" --help 2>/dev/null | grep -qE '^report\s*$'; then
-  if adit report mission "$mission" --out "$out/report"; then
-    echo "report written to $out/report"
-  else
-    echo "demo: adit report mission $mission failed" >&2
-    status=1
-  fi
+report="$out/report/mission-$mission.html"
+if adit report mission "$mission" --out "$out/report" >/dev/null && [ -s "$report" ]; then
+  echo "report written to $report (one self-contained HTML file: open it in a browser)"
 else
-  echo "the report is not available yet (this adit has no 'report' command)"
+  echo "demo: adit report mission $mission failed" >&2
+  status=1
 fi
 
 awk -v m="$mission" -v a="$t_start" -v b="$t_mission" -v e="$t_end" 'BEGIN {

@@ -11,6 +11,7 @@ add_library(adit_cli_client
   src/map_commands.cpp
   src/mission_watch.cpp
   src/progress.cpp
+  src/report_command.cpp
   src/run_cli.cpp
   src/sse.cpp
   src/status_command.cpp
