@@ -52,7 +52,7 @@ std::int64_t existing_task(const storage::SqliteStore& store, const ApiRequest& 
 
 ApiResponse listed(std::string page) {
   ApiResponse r;
-  r.json_text = std::move(page);
+  r.text = std::move(page);
   return r;
 }
 

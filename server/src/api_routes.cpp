@@ -80,8 +80,8 @@ void add_site_routes(HttpApi& api, const Context& ctx) {
   api.route("GET", "/api/v1/events/log", [ctx](const ApiRequest& req) {
     const auto [since, until] = api::time_range(req);
     ApiResponse r;
-    r.json_text = page_json(ctx->store.events(since, until, req.page()),
-                            [](const storage::Event& e) { return json_of(e); });
+    r.text = page_json(ctx->store.events(since, until, req.page()),
+                       [](const storage::Event& e) { return json_of(e); });
     return r;
   });
 

@@ -113,8 +113,8 @@ void add_missions(HttpApi& api, const Context& ctx) {
     query.to_s = until;
     query.status = enum_query(req, "status", kMissionStatuses);
     ApiResponse r;
-    r.json_text = page_json(ctx->store.missions(query, req.page()),
-                            [](const storage::MissionRecord& m) { return json_of(m); });
+    r.text = page_json(ctx->store.missions(query, req.page()),
+                       [](const storage::MissionRecord& m) { return json_of(m); });
     return r;
   });
 
@@ -182,8 +182,8 @@ void add_missions(HttpApi& api, const Context& ctx) {
 void add_schedules(HttpApi& api, const Context& ctx) {
   api.route("GET", "/api/v1/schedules", [ctx](const ApiRequest& req) {
     ApiResponse r;
-    r.json_text = page_json(ctx->store.schedules(req.page(), req.flag_query("include_deleted")),
-                            [](const storage::ScheduleRecord& s) { return json_of(s); });
+    r.text = page_json(ctx->store.schedules(req.page(), req.flag_query("include_deleted")),
+                       [](const storage::ScheduleRecord& s) { return json_of(s); });
     return r;
   });
 

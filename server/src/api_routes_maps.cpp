@@ -118,8 +118,8 @@ T take_task_result(storage::Result<T> result) {
 void add_maps(HttpApi& api, const Context& ctx) {
   api.route("GET", "/api/v1/maps", [ctx](const ApiRequest& req) {
     ApiResponse r;
-    r.json_text = page_json(ctx->store.maps(req.page()),
-                            [&](const std::string& id) { return map_summary(*ctx, id); });
+    r.text = page_json(ctx->store.maps(req.page()),
+                       [&](const std::string& id) { return map_summary(*ctx, id); });
     return r;
   });
 
@@ -180,8 +180,8 @@ void add_maps(HttpApi& api, const Context& ctx) {
     const std::string& map_id = req.param("map");
     static_cast<void>(latest_or_404(*ctx, map_id, "map"));
     ApiResponse r;
-    r.json_text = page_json(ctx->store.map_versions(map_id, req.page()),
-                            [](const storage::MapVersionInfo& v) { return json_of(v); });
+    r.text = page_json(ctx->store.map_versions(map_id, req.page()),
+                       [](const storage::MapVersionInfo& v) { return json_of(v); });
     return r;
   });
 
@@ -264,7 +264,7 @@ void add_tasks(HttpApi& api, const Context& ctx) {
       page = fetch(req.page());
     }
     ApiResponse r;
-    r.json_text = page_json(page, [](const storage::TaskRecord& t) { return json_of(t); });
+    r.text = page_json(page, [](const storage::TaskRecord& t) { return json_of(t); });
     return r;
   });
 

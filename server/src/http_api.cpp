@@ -596,20 +596,13 @@ struct HttpApi::Impl {
       return;
     }
     if (response.status == 204) return;
-<<<<<<< HEAD
-    if (!response.json_text.empty()) {
-      res.set_content(std::move(response.json_text), "application/json; charset=utf-8");
-    } else {
-      res.set_content(response.body.dump(), "application/json; charset=utf-8");
-    }
-=======
     if (!response.text.empty()) {
-      res.set_content(response.text, response.content_type.empty() ? "text/plain; charset=utf-8"
-                                                                   : response.content_type);
+      res.set_content(std::move(response.text), response.content_type.empty()
+                                                    ? "application/json; charset=utf-8"
+                                                    : response.content_type);
       return;
     }
     res.set_content(response.body.dump(), "application/json; charset=utf-8");
->>>>>>> report
   }
 };
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The short demo in CI: deploy/demo.sh over the built binaries must exit 0 with the mission
-# completed, every task in a final state, and the watch naming each allocation with its
-# traversable distance. Usage: demo_test.sh DEMO_SH BUILD_DIR OUT_DIR
+# completed, every task in a final state, the watch naming each allocation with its
+# traversable distance, and the report written with each task in it.
+# Usage: demo_test.sh DEMO_SH BUILD_DIR OUT_DIR
 set -uo pipefail
 demo="$1"
 build="$2"
@@ -26,4 +27,7 @@ grep -qE "allocate   task [0-9]+ 'C20-(east|face)' -> quadruped-[12]: traversabl
   "$out/watch.log" || fail "the watch names no allocation with its traversable distance"
 [ "$(grep -cE '^  result     task [0-9]+ .* completed by quadruped-[12]' "$out/watch.log")" -eq 2 ] ||
   fail "not two results 'completed' in the watch"
+report=$(ls "$out"/report/mission-*.html 2>/dev/null | head -n 1)
+[ -n "$report" ] && [ -s "$report" ] || fail "no report in $out/report"
+grep -q 'C20-east' "$report" && grep -q 'C20-face' "$report" || fail "a task is missing in $report"
 echo "demo_test: ok"

@@ -100,15 +100,10 @@ struct ApiRequest {
 /// What a handler answers.
 struct ApiResponse {
   int status{200};
-<<<<<<< HEAD
-  nlohmann::json body;  ///< sent as JSON (not for 204, `file` or `stream`)
-  /// JSON text sent as it is instead of `body` when not empty (e.g. a page_json).
-  std::string json_text;
-=======
   nlohmann::json body;  ///< sent as JSON (not for 204, `text`, `file` or `stream`)
-  /// When not empty: sent as the body, of `content_type` (e.g. an HTML page), instead of `body`.
+  /// When not empty: sent as the body instead of `body`, of `content_type` (JSON when that
+  /// is empty: a page_json's text), e.g. an HTML page.
   std::string text;
->>>>>>> report
   std::vector<std::pair<std::string, std::string>> headers;
   std::string content_type;  ///< of `text` / `file` / `stream`
   /// Sent as the body; removed after sending when `remove_file` (e.g. a backup copy).
