@@ -87,24 +87,39 @@ OccupancyMap tunnel_with_pit(double width_m) {
 }
 
 TEST(CollisionChecker, GroundBridgesFloorHolesUpToTheGapWidth) {
-  static_assert(CollisionChecker::kMaxFloorGap == 3);
-  // Pit walls occupy the voxels at x = 8 and x = 8 + width: a 2 m pit leaves a hole of three
-  // voxels, bridged; a 2.5 m one leaves four, not bridged (the robot would fall in).
-  const CollisionChecker narrow(tunnel_with_pit(2.0), ground());
+  // Pit walls occupy the voxels at x = 8 and x = 8 + width: a 1 m pit leaves a hole of one
+  // voxel, bridged by the legged scan-support rule (max_gap_m 0.8: one voxel at 0.5 m); a 1.5 m
+  // one leaves two, not bridged (the robot would fall in) unless the rule allows 1 m.
+  ASSERT_DOUBLE_EQ(GroundRule::legged().max_gap_m, 0.8);
+  const CollisionChecker narrow(tunnel_with_pit(1.0), ground(), false, GroundRule::legged());
+  EXPECT_EQ(narrow.max_gap(), 1);
   const double z = 0.5;  // floor top: the floor points at z = 0 fill the voxels below 0.5
-  EXPECT_TRUE(narrow.is_free(Vec3(9.25, 0, z)));  // over the middle of the hole
+  EXPECT_TRUE(narrow.is_free(Vec3(8.75, 0, z)));  // over the hole
   EXPECT_TRUE(narrow.segment_free(Vec3(3, 0, z), Vec3(17, 0, z)));
   const PathwayGraph across = PathwayGraph::build(narrow);
   const auto d = across.distances_from(Vec3(3, 0, z), std::vector<Vec3>{Vec3(17, 0, z)});
   ASSERT_TRUE(d[0]);
   EXPECT_NEAR(*d[0], 14.0, 0.1);
 
-  const CollisionChecker wide(tunnel_with_pit(2.5), ground());
+  const CollisionChecker wide(tunnel_with_pit(1.5), ground(), false, GroundRule::legged());
   EXPECT_TRUE(wide.is_free(Vec3(3, 0, z)));
-  EXPECT_FALSE(wide.is_free(Vec3(9.75, 0, z)));
+  EXPECT_FALSE(wide.is_free(Vec3(8.75, 0, z)));
   EXPECT_FALSE(wide.segment_free(Vec3(3, 0, z), Vec3(17, 0, z)));
   const PathwayGraph cut = PathwayGraph::build(wide);
   EXPECT_FALSE(cut.distances_from(Vec3(3, 0, z), std::vector<Vec3>{Vec3(17, 0, z)})[0]);
+
+  GroundRule long_legs = GroundRule::legged();
+  long_legs.max_gap_m = 1.0;
+  const CollisionChecker wide_legs(tunnel_with_pit(1.5), ground(), false, long_legs);
+  EXPECT_TRUE(wide_legs.is_free(Vec3(8.75, 0, z)));
+  EXPECT_TRUE(wide_legs.segment_free(Vec3(3, 0, z), Vec3(17, 0, z)));
+  // A wheeled robot (0.3 m) bridges no hole at 0.5 m; the envelope model (the default) bridges
+  // holes up to 3 voxels whatever the platform.
+  EXPECT_TRUE(CollisionChecker(tunnel_with_pit(2.0), ground()).is_free(Vec3(9.25, 0, z)));
+  EXPECT_FALSE(CollisionChecker(tunnel_with_pit(2.5), ground()).is_free(Vec3(9.75, 0, z)));
+  const CollisionChecker wheels(tunnel_with_pit(1.0), ground(), false, GroundRule::wheeled());
+  EXPECT_EQ(wheels.max_gap(), 0);
+  EXPECT_FALSE(wheels.is_free(Vec3(8.75, 0, z)));
 }
 
 // A region checker answers exactly as the whole map's wherever it says so (floor bridging

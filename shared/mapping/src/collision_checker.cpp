@@ -8,7 +8,9 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <span>
+#include <unordered_map>
 #include <stdexcept>
 
 namespace adit::mapping {
@@ -32,11 +34,6 @@ bool sphere_free(const VoxelGrid& g, const Vec3& p, double r) {
     }
   }
   return true;
-}
-
-// A floor top: a blocked voxel with a non-blocked one above it (the scanned floor surface).
-bool floor_top(const VoxelGrid& g, const Index3& i) {
-  return g.blocked(i) && !g.blocked({i[0], i[1], i[2] + 1});
 }
 
 using Words = std::span<std::uint64_t>;
@@ -66,15 +63,20 @@ void dilate(std::span<const std::uint64_t> bits, std::int64_t step, int reach, W
   }
 }
 
-// Non-blocked voxels that carry a ground body as if they were floor: holes of a scanned floor
-// up to CollisionChecker::kMaxFloorGap voxels wide. A voxel is bridged when, along one of four
-// horizontal lines through it (x, y, both diagonals), the floor tops nearest on both sides lie
-// within the gap width and at heights that agree with it within one voxel (one of them on its
-// level, the other on it or one voxel up or down: a sloped floor). Sorted linear indices.
-// Only voxels with a floor top within the gap width and one level are tested (found a word of
-// 64 voxels at a time): most free voxels of a drift are air far from any floor.
-std::vector<std::uint64_t> bridged_floor(const VoxelGrid& g) {
-  constexpr int kGap = CollisionChecker::kMaxFloorGap;
+// A floor top: a blocked voxel with a non-blocked one above it (the scanned floor surface).
+bool floor_top(const VoxelGrid& g, const Index3& i) {
+  return g.blocked(i) && !g.blocked({i[0], i[1], i[2] + 1});
+}
+
+// The envelope ground model (GroundRule::scan_support false): every blocked voxel is support,
+// and so are the non-blocked voxels that bridge holes of a floor up to 3 voxels wide. A voxel is
+// bridged when, along one of four horizontal lines through it (x, y, both diagonals), the floor
+// tops nearest on both sides lie within the gap width and at heights that agree with it within one
+// voxel (one of them on its level, the other on it or one voxel up or down: a sloped floor). Sorted
+// linear indices. Only voxels with a floor top within the gap width and one level are tested (found
+// a word of 64 voxels at a time): most free voxels of a drift are air far from any floor.
+std::vector<std::uint64_t> envelope_support(const VoxelGrid& g) {
+  constexpr int kGap = 3;
   constexpr std::array<std::array<int, 2>, 4> kLines{{{1, 0}, {0, 1}, {1, 1}, {1, -1}}};
   // Distance (voxels, 1..kGap; 0: none) to the nearest floor top along (dx, dy) within one level
   // of i's, and whether that top is on i's level itself.
@@ -124,19 +126,121 @@ std::vector<std::uint64_t> bridged_floor(const VoxelGrid& g) {
       return;
     }
   });
-  return out;  // ascending: for_each_set follows the linear order
+  // As support bits: the blocked voxels and the bridged ones.
+  for (std::size_t w = 0; w < size; ++w) near[w] = blocked[w];
+  for (const std::uint64_t n : out) near[n / 64] |= std::uint64_t{1} << (n % 64);
+  return {near.begin(), near.end()};
 }
 
-// Ground body with its feet on level `iz` and its axis at p.x, p.y: supported by a blocked or
-// bridged voxel under the axis, the voxel at the feet free, and the layers above it up to the
-// body height clear of blocked voxels (the feet layer is the one-voxel step allowance).
-bool stands(const VoxelGrid& g, const std::vector<std::uint64_t>& bridged, const Vec3& p, int iz,
-            double r, int layers) {
+// Least drift air (metres) between a surface and one under it that makes the upper one clutter
+// (closer surfaces are one rough or thick floor).
+constexpr double kClutterAir = 0.8;
+
+bool bit(std::span<const std::uint64_t> bits, std::uint64_t n) {
+  return ((bits[n >> 6] >> (n & 63)) & 1U) != 0;
+}
+
+// The floor of a ground platform (GroundRule): the floor voxels and, OR-ed in, the bridged
+// holes, as bits laid out like g.words(). `occupied` holds the occupied voxels only (same
+// layout); `known_free(i)` tells free (not occupied, not unknown) voxels.
+// A floor voxel: occupied, non-blocked above, and grounded: under at most `thick` occupied
+// voxels, no other surface (an occupied voxel under `air` or more non-occupied ones) within
+// `clutter` voxels, and not only free voxels there (some rock, unknown, or a rough floor).
+// A bridged hole: a voxel holding no scan point with a non-blocked one above (a hole of a
+// sparse floor scan, or the rock at the bottom of the drift space under one) such that along
+// one of four horizontal lines through it (x, y, both diagonals) the floor voxels nearest on
+// both sides, on its level or one up (a hole's bottom is never above the floor around it),
+// leave at most `gap` voxels between them, with no wall between. Only voxels with a floor voxel
+// in reach are tested (found a word of 64 voxels at a time): most voxels are far from a floor.
+template <class KnownFree>
+std::vector<std::uint64_t> floor_support(const VoxelGrid& g,
+                                         std::span<const std::uint64_t> occupied,
+                                         const KnownFree& known_free, int gap, int thick,
+                                         int clutter, int air) {
+  const std::uint64_t cells = g.cells();
+  const auto layer = static_cast<std::int64_t>(g.size()[0]) * g.size()[1];
+  const std::size_t size = g.words().size();
+  std::vector<std::uint64_t> scratch(3 * size, 0);
+  const Words above(scratch.data(), size);
+  const Words tops(scratch.data() + size, size);
+  const Words near(scratch.data() + 2 * size, size);
+  std::vector<std::uint64_t> floor(size, 0);
+  std::vector<std::uint64_t> blocked(g.words().begin(), g.words().end());
+  for (std::uint64_t n = cells; n < 64 * size; ++n) {
+    blocked[n / 64] &= ~(std::uint64_t{1} << (n % 64));
+  }
+  or_shifted(blocked, layer, above);
+  if (!g.unknown_is_free()) {  // above the top layer lies unknown space
+    for (std::uint64_t n = cells - static_cast<std::uint64_t>(layer); n < cells; ++n) {
+      above[n / 64] |= std::uint64_t{1} << (n % 64);
+    }
+  }
+  for (std::size_t w = 0; w < size; ++w) tops[w] = occupied[w] & ~above[w];
+  const auto occ = [&](const Index3& i) { return g.inside(i) && bit(occupied, g.linear(i)); };
+  g.for_each_set(tops, [&](const Index3& i) {
+    int z = i[2] - 1;
+    while (z > i[2] - 1 - thick && occ({i[0], i[1], z})) --z;  // the surface's own thickness
+    // Under it, down to `clutter` voxels: no other scan surface under drift air (clutter, a
+    // ghost layer), and not only free drift space (a ledge over a void).
+    bool rock = false;
+    for (int k = 0; k < clutter; ++k, --z) {
+      if (occ({i[0], i[1], z})) {
+        if (k >= air) return;  // drift air under it down to another surface
+        rock = true;           // a rough floor: its points a voxel or two apart
+        break;
+      }
+      rock = rock || !known_free({i[0], i[1], z});
+    }
+    if (!rock) return;
+    const std::uint64_t n = g.linear(i);
+    floor[n / 64] |= std::uint64_t{1} << (n % 64);
+  });
+  if (gap <= 0) return floor;
+  const auto is_floor = [&](const Index3& i) { return g.inside(i) && bit(floor, g.linear(i)); };
+  constexpr std::array<std::array<int, 2>, 4> kLines{{{1, 0}, {0, 1}, {1, 1}, {1, -1}}};
+  // Distance (voxels, 1..gap; 0: none) to the nearest floor voxel along (dx, dy) within one
+  // level of i's, and whether it is on i's level itself.
+  const auto reach = [&](const Index3& i, int dx, int dy) {
+    for (int k = 1; k <= gap; ++k) {
+      const int x = i[0] + k * dx;
+      const int y = i[1] + k * dy;
+      if (is_floor({x, y, i[2]}) || is_floor({x, y, i[2] + 1})) return k;
+      if (g.blocked({x, y, i[2] + 1})) break;  // a wall, not a hole
+    }
+    return 0;
+  };
+  // Candidates: no scan point, non-blocked above (a hole of the floor or the rock under it, at
+  // the bottom of the drift space), a floor voxel on its level or one up within the gap.
+  std::copy(floor.begin(), floor.end(), tops.begin());
+  or_shifted(floor, layer, tops);
+  dilate(tops, 1, gap, near);            // within the gap along x,
+  dilate(near, g.size()[0], gap, tops);  // and along y
+  for (std::size_t w = 0; w < size; ++w) near[w] = tops[w] & ~occupied[w] & ~above[w];
+  std::vector<std::uint64_t> bridged;
+  g.for_each_set(near, [&](const Index3& i) {
+    for (const auto& [dx, dy] : kLines) {
+      const int a = reach(i, dx, dy);
+      if (a == 0) continue;
+      const int b = reach(i, -dx, -dy);
+      if (b == 0 || a + b - 1 > gap) continue;
+      bridged.push_back(g.linear(i));
+      return;
+    }
+  });
+  for (const std::uint64_t n : bridged) floor[n / 64] |= std::uint64_t{1} << (n % 64);
+  return floor;
+}
+
+// Ground body with its feet on level `iz` and its axis at p.x, p.y: supported by a floor or
+// bridged voxel under the axis (`support`), the voxel at the feet free, and the layers above it
+// up to the body height clear of blocked voxels (the feet layer is the one-voxel step
+// allowance).
+bool stands(const VoxelGrid& g, std::span<const std::uint64_t> support, bool envelope,
+            const Vec3& p, int iz, double r, int layers) {
   const Index3 c = g.index_of(p);
   if (g.blocked({c[0], c[1], iz})) return false;
   const Index3 under{c[0], c[1], iz - 1};
-  if (!g.blocked(under) &&
-      !(g.inside(under) && std::binary_search(bridged.begin(), bridged.end(), g.linear(under)))) {
+  if (g.inside(under) ? !bit(support, g.linear(under)) : !(envelope && g.blocked(under))) {
     return false;
   }
   const double reach = r + g.resolution() / 2;
@@ -183,26 +287,84 @@ Box grid_region(const OccupancyMap& map, const Box& region) {
 
 }  // namespace
 
+void GroundRule::validate() const {
+  if (!std::isfinite(max_gap_m) || max_gap_m < 0.0) {
+    throw std::invalid_argument("GroundRule.max_gap_m must be finite and >= 0");
+  }
+  if (!std::isfinite(max_step_m) || max_step_m <= 0.0) {
+    throw std::invalid_argument("GroundRule.max_step_m must be finite and > 0");
+  }
+  if (!std::isfinite(max_slope_deg) || max_slope_deg <= 0.0 || max_slope_deg >= 90.0) {
+    throw std::invalid_argument("GroundRule.max_slope_deg must be in (0, 90)");
+  }
+  if (!std::isfinite(max_floor_thickness_m) || max_floor_thickness_m < 0.0) {
+    throw std::invalid_argument("GroundRule.max_floor_thickness_m must be finite and >= 0");
+  }
+  if (!std::isfinite(max_clutter_height_m) || max_clutter_height_m <= 0.0) {
+    throw std::invalid_argument("GroundRule.max_clutter_height_m must be finite and > 0");
+  }
+}
+
 CollisionChecker::CollisionChecker(const OccupancyMap& map, const core::PlatformLimits& platform,
-                                   bool unknown_is_free)
-    : platform_(platform) {
+                                   bool unknown_is_free, const GroundRule& ground)
+    : platform_(platform), ground_(ground) {
   platform_.validate();
+  ground_.validate();
   const int pad = static_cast<int>(std::ceil(platform_.radius / map.resolution())) + 2;
   grid_ = std::make_unique<VoxelGrid>(map.tree(), unknown_is_free, pad);
-  if (platform_.kind == core::PlatformKind::kGround) bridged_ = bridged_floor(*grid_);
+  if (platform_.kind == core::PlatformKind::kGround) {
+    if (ground_.scan_support)
+      other_ = std::make_unique<VoxelGrid>(map.tree(), !unknown_is_free, pad);
+    build_ground();
+  }
   map_checksum_ = map.checksum();
 }
 
 CollisionChecker::CollisionChecker(const OccupancyMap& map, const core::PlatformLimits& platform,
-                                   const Box& region, bool unknown_is_free)
-    : platform_(platform), region_(region) {
+                                   const Box& region, bool unknown_is_free,
+                                   const GroundRule& ground)
+    : platform_(platform), ground_(ground), region_(region) {
   platform_.validate();
+  ground_.validate();
   if (!region.min.allFinite() || !region.max.allFinite() ||
       !(region.min.array() < region.max.array()).all()) {
     throw std::invalid_argument("collision checker region: must be finite with min < max");
   }
-  grid_ = std::make_unique<VoxelGrid>(map.tree(), unknown_is_free, 0, grid_region(map, region));
-  if (platform_.kind == core::PlatformKind::kGround) bridged_ = bridged_floor(*grid_);
+  const Box covered = grid_region(map, region);
+  grid_ = std::make_unique<VoxelGrid>(map.tree(), unknown_is_free, 0, covered);
+  if (platform_.kind == core::PlatformKind::kGround) {
+    if (ground_.scan_support) {
+      other_ = std::make_unique<VoxelGrid>(map.tree(), !unknown_is_free, 0, covered);
+    }
+    build_ground();
+  }
+}
+
+void CollisionChecker::build_ground() {
+  const VoxelGrid& g = *grid_;
+  if (!ground_.scan_support) {
+    support_ = envelope_support(g);
+    return;
+  }
+  // One grid holds blocked = occupied (unknown free), the other blocked = not known free.
+  const VoxelGrid& occupied = g.unknown_is_free() ? g : *other_;
+  const VoxelGrid& unknown_blocked = g.unknown_is_free() ? *other_ : g;
+  const int thick = std::max(
+      1, static_cast<int>(std::ceil(ground_.max_floor_thickness_m / g.resolution() - 1e-9)));
+  support_ = floor_support(
+      g, occupied.words(), [&](const Index3& i) { return !unknown_blocked.blocked(i); }, max_gap(),
+      thick,
+      std::max(1, static_cast<int>(std::ceil(ground_.max_clutter_height_m / g.resolution()))),
+      std::max(1, static_cast<int>(std::ceil(kClutterAir / g.resolution() - 1e-9))));
+}
+
+int CollisionChecker::max_gap() const {
+  if (!ground_.scan_support) return 3;
+  return static_cast<int>(std::floor(ground_.max_gap_m / grid_->resolution() + 1e-9));
+}
+
+int CollisionChecker::max_step() const {
+  return std::max(1, static_cast<int>(std::floor(ground_.max_step_m / grid_->resolution() + 1e-9)));
 }
 
 CollisionChecker::~CollisionChecker() = default;
@@ -219,12 +381,13 @@ bool CollisionChecker::exact_at(const Vec3& p) const {
   // bridge a floor hole. Vertically: aerial the same sphere; ground the body above the floor
   // and the drop to the floor below, each with the snap's voxel.
   const double res = grid_->resolution();
-  const double side = platform_.radius + step() + res * (kMaxFloorGap + 3);
+  const double side = platform_.radius + step() + res * (max_gap() + 3);
   const bool ground = platform_.kind == core::PlatformKind::kGround;
   const double up = ground ? platform_.radius + platform_.height + 3 * res : side;
-  const double down =
-      ground ? std::max(platform_.camera_z_max, platform_.height) + platform_.radius + 3 * res
-             : side;
+  const double down = ground ? std::max(platform_.camera_z_max, platform_.height) +
+                                   platform_.radius + ground_.max_floor_thickness_m +
+                                   ground_.max_clutter_height_m + 4 * res
+                             : side;
   const Box& r = *region_;
   return p.allFinite() && p.x() - side >= r.min.x() && p.x() + side <= r.max.x() &&
          p.y() - side >= r.min.y() && p.y() + side <= r.max.y() && p.z() - down >= r.min.z() &&
@@ -241,7 +404,7 @@ std::optional<int> CollisionChecker::stand_level(const Vec3& p, double radius) c
   // The level whose floor is nearest to p (in the key frame: the same for every grid).
   const int level = grid_->index_of(p + Vec3(0.0, 0.0, grid_->resolution() / 2))[2];
   for (const int iz : {level, level - 1, level + 1}) {
-    if (stands(*grid_, bridged_, p, iz, radius, body_layers())) return iz;
+    if (stands(*grid_, support_, !ground_.scan_support, p, iz, radius, body_layers())) return iz;
   }
   return std::nullopt;
 }
@@ -261,6 +424,8 @@ bool CollisionChecker::segment_free(const Vec3& a, const Vec3& b) const {
   // its samples.
   const double grown = platform_.radius + (b - a).norm() / (2.0 * n);
   std::optional<int> previous;
+  std::optional<int> first;
+  const int step = max_step();
   for (int i = 0; i <= n; ++i) {
     const Vec3 p = a + (b - a) * (static_cast<double>(i) / n);
     if (platform_.kind == core::PlatformKind::kAerial) {
@@ -268,10 +433,16 @@ bool CollisionChecker::segment_free(const Vec3& a, const Vec3& b) const {
       continue;
     }
     const std::optional<int> level = stand_level(p, grown);
-    if (!level || (previous && std::abs(*level - *previous) > 1)) return false;
+    if (!level || (previous && std::abs(*level - *previous) > step)) return false;
     previous = level;
+    if (!first) first = level;
   }
-  return true;
+  if (platform_.kind == core::PlatformKind::kAerial) return true;
+  // Slope end to end, with one voxel of quantisation (a sloped floor steps one voxel at a time).
+  const double rise = std::abs(*previous - *first) * grid_->resolution();
+  const double run = (b - a).head<2>().norm();
+  constexpr double kDegree = 3.14159265358979323846 / 180.0;
+  return rise <= grid_->resolution() + std::tan(ground_.max_slope_deg * kDegree) * run + 1e-9;
 }
 
 std::optional<std::size_t> CollisionChecker::first_blocked_segment(const core::Path& path) const {
@@ -291,7 +462,8 @@ std::optional<Vec3> CollisionChecker::valid_position(const Vec3& p, double max_d
   std::optional<int> level = stand_level(p, platform_.radius);
   const int bottom = grid_->index_of(p - Vec3(0.0, 0.0, std::max(0.0, max_drop_m)))[2];
   for (int iz = grid_->index_of(p)[2] - 1; !level && iz >= bottom; --iz) {
-    if (stands(*grid_, bridged_, p, iz, platform_.radius, body_layers())) level = iz;
+    if (stands(*grid_, support_, !ground_.scan_support, p, iz, platform_.radius, body_layers()))
+      level = iz;
   }
   if (!level) return std::nullopt;
   const double floor = grid_->corner({0, 0, *level}).z();
@@ -319,11 +491,87 @@ std::vector<Vec3> CollisionChecker::valid_positions() const {
           if (sphere_free(g, c, platform_.radius)) out.push_back(c);
         } else {
           const Vec3 floor(c.x(), c.y(), g.corner({x, y, z}).z());
-          if (stands(g, bridged_, floor, z, platform_.radius, body_layers())) out.push_back(floor);
+          if (stands(g, support_, !ground_.scan_support, floor, z, platform_.radius, body_layers()))
+            out.push_back(floor);
         }
       }
     }
   }
+  return out;
+}
+
+std::vector<GhostLayer> CollisionChecker::ghost_floor_layers(double min_area_m2) const {
+  std::vector<GhostLayer> out;
+  if (platform_.kind != core::PlatformKind::kGround || !ground_.scan_support) return out;
+  const VoxelGrid& g = *grid_;
+  const VoxelGrid& occupied = g.unknown_is_free() ? g : *other_;
+  const double res = g.resolution();
+  const int lo = std::max(1, static_cast<int>(std::ceil(0.4 / res - 1e-9)));
+  const int hi = static_cast<int>(std::floor(1.6 / res + 1e-9));
+  // Columns with a floor voxel (not a bridged hole: it has scan points) and, lo..hi voxels
+  // above it with no occupied voxel between, an occupied surface with a non-blocked voxel above.
+  struct Column {
+    Index3 floor;
+    int upper;  // level of the upper surface
+  };
+  std::vector<Column> columns;
+  g.for_each_set(support_, [&](const Index3& i) {
+    if (!occupied.blocked(i)) return;  // a bridged hole
+    for (int k = 1; k <= hi; ++k) {
+      const Index3 j{i[0], i[1], i[2] + k};
+      if (occupied.blocked(j)) {
+        if (k >= lo && !g.blocked({j[0], j[1], j[2] + 1})) columns.push_back({i, j[2]});
+        return;
+      }
+    }
+  });
+  // Regions: columns 8-connected horizontally with floors within one level (union-find).
+  std::vector<std::size_t> parent(columns.size());
+  for (std::size_t k = 0; k < parent.size(); ++k) parent[k] = k;
+  const auto find = [&](std::size_t k) {
+    while (parent[k] != k) k = parent[k] = parent[parent[k]];
+    return k;
+  };
+  std::unordered_map<std::uint64_t, std::vector<std::size_t>> by_column;
+  const auto column_key = [](int x, int y) {
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(x)) << 32) |
+           static_cast<std::uint32_t>(y);
+  };
+  for (std::size_t k = 0; k < columns.size(); ++k) {
+    by_column[column_key(columns[k].floor[0], columns[k].floor[1])].push_back(k);
+  }
+  for (std::size_t k = 0; k < columns.size(); ++k) {
+    const Index3& f = columns[k].floor;
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        const auto it = by_column.find(column_key(f[0] + dx, f[1] + dy));
+        if (it == by_column.end()) continue;
+        for (const std::size_t m : it->second) {
+          if (std::abs(columns[m].floor[2] - f[2]) <= 1) parent[find(m)] = find(k);
+        }
+      }
+    }
+  }
+  std::map<std::size_t, GhostLayer> regions;  // root -> region (ordered: deterministic)
+  for (std::size_t k = 0; k < columns.size(); ++k) {
+    const Column& c = columns[k];
+    auto [it, inserted] = regions.try_emplace(find(k));
+    GhostLayer& r = it->second;
+    const Vec3 low = g.corner({c.floor[0], c.floor[1], c.floor[2] + 1});
+    const Vec3 high = g.corner({c.floor[0] + 1, c.floor[1] + 1, c.upper + 1});
+    if (inserted) r.region = Box{low, high};
+    r.region.min = r.region.min.cwiseMin(low);
+    r.region.max = r.region.max.cwiseMax(high);
+    ++r.columns;
+    r.separation_m += (c.upper - c.floor[2]) * res;
+  }
+  for (auto& [root, r] : regions) {
+    r.area_m2 = static_cast<double>(r.columns) * res * res;
+    r.separation_m /= static_cast<double>(r.columns);
+    if (r.area_m2 >= min_area_m2) out.push_back(r);
+  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const GhostLayer& a, const GhostLayer& b) { return a.columns > b.columns; });
   return out;
 }
 

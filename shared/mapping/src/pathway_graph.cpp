@@ -19,8 +19,8 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::uint32_t kNoNode = std::numeric_limits<std::uint32_t>::max();
 constexpr char kMagic[8] = {'A', 'D', 'I', 'T', 'P', 'G', 'R', '1'};
-// 3: ground floors bridge scan holes (a version-2 graph was built under another ground rule).
-constexpr std::uint32_t kFormatVersion = 3;
+// 4: the ground model (GroundRule) is part of the build and of the bytes.
+constexpr std::uint32_t kFormatVersion = 4;
 // Straight anchor connections kept for a ground robot: its nearest visible nodes (on a floor
 // they surround it; in 3D every visible node within the radius is kept).
 constexpr std::size_t kMaxGroundConnections = 8;
@@ -280,6 +280,7 @@ PathwayGraph PathwayGraph::build(const CollisionChecker& checker, const GraphOpt
     }
     g.offsets_.push_back(static_cast<std::uint32_t>(g.targets_.size()));
   }
+  g.make_report();
   return g;
 }
 
@@ -291,6 +292,13 @@ std::vector<std::uint8_t> PathwayGraph::to_bytes() const {
   w.put(static_cast<std::uint8_t>(pl.kind == core::PlatformKind::kAerial ? 1 : 0));
   w.put(pl.radius);
   w.put(pl.height);
+  const GroundRule& gr = checker_->ground_rule();
+  w.put(static_cast<std::uint8_t>(gr.scan_support ? 1 : 0));
+  w.put(gr.max_gap_m);
+  w.put(gr.max_step_m);
+  w.put(gr.max_slope_deg);
+  w.put(gr.max_floor_thickness_m);
+  w.put(gr.max_clutter_height_m);
   w.put(checker_->resolution());
   w.put(checker_->map_checksum());
   w.put(options_.node_spacing_m);
@@ -337,10 +345,23 @@ PathwayGraph PathwayGraph::from_bytes(std::span<const std::uint8_t> bytes,
   const bool aerial = r.get<std::uint8_t>() == 1;
   const double radius = r.get<double>();
   const double height = r.get<double>();
+  GroundRule gr;
+  gr.scan_support = r.get<std::uint8_t>() == 1;
+  gr.max_gap_m = r.get<double>();
+  gr.max_step_m = r.get<double>();
+  gr.max_slope_deg = r.get<double>();
+  gr.max_floor_thickness_m = r.get<double>();
+  gr.max_clutter_height_m = r.get<double>();
+  const GroundRule& own = checker.ground_rule();
   const double res = r.get<double>();
   if (aerial != (pl.kind == core::PlatformKind::kAerial) || radius != pl.radius ||
-      height != pl.height || res != checker.resolution()) {
-    throw std::invalid_argument("pathway graph bytes: built for another platform or resolution");
+      height != pl.height || res != checker.resolution() || gr.scan_support != own.scan_support ||
+      gr.max_gap_m != own.max_gap_m || gr.max_step_m != own.max_step_m ||
+      gr.max_slope_deg != own.max_slope_deg ||
+      gr.max_floor_thickness_m != own.max_floor_thickness_m ||
+      gr.max_clutter_height_m != own.max_clutter_height_m) {
+    throw std::invalid_argument(
+        "pathway graph bytes: built for another platform, ground rule or resolution");
   }
   if (r.get<std::uint64_t>() != checker.map_checksum()) {
     throw std::invalid_argument("pathway graph bytes: built for another map version (checksum)");
@@ -387,7 +408,27 @@ PathwayGraph PathwayGraph::from_bytes(std::span<const std::uint8_t> bytes,
   if (g.nodes_ != nodes) {
     throw std::invalid_argument("pathway graph bytes: nodes do not match the checker's map");
   }
+  g.make_report();
   return g;
+}
+
+void PathwayGraph::make_report() {
+  report_ = GraphReport{};
+  report_.positions = cells_.size();
+  report_.nodes = nodes_.size();
+  report_.edges = edge_count();
+  Pieces pieces(nodes_.size());
+  for (std::uint32_t u = 0; u < nodes_.size(); ++u) {
+    for (std::uint32_t e = offsets_[u]; e < offsets_[u + 1]; ++e) pieces.join(u, targets_[e]);
+  }
+  std::unordered_map<std::uint32_t, std::size_t> size;
+  for (std::uint32_t u = 0; u < nodes_.size(); ++u) ++size[pieces.find(u)];
+  report_.pieces = size.size();
+  for (const auto& [root, n] : size) report_.largest_piece = std::max(report_.largest_piece, n);
+  for (const GhostLayer& l : checker_->ghost_floor_layers()) {
+    ++report_.ghost_layers;
+    report_.ghost_area_m2 += l.area_m2;
+  }
 }
 
 std::optional<Anchor> PathwayGraph::anchor(const Vec3& p) const {

@@ -20,6 +20,17 @@ struct GraphOptions {
   void validate() const;
 };
 
+/// What a graph build found: size, pieces, and the map's ghost floor layers.
+struct GraphReport {
+  std::size_t positions{0};      ///< valid positions (fine-grid voxels)
+  std::size_t nodes{0};          ///< graph nodes
+  std::size_t edges{0};          ///< undirected edges
+  std::size_t pieces{0};         ///< connected pieces of the graph
+  std::size_t largest_piece{0};  ///< nodes of the largest piece
+  std::size_t ghost_layers{0};   ///< CollisionChecker::ghost_floor_layers() regions (ground)
+  double ghost_area_m2{0.0};     ///< their total area, m^2
+};
+
 /// Where a position joins the graph: its straight, collision-free connections to nodes.
 struct Anchor {
   Vec3 position{Vec3::Zero()};       ///< the query position after CollisionChecker::snap
@@ -62,6 +73,8 @@ class PathwayGraph {
   [[nodiscard]] std::size_t edge_count() const { return targets_.size() / 2; }
   /// Node positions, metres.
   [[nodiscard]] const std::vector<Vec3>& nodes() const { return nodes_; }
+  /// What the build found (also on load: recomputed from the checker).
+  [[nodiscard]] const GraphReport& report() const { return report_; }
   /// Parameters actually used (defaults resolved).
   [[nodiscard]] const GraphOptions& options() const { return options_; }
 
@@ -84,6 +97,7 @@ class PathwayGraph {
  private:
   PathwayGraph(const CollisionChecker& checker, GraphOptions options);
   void index_cells();
+  void make_report();
   [[nodiscard]] std::uint64_t cell_key(const Vec3& p) const;
   [[nodiscard]] std::uint64_t block_key_of(const Vec3& p) const;
   [[nodiscard]] std::vector<std::uint32_t> fine_route(std::uint32_t from, std::uint32_t to) const;
@@ -107,6 +121,7 @@ class PathwayGraph {
   std::vector<float> lengths_;
   std::vector<std::uint32_t> entry_route_;  ///< per CSR entry: index in routes_, or none
   std::vector<core::Path> routes_;          ///< routed edges, from the lower node id to the higher
+  GraphReport report_;
 };
 
 }  // namespace adit::mapping
