@@ -132,6 +132,7 @@ void check_against_truth(const std::vector<Vec3>& cloud, const OccupancyMap& map
   // Every valid position stands on the scan: no more than 0.5 m over the lowest scan point
   // within 0.5 m (looking 3 m down).
   std::size_t high = 0;
+  std::size_t very_high = 0;  // over 1.5 m, the measure
   std::size_t unsupported = 0;
   const std::vector<Vec3> positions = checker.valid_positions();
   for (const Vec3& p : positions) {
@@ -140,10 +141,11 @@ void check_against_truth(const std::vector<Vec3>& cloud, const OccupancyMap& map
       ++unsupported;
     } else if (*h > 0.5) {
       ++high;
+      very_high += *h > 1.5 ? 1 : 0;
     }
   }
-  std::cout << "  positions over 0.5 m above the scan: " << high << ", without a scan point "
-            << unsupported << " of " << positions.size() << "\n";
+  std::cout << "  positions over 0.5 m above the scan: " << high << " (over 1.5 m: " << very_high
+            << "), without a scan point " << unsupported << " of " << positions.size() << "\n";
 
   // Seeded pairs of truth cells of the largest truth piece.
   std::mt19937 rng(7);
