@@ -177,21 +177,31 @@ std::vector<std::uint64_t> floor_support(const VoxelGrid& g,
   }
   for (std::size_t w = 0; w < size; ++w) tops[w] = occupied[w] & ~above[w];
   const auto occ = [&](const Index3& i) { return g.inside(i) && bit(occupied, g.linear(i)); };
-  g.for_each_set(tops, [&](const Index3& i) {
-    int z = i[2] - 1;
-    while (z > i[2] - 1 - thick && occ({i[0], i[1], z})) --z;  // the surface's own thickness
-    // Under it, down to `clutter` voxels: no other scan surface under drift air (clutter, a
-    // ghost layer), and not only free drift space (a ledge over a void).
+  // Down the column (x, y) from level `top`: after at most `thick` occupied voxels, -1 when
+  // another surface lies under `air` or more voxels without a scan point within `clutter`
+  // voxels (clutter, a ghost layer), 0 when only free drift space does (a ledge over a void),
+  // 1 otherwise (rock, or a rough floor: its points a voxel or two apart).
+  const auto under = [&](int x, int y, int top) {
+    int z = top - 1;
+    while (z > top - 1 - thick && occ({x, y, z})) --z;  // the surface's own thickness
     bool rock = false;
     for (int k = 0; k < clutter; ++k, --z) {
-      if (occ({i[0], i[1], z})) {
-        if (k >= air) return;  // drift air under it down to another surface
-        rock = true;           // a rough floor: its points a voxel or two apart
-        break;
-      }
-      rock = rock || !known_free({i[0], i[1], z});
+      if (occ({x, y, z})) return k >= air ? -1 : 1;
+      rock = rock || !known_free({x, y, z});
     }
-    if (!rock) return;
+    return rock ? 1 : 0;
+  };
+  g.for_each_set(tops, [&](const Index3& i) {
+    if (under(i[0], i[1], i[2]) != 1) return;
+    // A thin surface with another under drift air beside it (a ghost layer offset by a voxel)
+    // is clutter too; a solid one (a wall's top at a pit's edge, a thick floor) is not.
+    bool solid = true;
+    for (int k = 1; k <= thick && solid; ++k) solid = occ({i[0], i[1], i[2] - k});
+    for (int dy = -1; dy <= 1 && !solid; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        if ((dx != 0 || dy != 0) && under(i[0] + dx, i[1] + dy, i[2]) == -1) return;
+      }
+    }
     const std::uint64_t n = g.linear(i);
     floor[n / 64] |= std::uint64_t{1} << (n % 64);
   });

@@ -21,7 +21,9 @@ class VoxelGrid;
 /// non-blocked voxel above it that is *grounded*: under its own surface (at most
 /// `max_floor_thickness_m` of occupied voxels; a thicker run is solid ground), within
 /// `max_clutter_height_m`, lies no other surface under 0.8 m or more of voxels without a scan
-/// point (closer ones are one rough floor), and not only free drift space. A surface over
+/// point (closer ones are one rough floor), and not only free drift space; unless it is solid
+/// (occupied for the full thickness under it), no neighbouring column has such a surface under
+/// drift air either (a ghost layer offset by a voxel). A surface over
 /// another with drift air between (clutter, sparse returns 1-2.5 m up in a drift, the upper one
 /// of two misregistered floor layers) or over a void is not floor. Holes of the floor scan (and
 /// the rock under them at the bottom of the drift space) carry the body only within
