@@ -28,8 +28,8 @@
 // enclosed horizontally, and rock behind a hole in a wall is not enclosed vertically, so a
 // path never leaves a drift through rock. A ground robot additionally needs a floor (the
 // blocked voxel directly below where it stands, or a bridged hole of at most
-// CollisionChecker::kMaxFloorGap voxels in a scanned floor) and head-room for its body height;
-// see CollisionChecker.
+// CollisionChecker::max_gap() voxels in a scanned floor, per GroundRule) and head-room for its
+// body height; see CollisionChecker.
 
 namespace adit::mapping {
 
