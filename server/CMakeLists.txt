@@ -15,6 +15,7 @@ add_library(adit_server
   src/http_api.cpp
   src/json_reader.cpp
   src/json_writer.cpp
+  src/markup.cpp
   src/logging.cpp
   src/mission_planner.cpp
   src/mission_report.cpp

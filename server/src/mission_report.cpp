@@ -1,6 +1,7 @@
 #include "adit/server/mission_report.hpp"
 
 #include "adit/mapping/occupancy_map.hpp"
+#include "adit/server/markup.hpp"
 
 #include <octomap/OcTree.h>
 
@@ -38,23 +39,6 @@ constexpr double kChartWidth = 560.0;
 constexpr double kChartHeight = 230.0;
 
 // ---- text -------------------------------------------------------------------------------
-
-std::string escape(std::string_view s) {
-  std::string out;
-  out.reserve(s.size());
-  for (const char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      case '\0': break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 // `v` with `digits` decimals; "-" when not finite.
 std::string fixed(double v, int digits) {
@@ -305,8 +289,8 @@ std::string render_chart(const Chart& c, const std::string& check_id) {
   std::string s = "<svg class=\"chart\" data-check=\"" + check_id + "\" width=\"" +
                   px(kChartWidth) + "\" height=\"" + px(kChartHeight) + "\" viewBox=\"0 0 " +
                   px(kChartWidth) + " " + px(kChartHeight) + "\" role=\"img\"><title>" +
-                  escape(c.title) + "</title>";
-  s += "<text x=\"" + px(kLeft) + "\" y=\"16\" class=\"ct\">" + escape(c.title) + "</text>";
+                  markup_escape(c.title) + "</title>";
+  s += "<text x=\"" + px(kLeft) + "\" y=\"16\" class=\"ct\">" + markup_escape(c.title) + "</text>";
   s += "<rect x=\"" + px(kLeft) + "\" y=\"" + px(kTop) + "\" width=\"" + px(w) + "\" height=\"" +
        px(h) + "\" fill=\"#fafafa\" stroke=\"#999\"/>";
   for (const auto& [a, b] : c.bands) {
@@ -330,12 +314,12 @@ std::string render_chart(const Chart& c, const std::string& check_id) {
   s += "<text x=\"" + px(kLeft + w / 2) + "\" y=\"" + px(kChartHeight - 6) +
        "\" text-anchor=\"middle\">time since the run's first sample (s)</text>";
   s += "<text transform=\"translate(14 " + px(kTop + h / 2) +
-       ") rotate(-90)\" text-anchor=\"middle\">" + escape(c.y_label) + "</text>";
+       ") rotate(-90)\" text-anchor=\"middle\">" + markup_escape(c.y_label) + "</text>";
   for (const auto& [y, label] : c.levels) {
     s += "<line x1=\"" + px(kLeft) + "\" y1=\"" + px(sy(y)) + "\" x2=\"" + px(kLeft + w) +
          "\" y2=\"" + px(sy(y)) + "\" stroke=\"#000\" stroke-dasharray=\"6 4\"/><text x=\"" +
-         px(kLeft + w - 4) + "\" y=\"" + px(sy(y) - 4) + "\" text-anchor=\"end\">" + escape(label) +
-         "</text>";
+         px(kLeft + w - 4) + "\" y=\"" + px(sy(y) - 4) + "\" text-anchor=\"end\">" +
+         markup_escape(label) + "</text>";
   }
   for (const Line& l : c.lines) {
     std::string d;
@@ -363,7 +347,7 @@ std::string render_chart(const Chart& c, const std::string& check_id) {
     lx -= width + 10.0;
     s += "<line x1=\"" + px(lx) + "\" y1=\"12\" x2=\"" + px(lx + 14) + "\" y2=\"12\" stroke=\"" +
          it->colour + "\" stroke-width=\"2\"" + (it->dashed ? " stroke-dasharray=\"5 3\"" : "") +
-         "/><text x=\"" + px(lx + 18) + "\" y=\"16\">" + escape(it->name) + "</text>";
+         "/><text x=\"" + px(lx + 18) + "\" y=\"16\">" + markup_escape(it->name) + "</text>";
   }
   s += "</svg>";
   return s;
@@ -426,7 +410,7 @@ std::string run_charts(const Run& run, const TaskData& task, const MissionReport
   rmse.lines.push_back(std::move(after));
   util.lines.push_back(std::move(u));
   const std::string prefix = "chart-" + std::to_string(run_index) + "-";
-  out += "<p class=\"note\">" + escape(thinning_note(ps.size(), o.max_points)) + ", " +
+  out += "<p class=\"note\">" + markup_escape(thinning_note(ps.size(), o.max_points)) + ", " +
          std::to_string(inspecting) +
          " while inspecting (charted; other phases leave gaps). Shaded: adaptive (local) "
          "tracking. Coverage at the inspection spec: <b>not measured</b> (not stored by this "
@@ -534,7 +518,7 @@ std::string top_view(const ReportData& d, const MissionReportOptions& o,
   }
   if (v.b.empty()) {
     return "<p class=\"none\">Nothing to draw: " +
-           escape(d.map_note.empty() ? "the map holds no known voxel" : d.map_note) +
+           markup_escape(d.map_note.empty() ? "the map holds no known voxel" : d.map_note) +
            ", and the mission has no ROI, view pose or progress.</p>";
   }
   const double ex = std::max(v.b.x1 - v.b.x0, 1.0);
@@ -588,7 +572,8 @@ std::string top_view(const ReportData& d, const MissionReportOptions& o,
     s += "</g>";
   } else {
     s += "<text x=\"" + px(kMapPad) + "\" y=\"" + px(kMapPad) + "\" class=\"none\">" +
-         escape(d.map_note.empty() ? "the map holds no known voxel" : d.map_note) + "</text>";
+         markup_escape(d.map_note.empty() ? "the map holds no known voxel" : d.map_note) +
+         "</text>";
   }
   for (const storage::Box& b : changes) {
     s += "<rect x=\"" + px(v.x(b.min.x())) + "\" y=\"" + px(v.y(b.max.y())) + "\" width=\"" +
@@ -612,7 +597,7 @@ std::string top_view(const ReportData& d, const MissionReportOptions& o,
     const auto& roi = t.record->task.roi;
     s += "<polygon points=\"" + polyline(v, roi) + "\" fill=\"" + kRoi +
          "\" fill-opacity=\"0.25\" stroke=\"" + kRoi + "\" stroke-width=\"3\"><title>task " +
-         std::to_string(t.id) + ": " + escape(t.name()) + "</title></polygon>";
+         std::to_string(t.id) + ": " + markup_escape(t.name()) + "</title></polygon>";
     s += "<text x=\"" + px(v.x(roi.front().x()) + 4) + "\" y=\"" + px(v.y(roi.front().y()) - 5) +
          "\" class=\"roi\">T" + std::to_string(t.id) + "</text>";
   }
@@ -640,8 +625,8 @@ std::string top_view(const ReportData& d, const MissionReportOptions& o,
     }
     flush();
     s += "<polyline points=\"" + polyline(v, path) + "\" fill=\"none\" stroke=\"" + run.colour +
-         "\" stroke-width=\"2\"><title>" + escape(run.robot()) + ", " + escape(run.id()) +
-         "</title></polyline>";
+         "\" stroke-width=\"2\"><title>" + markup_escape(run.robot()) + ", " +
+         markup_escape(run.id()) + "</title></polyline>";
     s += "<circle cx=\"" + px(v.x(path.front().x())) + "\" cy=\"" + px(v.y(path.front().y())) +
          "\" r=\"4\" fill=\"" + run.colour + "\"/><rect x=\"" + px(v.x(path.back().x()) - 4) +
          "\" y=\"" + px(v.y(path.back().y()) - 4) + "\" width=\"8\" height=\"8\" fill=\"" +
@@ -711,7 +696,7 @@ std::string tasks_table(const ReportData& d) {
     for (const Run& r : d.runs) {
       if (r.task() == t.id) runs.push_back(&r);
     }
-    const std::string label = "<b>" + std::to_string(t.id) + "</b> " + escape(t.name());
+    const std::string label = "<b>" + std::to_string(t.id) + "</b> " + markup_escape(t.name());
     if (runs.empty()) {
       s += "<tr data-task=\"" + std::to_string(t.id) + "\">" + cell(label) +
            "<td colspan=\"8\" class=\"none\">never assigned in this mission</td></tr>";
@@ -722,17 +707,18 @@ std::string tasks_table(const ReportData& d) {
       if (r->result) {
         for (const core::DroppedView& v : r->result->dropped) {
           dropped += "<div>#" + std::to_string(v.plan_index) + " " +
-                     escape(core::to_string(v.reason)) +
-                     (v.detail.empty() ? "" : ": " + escape(v.detail)) + "</div>";
+                     markup_escape(core::to_string(v.reason)) +
+                     (v.detail.empty() ? "" : ": " + markup_escape(v.detail)) + "</div>";
         }
       }
       if (dropped.empty()) dropped = r->result ? "none" : "-";
-      std::string result = escape(run_status(*r));
+      std::string result = markup_escape(run_status(*r));
       const std::string why = r->result ? r->result->reason : r->record.reason;
-      if (!why.empty()) result += "<div class=\"why\">" + escape(why) + "</div>";
-      s += "<tr data-task=\"" + std::to_string(t.id) + "\" class=\"st-" + escape(run_status(*r)) +
-           "\">" + cell(label) + "<td><span class=\"dot\" style=\"background:" + r->colour +
-           "\"></span>" + escape(r->robot()) + "</td>" +
+      if (!why.empty()) result += "<div class=\"why\">" + markup_escape(why) + "</div>";
+      s += "<tr data-task=\"" + std::to_string(t.id) + "\" class=\"st-" +
+           markup_escape(run_status(*r)) + "\">" + cell(label) +
+           "<td><span class=\"dot\" style=\"background:" + r->colour + "\"></span>" +
+           markup_escape(r->robot()) + "</td>" +
            num_cell(fixed(r->record.assignment.traversable_distance, 1)) +
            num_cell(fixed(duration_of(*r), 1)) + num_cell(views_of(*r)) +
            num_cell(r->result ? fixed(r->result->mean_utility, 3) : "-") +
@@ -762,9 +748,10 @@ std::string robots_table(const ReportData& d) {
         any = true;
       }
     }
-    s += "<tr data-robot=\"" + escape(id) +
-         "\"><td><span class=\"dot\" style=\"background:" + colour + "\"></span>" + escape(id) +
-         "</td>" + cell(record ? escape(core::to_string(record->info.limits.kind)) : "not stored") +
+    s += "<tr data-robot=\"" + markup_escape(id) +
+         "\"><td><span class=\"dot\" style=\"background:" + colour + "\"></span>" +
+         markup_escape(id) + "</td>" +
+         cell(record ? markup_escape(core::to_string(record->info.limits.kind)) : "not stored") +
          cell(tasks) + num_cell(any ? fixed(travelled, 1) : "-") +
          num_cell(record && record->battery ? percent(*record->battery) : "-") +
          cell(record ? utc(record->last_seen_s) : "-") + "</tr>";
@@ -806,8 +793,9 @@ std::string events_table(const storage::SqliteStore& store, const ReportData& d,
       "<table class=\"events\"><thead><tr><th>time</th><th>actor</th><th>action</th>"
       "<th>subject</th><th>detail</th></tr></thead><tbody>";
   for (const storage::Event& e : events) {
-    s += "<tr>" + cell(utc(e.stamp_s)) + cell(escape(e.actor)) + cell(escape(e.action)) +
-         cell(escape(e.subject)) + cell(escape(e.detail)) + "</tr>";
+    s += "<tr>" + cell(utc(e.stamp_s)) + cell(markup_escape(e.actor)) +
+         cell(markup_escape(e.action)) + cell(markup_escape(e.subject)) +
+         cell(markup_escape(e.detail)) + "</tr>";
   }
   s += "</tbody></table>";
   if (left_out > 0) {
@@ -836,7 +824,7 @@ std::string trend_section(const storage::SqliteStore& store, const ReportData& d
   for (const TaskData& t : d.tasks) {
     const auto runs = earlier_runs(t, d, o.max_trend_runs);
     if (runs.empty()) continue;
-    s += "<h3>Task " + std::to_string(t.id) + ": " + escape(t.name()) +
+    s += "<h3>Task " + std::to_string(t.id) + ": " + markup_escape(t.name()) +
          "</h3><table class=\"trend\"><thead><tr><th>mission</th><th>date</th><th>robot</th>"
          "<th>result</th><th>mean utility</th><th>views visited / planned</th></tr></thead>"
          "<tbody>";
@@ -845,8 +833,10 @@ std::string trend_section(const storage::SqliteStore& store, const ReportData& d
       const auto m = store.mission(a.mission_id);
       const std::string result = h->result ? std::string(core::to_string(h->result->status))
                                            : std::string(storage::to_string(h->assignment.status));
-      s += "<tr>" + cell(std::to_string(a.mission_id) + (m ? " " + escape(m->mission.name) : "")) +
-           cell(utc(h->assignment.created_s)) + cell(escape(a.robot_id)) + cell(escape(result)) +
+      s += "<tr>" +
+           cell(std::to_string(a.mission_id) + (m ? " " + markup_escape(m->mission.name) : "")) +
+           cell(utc(h->assignment.created_s)) + cell(markup_escape(a.robot_id)) +
+           cell(markup_escape(result)) +
            num_cell(h->result ? fixed(h->result->mean_utility, 3) : "-") +
            num_cell(h->result ? std::to_string(h->result->views_visited) + " / " +
                                     std::to_string(h->result->views_planned)
@@ -957,13 +947,14 @@ std::optional<std::string> render_mission_report(const storage::SqliteStore& sto
   }
   const std::string title = "Mission " + std::to_string(m.id) + ": " + m.mission.name;
   std::string h = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" +
-                  escape(title) + "</title><style>" + kStyle + "</style></head><body>";
-  h += "<h1>" + escape(title) + "</h1>";
+                  markup_escape(title) + "</title><style>" + kStyle + "</style></head><body>";
+  h += "<h1>" + markup_escape(title) + "</h1>";
   h += "<table class=\"meta\"><tbody>";
-  h += "<tr><td>status</td><td><b>" + escape(storage::to_string(m.status)) + "</b></td></tr>";
-  h += "<tr><td>map</td><td>" + escape(m.mission.map_id) + " version " +
+  h +=
+      "<tr><td>status</td><td><b>" + markup_escape(storage::to_string(m.status)) + "</b></td></tr>";
+  h += "<tr><td>map</td><td>" + markup_escape(m.mission.map_id) + " version " +
        std::to_string(m.mission.map_version) + "</td></tr>";
-  h += "<tr><td>requested by</td><td>" + escape(m.mission.requested_by) + "</td></tr>";
+  h += "<tr><td>requested by</td><td>" + markup_escape(m.mission.requested_by) + "</td></tr>";
   h += "<tr><td>created / started / ended</td><td>" + utc(m.created_s) + " / " + utc(m.started_s) +
        " / " + utc(m.ended_s) + "</td></tr>";
   if (m.started_s && m.ended_s) {
@@ -997,10 +988,11 @@ std::optional<std::string> render_mission_report(const storage::SqliteStore& sto
       if (t.id == r.task()) task = &t;
     }
     if (task == nullptr) continue;
-    h += "<h3 data-run=\"" + escape(r.id()) +
+    h += "<h3 data-run=\"" + markup_escape(r.id()) +
          "\"><span class=\"dot\" style=\"background:" + r.colour + "\"></span>Task " +
-         std::to_string(task->id) + " " + escape(task->name()) + " by " + escape(r.robot()) + " (" +
-         escape(r.id()) + ", " + escape(run_status(r)) + ")</h3>";
+         std::to_string(task->id) + " " + markup_escape(task->name()) + " by " +
+         markup_escape(r.robot()) + " (" + markup_escape(r.id()) + ", " +
+         markup_escape(run_status(r)) + ")</h3>";
     h += run_charts(r, *task, options, i);
   }
 

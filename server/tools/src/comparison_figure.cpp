@@ -1,5 +1,7 @@
 #include "adit/server/comparison_figure.hpp"
 
+#include "adit/server/markup.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -23,20 +25,6 @@ std::string num(double v, int digits = 1) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(digits) << v;
   return s.str();
-}
-
-std::string xml_escape(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
 }
 
 // A round tick step (1, 2 or 5 times a power of ten) giving about `target` ticks over `range`.
@@ -85,7 +73,7 @@ class Figure {
     out_ << "<clipPath id=\"" << clip_ << "\"><rect x=\"" << num(kLeft) << "\" y=\"" << num(top_)
          << "\" width=\"" << num(w) << "\" height=\"" << num(kPanel) << "\"/></clipPath>\n";
     out_ << "<text x=\"" << num(kLeft) << "\" y=\"" << num(top_ - 8) << "\" font-size=\"13\""
-         << " font-weight=\"bold\">" << xml_escape(title) << "</text>\n";
+         << " font-weight=\"bold\">" << markup_escape(title) << "</text>\n";
     const double ys = tick_step(hi - lo, 5.0);
     for (double y = std::ceil(lo / ys) * ys; y <= hi + 1e-9; y += ys) {
       out_ << "<line x1=\"" << num(kLeft) << "\" x2=\"" << num(kLeft + w) << "\" y1=\""
@@ -103,7 +91,7 @@ class Figure {
     out_ << "<rect x=\"" << num(kLeft) << "\" y=\"" << num(top_) << "\" width=\"" << num(w)
          << "\" height=\"" << num(kPanel) << "\" fill=\"none\" stroke=\"#444\"/>\n";
     out_ << "<text transform=\"translate(" << num(kLeft - 48) << ' ' << num(top_ + kPanel / 2)
-         << ") rotate(-90)\" text-anchor=\"middle\">" << xml_escape(unit) << "</text>\n";
+         << ") rotate(-90)\" text-anchor=\"middle\">" << markup_escape(unit) << "</text>\n";
     out_ << "<text x=\"" << num(kWidth - kRight) << "\" y=\"" << num(top_ + kPanel + 30)
          << "\" text-anchor=\"end\">inspection time (s)</text>\n";
   }
@@ -114,7 +102,8 @@ class Figure {
          << num(py(y)) << "\" y2=\"" << num(py(y)) << "\" stroke=\"" << colour
          << "\" stroke-dasharray=\"6 4\"/>"
          << "<text x=\"" << num(kWidth - kRight - 4) << "\" y=\"" << num(py(y) + 14)
-         << "\" text-anchor=\"end\" fill=\"" << colour << "\">" << xml_escape(label) << "</text>\n";
+         << "\" text-anchor=\"end\" fill=\"" << colour << "\">" << markup_escape(label)
+         << "</text>\n";
   }
 
   // A band between y0 and y1 across the panel.
@@ -130,7 +119,7 @@ class Figure {
          << "\" y2=\"" << num(top_ + kPanel) << "\" stroke=\"" << colour
          << "\" stroke-dasharray=\"2 3\"/>"
          << "<text x=\"" << num(px(t) + 4) << "\" y=\"" << num(top_ + 14 + 14 * row) << "\" fill=\""
-         << colour << "\">" << xml_escape(label) << "</text>\n";
+         << colour << "\">" << markup_escape(label) << "</text>\n";
   }
 
   // The series' value as a line; NaN breaks it.
@@ -192,9 +181,9 @@ std::string comparison_svg(const std::vector<ComparedRun>& runs, const std::stri
   const auto colour = [](std::size_t i) { return std::string(kColours[i % std::size(kColours)]); };
 
   Figure f(t_max, kTop + 3 * kPanel + 2 * kGap + kBottom);
-  f.out() << "<title>" << xml_escape(title) << "</title>\n"
+  f.out() << "<title>" << markup_escape(title) << "</title>\n"
           << "<text x=\"" << num(kLeft) << "\" y=\"24\" font-size=\"16\" font-weight=\"bold\">"
-          << xml_escape(title) << "</text>\n";
+          << markup_escape(title) << "</text>\n";
   double x = kLeft;
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const RunSummary& s = runs[i].summary;
@@ -206,7 +195,7 @@ std::string comparison_svg(const std::vector<ComparedRun>& runs, const std::stri
         ", mean utility " + num(s.mean_utility, 3) + ")";
     f.out() << "<line x1=\"" << num(x) << "\" x2=\"" << num(x + 24) << "\" y1=\"42\" y2=\"42\""
             << " stroke=\"" << colour(i) << "\" stroke-width=\"3\"/>"
-            << "<text x=\"" << num(x + 30) << "\" y=\"46\">" << xml_escape(label) << "</text>\n";
+            << "<text x=\"" << num(x + 30) << "\" y=\"46\">" << markup_escape(label) << "</text>\n";
     x += 40.0 + 6.5 * static_cast<double>(label.size());
   }
 

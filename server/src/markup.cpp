@@ -1,0 +1,22 @@
+#include "adit/server/markup.hpp"
+
+namespace adit::server {
+
+std::string markup_escape(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&#39;"; break;
+      case '\0': break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+}  // namespace adit::server
