@@ -5,9 +5,7 @@
 // the mine's other systems get each finished task and the mission's end as signed webhooks.
 // Every process is stopped by its own pid.
 
-#include "adit/cli_client/run_cli.hpp"
-#include "adit/sim/scenario.hpp"
-#include "test_support.hpp"
+#include "operator_site.hpp"
 
 #include <gtest/gtest.h>
 #include <httplib.h>
@@ -26,17 +24,11 @@
 
 namespace {
 
-using adit::test::slurp;
-using adit::test::spawn;
-using adit::test::stop_process;
+using adit::test::CliResult;
+using adit::test::OperatorSite;
+using adit::test::polygon_of;
 using nlohmann::json;
 using namespace std::chrono_literals;
-
-struct CliResult {
-  int code{0};
-  std::string out;
-  std::string err;
-};
 
 constexpr const char* kHookSecret = "shared-with-the-mine-systems";
 
@@ -94,101 +86,16 @@ class HookReceiver {
   std::vector<Delivery> deliveries_;
 };
 
-class OperatorSite {
- public:
-  OperatorSite() {
-    auto scenario = adit::sim::generate_scenario("mine", 1);
-    adit::sim::write_scenario(scenario, dir_ / "mine");
-    std::ofstream(dir_ / "site.toml")
-        << "[database]\npath = \"site.db\"\n[dds]\ndomain = " << domain_.id()
-        << "\n[fleet]\nlease_s = 15\n[api]\nport = 0\n[[webhooks]]\nurl = \"http://127.0.0.1:"
-        << hooks_.port() << "/hooks\"\nsecret = \"" << kHookSecret
-        << "\"\nevents = [\"task.finished\", \"mission.ended\"]\n";
-  }
-  ~OperatorSite() {
-    if (server_ > 0) stop_process(server_);
-    for (const pid_t a : agents_) stop_process(a);
-  }
-  const HookReceiver& hooks() const { return hooks_; }
-
-  /// Starts adit-server and waits for its port file; false when it does not come up.
-  bool start_server() {
-    server_ = spawn({ADIT_SERVER_EXE, "run", "--config", (dir_ / "site.toml").string(),
-                     "--port-file", (dir_ / "port").string()},
-                    dir_ / "server.log");
-    if (!wait_until([&] { return std::filesystem::exists(dir_ / "port"); }, 120s)) return false;
-    std::ifstream in(dir_ / "port");
-    int port = 0;
-    in >> port;
-    url_ = "http://127.0.0.1:" + std::to_string(port);
-    return port > 0;
-  }
-  void start_agent(const std::string& robot) {
-    agents_.push_back(spawn({ADIT_AGENT_EXE, "--scenario", (dir_ / "mine").string(), "--robot",
-                             robot, "--domain", std::to_string(domain_.id()), "--speed", "25"},
-                            dir_ / (robot + ".log")));
-  }
-  /// Runs `adit --server URL ARGS...` in process.
-  CliResult adit(std::vector<std::string> args) const {
-    args.insert(args.begin(), {"--server", url_});
-    std::ostringstream out;
-    std::ostringstream err;
-    const int code = adit::cli_client::run_cli(args, out, err);
-    return {code, out.str(), err.str()};
-  }
-  /// `adit --json ARGS...` parsed; a failure is recorded and gives null.
-  json adit_json(std::vector<std::string> args) const {
-    args.insert(args.begin(), "--json");
-    const CliResult r = adit(args);
-    EXPECT_EQ(r.code, 0) << r.err << r.out;
-    return r.code == 0 ? json::parse(r.out) : json();
-  }
-  /// Polls (host time, bounded) until `done`: another process's progress.
-  static bool wait_until(const std::function<bool()>& done, std::chrono::seconds timeout) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < deadline) {
-      if (done()) return true;
-      std::this_thread::sleep_for(200ms);
-    }
-    return done();
-  }
-  std::string logs() const {
-    std::string all;
-    for (const char* f : {"server.log", "quadruped-1.log", "drone-1.log"}) {
-      if (std::filesystem::exists(dir_ / f)) {
-        all += std::string("--- ") + f + "\n" + slurp(dir_ / f);
-      }
-    }
-    return all;
-  }
-  std::filesystem::path dir() const { return dir_.path(); }
-  int stop_server() {
-    const int status = stop_process(server_);
-    server_ = -1;
-    return status;
-  }
-
- private:
-  HookReceiver hooks_;  // first: the configuration names its port
-  adit::test::TempDir dir_;
-  adit::test::DdsDomain domain_;
-  pid_t server_{-1};
-  std::vector<pid_t> agents_;
-  std::string url_;
-};
-
-std::string polygon_of(const json& roi) {
-  std::string out;
-  for (const json& p : roi) {
-    if (!out.empty()) out += ";";
-    out += std::to_string(p[0].get<double>()) + "," + std::to_string(p[1].get<double>()) + "," +
-           std::to_string(p[2].get<double>());
-  }
-  return out;
+// The webhook receivers of the mine's other systems, in the site's configuration.
+std::string hooks_config(const HookReceiver& hooks) {
+  return "[[webhooks]]\nurl = \"http://127.0.0.1:" + std::to_string(hooks.port()) +
+         "/hooks\"\nsecret = \"" + kHookSecret +
+         "\"\nevents = [\"task.finished\", \"mission.ended\"]\n";
 }
 
 TEST(AditCli, AnOperatorLoadsTheMineRunsAMissionAndQueriesItsHistoryThroughTheApi) {
-  OperatorSite site;
+  const HookReceiver hooks;
+  OperatorSite site("mine", hooks_config(hooks));
   ASSERT_TRUE(site.start_server()) << site.logs();
 
   const CliResult imported = site.adit({"site", "import", (site.dir() / "mine").string()});
@@ -283,13 +190,13 @@ TEST(AditCli, AnOperatorLoadsTheMineRunsAMissionAndQueriesItsHistoryThroughTheAp
   // The webhooks: each task's end and the mission's, signed with the shared secret.
   const auto delivered = [&](const std::string& type, std::size_t n) {
     std::size_t count = 0;
-    for (const auto& d : site.hooks().deliveries()) count += d.type == type ? 1 : 0;
+    for (const auto& d : hooks.deliveries()) count += d.type == type ? 1 : 0;
     return count >= n;
   };
   EXPECT_TRUE(OperatorSite::wait_until(
       [&] { return delivered("task.finished", 3) && delivered("mission.ended", 1); }, 60s))
       << site.logs();
-  for (const auto& d : site.hooks().deliveries()) {
+  for (const auto& d : hooks.deliveries()) {
     EXPECT_TRUE(d.signed_ok) << d.type;
     EXPECT_EQ(d.body["type"], d.type);
     if (d.type == "mission.ended") {

@@ -6,8 +6,7 @@
 // drawn where the map and each chart are (positions from a copy of the page whose script
 // writes them into the DOM). No network beyond loopback; every process stopped by its pid.
 
-#include "adit/cli_client/run_cli.hpp"
-#include "adit/sim/scenario.hpp"
+#include "operator_site.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -26,6 +25,9 @@
 
 namespace {
 
+using adit::test::CliResult;
+using adit::test::OperatorSite;
+using adit::test::polygon_of;
 using adit::test::slurp;
 using adit::test::spawn;
 using adit::test::stop_process;
@@ -37,80 +39,7 @@ namespace fs = std::filesystem;
 constexpr const char* kOddName = "R1 again <b>bold</b> & 'co'";
 constexpr int kWidth = 1280;
 
-bool wait_until(const std::function<bool()>& done, std::chrono::seconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (done()) return true;
-    std::this_thread::sleep_for(200ms);
-  }
-  return done();
-}
-
-struct CliResult {
-  int code{0};
-  std::string out;
-  std::string err;
-};
-
-// adit-server and one adit-agent on the `receding` scenario, in a temporary folder.
-class RecedingSite {
- public:
-  RecedingSite() {
-    auto scenario = adit::sim::generate_scenario("receding", 1);
-    adit::sim::write_scenario(scenario, dir_ / "receding");
-    std::ofstream(dir_ / "site.toml")
-        << "[database]\npath = \"site.db\"\n[dds]\ndomain = " << domain_.id()
-        << "\n[fleet]\nlease_s = 3\n[api]\nport = 0\n";
-  }
-  ~RecedingSite() {
-    if (server_ > 0) stop_process(server_);
-    if (agent_ > 0) stop_process(agent_);
-  }
-  bool start_server() {
-    server_ = spawn({ADIT_SERVER_EXE, "run", "--config", (dir_ / "site.toml").string(),
-                     "--port-file", (dir_ / "port").string()},
-                    dir_ / "server.log");
-    if (!wait_until([&] { return fs::exists(dir_ / "port") && fs::file_size(dir_ / "port") > 0; },
-                    120s)) {
-      return false;
-    }
-    std::ifstream in(dir_ / "port");
-    int port = 0;
-    in >> port;
-    url_ = "http://127.0.0.1:" + std::to_string(port);
-    return port > 0;
-  }
-  void start_agent() {
-    agent_ = spawn({ADIT_AGENT_EXE, "--scenario", (dir_ / "receding").string(), "--robot",
-                    "quadruped-1", "--domain", std::to_string(domain_.id()), "--speed", "25"},
-                   dir_ / "agent.log");
-  }
-  CliResult adit(std::vector<std::string> args) const {
-    args.insert(args.begin(), {"--server", url_});
-    std::ostringstream out;
-    std::ostringstream err;
-    const int code = adit::cli_client::run_cli(args, out, err);
-    return {code, out.str(), err.str()};
-  }
-  json adit_json(std::vector<std::string> args) const {
-    args.insert(args.begin(), "--json");
-    const CliResult r = adit(args);
-    EXPECT_EQ(r.code, 0) << r.err << r.out;
-    return r.code == 0 ? json::parse(r.out) : json();
-  }
-  std::string logs() const {
-    return "--- server.log\n" + slurp(dir_ / "server.log") + "--- agent.log\n" +
-           slurp(dir_ / "agent.log");
-  }
-  fs::path dir() const { return dir_.path(); }
-
- private:
-  adit::test::TempDir dir_;
-  adit::test::DdsDomain domain_;
-  pid_t server_{-1};
-  pid_t agent_{-1};
-  std::string url_;
-};
+const auto wait_until = OperatorSite::wait_until;
 
 // Runs headless chromium on `page` with `flags` (its own profile under `dir`, killed by its
 // pid after 120 s); its output (stdout and stderr), or "" when it failed.
@@ -225,20 +154,10 @@ Ink ink_in(const Image& img, const Rect& r) {
   return ink;
 }
 
-std::string polygon_of(const json& roi) {
-  std::string out;
-  for (const json& p : roi) {
-    if (!out.empty()) out += ";";
-    out += std::to_string(p[0].get<double>()) + "," + std::to_string(p[1].get<double>()) + "," +
-           std::to_string(p[2].get<double>());
-  }
-  return out;
-}
-
 TEST(MissionReportBrowser, ChromiumRendersTheReportOfARealMissionWithEveryTaskMapAndChart) {
   ASSERT_TRUE(fs::exists(ADIT_CHROMIUM))
       << ADIT_CHROMIUM << " is missing: install the Debian package chromium (deploy/bootstrap.sh)";
-  RecedingSite site;
+  OperatorSite site("receding");
   ASSERT_TRUE(site.start_server()) << site.logs();
   const CliResult imported = site.adit({"site", "import", (site.dir() / "receding").string()});
   ASSERT_EQ(imported.code, 0) << imported.err << imported.out << site.logs();
@@ -250,7 +169,7 @@ TEST(MissionReportBrowser, ChromiumRendersTheReportOfARealMissionWithEveryTaskMa
   ASSERT_TRUE(added.contains("id")) << added.dump();
   const std::int64_t second = added["id"].get<std::int64_t>();
 
-  site.start_agent();
+  site.start_agent("quadruped-1");
   ASSERT_TRUE(wait_until(
       [&] {
         return site.adit_json({"robot", "list"})["items"].size() == 1U;
