@@ -91,6 +91,40 @@ TEST(OccupancyMap, ScansAndPriorFill) {
   EXPECT_THROW(current.insert_scan(Vec3(0, 0, 0), hit, 0.0), std::invalid_argument);
 }
 
+// A prior wall read back from `.bt` (at OctoMap's clamp, 0.971) under the agent's model: the
+// rays that now pass through it free it after exactly misses_to_clear() scans; a voxel with a
+// return in the same scan is not freed by that scan's other rays; a beam with no return
+// frees the space up to the range and marks nothing.
+TEST(OccupancyMap, ASensorModelLetsAFewScansOverturnAPriorWall) {
+  OccupancyMap prior(0.1);
+  prior.set_box(Box{Vec3(1.0, -0.5, 0.0), Vec3(1.1, 0.5, 0.1)}, Occupancy::kOccupied);
+  OccupancyMap map = OccupancyMap::from_bytes(prior.to_bytes(MapFormat::kBt), MapFormat::kBt);
+  const SensorModel model{0.7, 0.35, 0.12, 0.9};
+  EXPECT_EQ(model.misses_to_clear(), 4);  // logit(0.9) = 2.20, logit(0.35) = -0.62
+  EXPECT_EQ((SensorModel{}.misses_to_clear()), 9) << "OctoMap's defaults";
+  map.set_sensor_model(model);
+  const Vec3 origin(0.05, 0.05, 0.05);
+  const Vec3 wall(1.05, 0.05, 0.05);  // the prior wall voxel the rays cross
+  const Vec3 dust(1.05, 0.25, 0.05);  // a wall voxel with a return of its own in the scan
+  const std::vector<Vec3> points{Vec3(3.05, 0.05, 0.05), dust, Vec3(3.05, 0.45, 0.05)};
+  for (int scan = 1; scan <= model.misses_to_clear(); ++scan) {
+    EXPECT_TRUE(map.is_occupied(wall)) << "before scan " << scan;
+    map.insert_scan(origin, points, 10.0);
+  }
+  EXPECT_TRUE(map.is_free(wall));
+  EXPECT_TRUE(map.is_occupied(dust));
+  EXPECT_TRUE(map.is_occupied(Vec3(3.05, 0.05, 0.05)));
+  const std::vector<Vec3> none;
+  const std::vector<Vec3> up{Vec3(0, 0, 2)};  // not unit: normalised
+  map.insert_scan(origin, none, 1.0, up);
+  EXPECT_TRUE(map.is_free(Vec3(0.05, 0.05, 0.95)));
+  EXPECT_TRUE(map.is_unknown(Vec3(0.05, 0.05, 1.25))) << "beyond the range";
+  EXPECT_THROW(map.insert_scan(origin, none, 1.0, std::vector<Vec3>{Vec3::Zero()}),
+               std::invalid_argument);
+  EXPECT_THROW(map.set_sensor_model({0.4, 0.35, 0.12, 0.9}), std::invalid_argument);
+  EXPECT_THROW(map.set_sensor_model({0.7, 0.6, 0.12, 0.9}), std::invalid_argument);
+}
+
 // Edits refresh inner nodes only where they changed: the tree must equal one whose inner nodes
 // were all recomputed, node for node and at every depth.
 TEST(OccupancyMap, EditsLeaveEveryInnerNodeAsAFullRefreshWould) {

@@ -343,8 +343,8 @@ void OccupancyMap::set_box(const Box& box, Occupancy state) {
   update_inner(*tree_, lo, hi);
 }
 
-void OccupancyMap::insert_scan(const Vec3& origin, std::span<const Vec3> points,
-                               double max_range_m) {
+void OccupancyMap::insert_scan(const Vec3& origin, std::span<const Vec3> points, double max_range_m,
+                               std::span<const Vec3> no_returns) {
   core::require_finite(origin, "scan origin");
   if (!std::isfinite(max_range_m) || max_range_m <= 0.0) {
     throw std::invalid_argument("scan max_range_m must be finite and > 0");
@@ -356,6 +356,14 @@ void OccupancyMap::insert_scan(const Vec3& origin, std::span<const Vec3> points,
     cloud.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
                     static_cast<float>(p.z()));
   }
+  // Beyond max_range OctoMap inserts a ray's free part only.
+  for (const Vec3& d : no_returns) {
+    core::require_finite(d, "scan no-return direction");
+    if (d.norm() < 1e-9) throw std::invalid_argument("scan no-return direction is zero");
+    const Vec3 p = origin + (max_range_m + 2.0 * tree_->getResolution()) * d.normalized();
+    cloud.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                    static_cast<float>(p.z()));
+  }
   tree_->insertPointCloud(
       cloud,
       octomap::point3d(static_cast<float>(origin.x()), static_cast<float>(origin.y()),
@@ -364,6 +372,41 @@ void OccupancyMap::insert_scan(const Vec3& origin, std::span<const Vec3> points,
   // Every ray, capped at max_range_m, stays in the cube of that half-width around the origin.
   const Vec3 reach = Vec3::Constant(max_range_m + tree_->getResolution());
   update_inner(*tree_, clamped_key(*tree_, origin - reach), clamped_key(*tree_, origin + reach));
+}
+
+void SensorModel::validate() const {
+  const auto require = [](double v, double lo, double hi, const char* name) {
+    if (!(v > lo && v < hi)) {
+      throw std::invalid_argument(std::string("SensorModel.") + name + " = " + std::to_string(v) +
+                                  "; accepted: (" + std::to_string(lo) + ", " + std::to_string(hi) +
+                                  ")");
+    }
+  };
+  require(hit, 0.5, 1.0, "hit");
+  require(miss, 0.0, 0.5, "miss");
+  require(clamp_min, 0.0, 0.5, "clamp_min");
+  require(clamp_max, 0.5, 1.0, "clamp_max");
+}
+
+int SensorModel::misses_to_clear() const {
+  validate();
+  // The first count of misses whose sum takes logit(clamp_max) below 0 (OctoMap's occupied
+  // test is log-odds >= 0).
+  return 1 + static_cast<int>(std::floor(octomap::logodds(clamp_max) / -octomap::logodds(miss)));
+}
+
+void OccupancyMap::set_sensor_model(const SensorModel& model) {
+  model.validate();
+  tree_->setProbHit(model.hit);
+  tree_->setProbMiss(model.miss);
+  tree_->setClampingThresMin(model.clamp_min);
+  tree_->setClampingThresMax(model.clamp_max);
+  const float lo = tree_->getClampingThresMinLog();
+  const float hi = tree_->getClampingThresMaxLog();
+  for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
+    it->setLogOdds(std::clamp(it->getLogOdds(), lo, hi));
+  }
+  tree_->updateInnerOccupancy();
 }
 
 void OccupancyMap::fill_unknown_from(const OccupancyMap& prior) {

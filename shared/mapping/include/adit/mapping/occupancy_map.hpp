@@ -51,6 +51,23 @@ struct MapStatistics {
   std::size_t memory_bytes{0};      ///< octree memory as OctoMap reports it
 };
 
+/// How a scan updates a voxel (OctoMap's log-odds model): a return in the voxel adds
+/// logit(`hit`), a ray through it adds logit(`miss`), and every voxel's probability stays in
+/// [`clamp_min`, `clamp_max`], so a voxel at a clamp is overturned by a bounded number of scans
+/// (from `clamp_max` to below 0.5: ceil(logit(clamp_max) / -logit(miss)) misses). The defaults
+/// are OctoMap's.
+struct SensorModel {
+  double hit{0.7};           ///< P(occupied) of a return, (0.5, 1)
+  double miss{0.4};          ///< P(occupied) of a pass, (0, 0.5)
+  double clamp_min{0.1192};  ///< lowest probability kept, (0, 0.5)
+  double clamp_max{0.971};   ///< highest probability kept, (0.5, 1)
+
+  /// Throws std::invalid_argument naming the first field outside its range.
+  void validate() const;
+  /// Scans passing through a voxel at `clamp_max` that bring it below 0.5 (free).
+  [[nodiscard]] int misses_to_clear() const;
+};
+
 /// An occupancy map (METHOD.md: M_H historical, M_C current) over an `octomap::OcTree`.
 ///
 /// Values are copyable (deep copy of the tree). Const methods are safe to call from several
@@ -111,9 +128,17 @@ class OccupancyMap {
   void set(const Vec3& p, Occupancy state);
   /// Marks every voxel whose centre lies in `box` (throws as `set`); kUnknown deletes them.
   void set_box(const Box& box, Occupancy state);
-  /// Integrates one range scan from `origin` (free along each ray, occupied at its end), rays
-  /// capped at `max_range_m` (> 0); throws std::invalid_argument on non-finite input.
-  void insert_scan(const Vec3& origin, std::span<const Vec3> points, double max_range_m);
+  /// Integrates one range scan from `origin` (free along each ray, occupied at its end, a
+  /// voxel with a return in this scan never freed by it), rays capped at `max_range_m` (> 0):
+  /// longer ones, and the beams along `no_returns` (directions that saw nothing; the caller
+  /// caps `max_range_m` at the sensor's range), only free space up to it. Throws
+  /// std::invalid_argument on non-finite input or a zero direction.
+  void insert_scan(const Vec3& origin, std::span<const Vec3> points, double max_range_m,
+                   std::span<const Vec3> no_returns = {});
+  /// Sets the model `insert_scan` updates with (validated first) and clamps every voxel
+  /// already in the map into [clamp_min, clamp_max], so that a prior read at OctoMap's clamps
+  /// is overturned as `model.misses_to_clear()` says. Walks the whole tree.
+  void set_sensor_model(const SensorModel& model);
   /// Copies every voxel `prior` knows into places this map does not know (M_H as prior of
   /// M_C); throws std::invalid_argument when the resolutions differ.
   void fill_unknown_from(const OccupancyMap& prior);
