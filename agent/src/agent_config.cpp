@@ -1,5 +1,7 @@
 #include "adit/agent/agent_config.hpp"
 
+#include "adit/mapping/occupancy_map.hpp"
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -43,6 +45,12 @@ void AgentConfig::validate() const {
   require_positive(map_update_hz, "map_update_hz");
   require_positive(map_max_range, "map_max_range");
   if (map_scan_stride < 1) throw std::invalid_argument("AgentConfig.map_scan_stride must be >= 1");
+  try {
+    mapping::SensorModel{map_hit_probability, map_miss_probability, map_clamp_min, map_clamp_max}
+        .validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("AgentConfig.map_*: ") + e.what());
+  }
   require_positive(segment_length, "segment_length");
   require_positive(waypoint_tolerance, "waypoint_tolerance");
   require_positive(navigation_speed, "navigation_speed");

@@ -516,6 +516,8 @@ MissionExecutor::RouteAttempt MissionExecutor::plan_route(const core::Vec3& from
 ExecutorOutput MissionExecutor::start(const core::Assignment& a) {
   const core::MapBlob& blob = maps_.at({a.map_id, a.map_version});
   task_ = std::make_unique<internal::Task>(a, mapping::OccupancyMap::from_blob(blob));
+  task_->current.set_sensor_model({config_.map_hit_probability, config_.map_miss_probability,
+                                   config_.map_clamp_min, config_.map_clamp_max});
   assignment_ = a;
   controller_.reset();
   internal::Task& t = *task_;
@@ -570,7 +572,17 @@ void MissionExecutor::update_current_map(const Odometry& odom) {
        i += static_cast<std::size_t>(config_.map_scan_stride)) {
     points.push_back(scan->points[i]);
   }
-  t.current.insert_scan(scan->origin, points, config_.map_max_range);
+  // Beams that saw nothing clear the space up to the sensor's range (capped as the returns).
+  std::vector<core::Vec3> no_returns;
+  if (scan->max_range > 0.0) {
+    for (std::size_t i = 0; i < scan->no_returns.size();
+         i += static_cast<std::size_t>(config_.map_scan_stride)) {
+      no_returns.push_back(scan->no_returns[i]);
+    }
+  }
+  const double range = scan->max_range > 0.0 ? std::min(config_.map_max_range, scan->max_range)
+                                             : config_.map_max_range;
+  t.current.insert_scan(scan->origin, points, range, no_returns);
   ++t.map_revision;
   // The box holds the two route pieces ahead (up to 2 segment lengths), the way driven until
   // the next update, and exact_at's margin (~2 m), over M_H's height; a check outside it falls

@@ -5,6 +5,7 @@ adit_add_test(test_agent
     cli_test.cpp
     mission_harness.cpp
     mission_report_browser_test.cpp
+    observed_map_test.cpp
     process_test.cpp
     robustness_test.cpp
     scenario_test.cpp

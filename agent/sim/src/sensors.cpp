@@ -159,7 +159,9 @@ agent::PointCloud Lidar::scan(const RayCaster& world, const core::Vec3& position
   world.cast_many(cloud.origin, directions, config_.max_range, ranges);
   internal::GaussianNoise noise(rng);
   cloud.points.reserve(directions.size());
+  cloud.max_range = config_.max_range;
   for (std::size_t i = 0; i < directions.size(); ++i) {
+    if (ranges[i] > config_.max_range) cloud.no_returns.push_back(directions[i].cast<double>());
     if (!(ranges[i] >= config_.min_range && ranges[i] <= config_.max_range)) continue;
     double r = ranges[i];
     if (config_.range_noise_std > 0.0) {

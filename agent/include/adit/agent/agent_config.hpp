@@ -33,15 +33,25 @@ struct AgentConfig {
   std::string robot_id{"robot"};
   AgentMode mode{AgentMode::kAdaptive};
   LinkLossPolicy on_link_loss{LinkLossPolicy::kFinish};
-  double tick_hz{10.0};            ///< planning and control rate, Hz (the tracker's step is 1/rate)
-  double map_update_hz{1.0};       ///< LiDAR insertion into the current map M_C, Hz
-  double map_max_range{12.0};      ///< rays inserted into M_C are capped at this range, m
-  int map_scan_stride{4};          ///< insert every n-th LiDAR return into M_C (cost, PLATFORM.md)
-  double segment_length{4.0};      ///< NavigateToTask: route pieces checked against M_C, m
-  double waypoint_tolerance{0.4};  ///< a route waypoint counts as reached within this, m
-  double navigation_speed{0.8};    ///< cruise speed on the route, m/s (capped by the platform)
-  double inspection_speed{0.4};    ///< cruise speed along view poses, m/s
-  double visit_tolerance{0.3};     ///< a tour pose is visited within this distance, m
+  double tick_hz{10.0};        ///< planning and control rate, Hz (the tracker's step is 1/rate)
+  double map_update_hz{1.0};   ///< LiDAR insertion into the current map M_C, Hz
+  double map_max_range{12.0};  ///< rays inserted into M_C are capped at this range, m
+  int map_scan_stride{4};      ///< insert every n-th LiDAR return into M_C (cost, PLATFORM.md)
+  /// How a LiDAR scan updates M_C (mapping::SensorModel; M_H's voxels, read at OctoMap's
+  /// clamps, are clamped to these first): each scan frees every voxel its rays pass through up
+  /// to their returns (or map_max_range) and marks the voxels of the returns. With the
+  /// defaults a surface that is gone is free after 4 scans whose rays pass through it
+  /// (SensorModel::misses_to_clear), a free voxel where a surface appeared is occupied after
+  /// 3 returns.
+  double map_hit_probability{0.7};    ///< P(occupied) a return gives its voxel, (0.5, 1)
+  double map_miss_probability{0.35};  ///< P(occupied) a ray passing through gives, (0, 0.5)
+  double map_clamp_min{0.12};         ///< M_C's probabilities stay >= this, (0, 0.5)
+  double map_clamp_max{0.9};          ///< and <= this, (0.5, 1)
+  double segment_length{4.0};         ///< NavigateToTask: route pieces checked against M_C, m
+  double waypoint_tolerance{0.4};     ///< a route waypoint counts as reached within this, m
+  double navigation_speed{0.8};       ///< cruise speed on the route, m/s (capped by the platform)
+  double inspection_speed{0.4};       ///< cruise speed along view poses, m/s
+  double visit_tolerance{0.3};        ///< a tour pose is visited within this distance, m
   /// RRT-Connect iterations of a route's first planning try; each retry of the same route (once
   /// per map update) doubles it. Work, not time: the same map gives the same route on any load.
   std::uint64_t planner_iterations{10'000};

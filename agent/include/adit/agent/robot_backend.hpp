@@ -41,6 +41,10 @@ struct PointCloud {
   std::uint64_t sequence{0};              ///< 1 for the first sweep, +1 per sweep
   core::Vec3 origin{core::Vec3::Zero()};  ///< sensor position, world frame, m
   std::vector<core::Vec3> points;         ///< returns only (no-return beams omitted), m
+  /// Unit directions (world frame) of the beams that saw nothing within `max_range`: space
+  /// known free up to it. Empty when the sensor does not say.
+  std::vector<core::Vec3> no_returns;
+  double max_range{0.0};  ///< m, the sensor's range; 0 when unknown (no_returns then unused)
 };
 
 /// Pinhole intrinsics of a depth image (pixels); optical frame x right, y down, z forward.
