@@ -33,6 +33,8 @@ TEST(Lidar, ClosedRoomReturnsEveryBeamAtTheExactRange) {
   const core::Vec3 o(3, 2, 1.5);
   const auto cloud = lidar.scan(room, o, 0.4, 2.5, 7, rng);
   EXPECT_EQ(cloud.points.size(), 32U * 512U);
+  EXPECT_TRUE(cloud.no_returns.empty());
+  EXPECT_EQ(cloud.max_range, exact_lidar().max_range);
   EXPECT_EQ(cloud.sequence, 7U);
   EXPECT_DOUBLE_EQ(cloud.stamp_s, 2.5);
   for (const auto& p : cloud.points) {
@@ -56,6 +58,14 @@ TEST(Lidar, RangeLimitsDropFarAndNearReturns) {
   EXPECT_GT(cloud.points.size(), 0U);
   EXPECT_LT(cloud.points.size(), 32U * 512U);
   for (const auto& p : cloud.points) EXPECT_LE((p - o).norm(), 2.5 + 1e-4);
+  // The beams beyond the range are the no-return ones (free space up to 2.5 m), unit, and
+  // reach the room's boundary only beyond 2.5 m.
+  EXPECT_EQ(cloud.points.size() + cloud.no_returns.size(), 32U * 512U);
+  EXPECT_EQ(cloud.max_range, 2.5);
+  for (const auto& d : cloud.no_returns) {
+    EXPECT_NEAR(d.norm(), 1.0, 1e-6);
+    EXPECT_FALSE(room.cast(o, d, 2.5)) << "a beam with a return counted as none";
+  }
   config.max_range = 50.0;
   config.min_range = 1.6;  // the floor is 1.5 m below: straight-down returns vanish
   const auto near = Lidar(config).scan(room, o, 0.0, 0.0, 1, rng);
