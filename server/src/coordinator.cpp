@@ -839,10 +839,7 @@ std::optional<PlanningTask> Coordinator::planning_task(const Mission& m,
 
 MissionPlan Coordinator::plan(const Mission& m, const std::vector<PlanningRobot>& robots,
                               const std::vector<PlanningTask>& tasks) const {
-  const LoadedMap& map = *m.map;
-  return plan_mission(
-      robots, tasks, [&](core::PlatformKind k) { return &map.graph(k); }, options_.allocation,
-      &m.map->anchors());
+  return plan_mission(robots, tasks, m.map->task_anchors(), options_.allocation);
 }
 
 void Coordinator::quick_start(Mission& m) {
@@ -858,9 +855,7 @@ void Coordinator::quick_start(Mission& m) {
     if (auto pt = planning_task(m, t.task_id)) tasks.push_back(std::move(*pt));
   }
   if (idle.empty() || idle.size() * tasks.size() <= options_.quick_start_pairs) return;
-  const LoadedMap& map = *m.map;
-  const GraphTravelCost costs(
-      idle, tasks, [&](core::PlatformKind k) { return &map.graph(k); }, &m.map->anchors());
+  const GraphTravelCost costs(idle, tasks, m.map->task_anchors());
   const std::vector<FirstPick> picks = first_picks(costs);
   for (const FirstPick& p : picks) dispatch(m, p.task_id, p.robot_id, p.distance_m, 0);
   spdlog::info("mission {}: {} robot(s) x {} task(s): {} first task(s) dispatched before the plan",

@@ -67,8 +67,14 @@ std::string_view to_string(BatteryLimit limit) {
 
 MissionPlan plan_mission(const std::vector<PlanningRobot>& robots,
                          const std::vector<PlanningTask>& tasks, const GraphFor& graph_for,
-                         const core::AllocationOptions& options, const AnchorCache* cache) {
-  return plan_mission(GraphTravelCost(robots, tasks, graph_for, cache), options);
+                         const core::AllocationOptions& options) {
+  return plan_mission(GraphTravelCost(robots, tasks, graph_for), options);
+}
+
+MissionPlan plan_mission(const std::vector<PlanningRobot>& robots,
+                         const std::vector<PlanningTask>& tasks, const TaskAnchorCache& cache,
+                         const core::AllocationOptions& options) {
+  return plan_mission(GraphTravelCost(robots, tasks, cache), options);
 }
 
 MissionPlan plan_mission(const GraphTravelCost& costs, const core::AllocationOptions& options) {

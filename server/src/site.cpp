@@ -229,6 +229,8 @@ LoadedMap::LoadedMap(storage::MapVersionInfo info, core::MapBlob blob, mapping::
   auto aerial = std::async(std::launch::async, build, core::PlatformKind::kAerial);
   build(core::PlatformKind::kGround);  // on a throw, the future's destructor waits for aerial
   aerial.get();
+  task_anchors_ = std::make_unique<TaskAnchorCache>(
+      [this](core::PlatformKind kind) { return graphs_[index_of(kind)].get(); });
 }
 
 const mapping::OccupancyMap& LoadedMap::graph_map(core::PlatformKind kind) const {
@@ -246,10 +248,10 @@ const mapping::CollisionChecker& LoadedMap::checker(core::PlatformKind kind) con
 
 // ---- Site -----------------------------------------------------------------------------------
 
-void LoadedMap::warm(const core::PoseSequence& plan, core::PlatformKind kind) const {
+void LoadedMap::warm(std::int64_t task_id, const core::PoseSequence& plan,
+                     core::PlatformKind kind) const {
   if (plan.empty()) return;
-  (void)anchors_.anchor(graph(kind), plan.front().position);
-  (void)anchors_.anchor(graph(kind), plan.back().position);
+  task_anchors_->warm(task_id, kind, plan.front().position, plan.back().position);
 }
 
 Site::Site(storage::SqliteStore& store, SiteOptions options, EventHub* hub)
@@ -282,14 +284,14 @@ Site::Site(storage::SqliteStore& store, SiteOptions options, EventHub* hub)
         for (const auto kind : kPlatforms) {
           if (!allowed(t.task.platform, kind)) continue;
           if (const auto stored = store_.view_plan(t.id, info->version, kind)) {
-            loaded->warm(stored->poses, kind);
+            loaded->warm(t.id, stored->poses, kind);
             continue;
           }
           const auto poses = plan_view_poses(loaded->map(), core::Polygon(t.task.roi),
                                              t.task.camera, reference_limits(kind));
           if (poses.empty()) continue;
           const auto r = store_.put_view_plan(t.id, info->version, kind, poses);
-          if (r.ok()) loaded->warm(poses, kind);
+          if (r.ok()) loaded->warm(t.id, poses, kind);
           if (!r.ok()) {
             store_.append_event("server", "task.view_plan", "task:" + std::to_string(t.id),
                                 "not stored: " + r.reason);
@@ -482,7 +484,7 @@ storage::Result<storage::MapVersionInfo> Site::import_map(const std::filesystem:
       if (poses.empty()) continue;
       const auto r = store_.put_view_plan(task_id, info.version, kind, poses);
       if (!r.ok()) note("view plan of task " + std::to_string(task_id), r.reason);
-      if (r.ok()) loaded->warm(poses, kind);
+      if (r.ok()) loaded->warm(task_id, poses, kind);
     }
   }
   publish(std::move(loaded));
@@ -528,7 +530,7 @@ storage::Result<std::int64_t> Site::add_task(const TaskDefinition& task, std::st
     if (poses.empty()) continue;
     const auto r = store_.put_view_plan(added.value, map->info().version, kind, poses);
     if (!r.ok()) return refuse<std::int64_t>(r.outcome, r.reason);
-    map->warm(poses, kind);
+    map->warm(added.value, poses, kind);
   }
   return added;
 }
@@ -552,19 +554,27 @@ storage::Result<> Site::edit_task(std::int64_t id, const TaskDefinition& task,
   }
   auto updated = store_.update_task(id, to_new_task(task), actor);
   if (!updated.ok()) return updated;
+  // Its anchors go with its old plans (on its old map too); the new plans are anchored below.
+  if (const auto old_map = current_map(stored->task.map_id)) old_map->task_anchors().forget(id);
+  map->task_anchors().forget(id);
   for (const auto kind : kPlatforms) {
     const auto& poses = plans[index_of(kind)];
     if (poses.empty()) continue;
     const auto r = store_.put_view_plan(id, map->info().version, kind, poses);
     if (!r.ok()) return r;
-    map->warm(poses, kind);
+    map->warm(id, poses, kind);
   }
   return updated;
 }
 
 storage::Result<> Site::delete_task(std::int64_t id, std::string_view actor) {
   const std::lock_guard write(write_mutex_);
-  return store_.delete_task(id, actor);
+  const auto stored = store_.task(id);
+  auto deleted = store_.delete_task(id, actor);
+  if (deleted.ok() && stored) {
+    if (const auto map = current_map(stored->task.map_id)) map->task_anchors().forget(id);
+  }
+  return deleted;
 }
 
 storage::Result<SiteImport> Site::import_site(const std::filesystem::path& dir,
@@ -610,7 +620,7 @@ std::shared_ptr<const LoadedMap> Site::map_version(std::string_view map_id, std:
         for (const auto kind : kPlatforms) {
           if (!allowed(t.task.platform, kind)) continue;
           if (const auto plan = store_.view_plan(t.id, version, kind))
-            loaded->warm(plan->poses, kind);
+            loaded->warm(t.id, plan->poses, kind);
         }
       }
       return loaded;

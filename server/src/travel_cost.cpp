@@ -115,45 +115,219 @@ std::optional<mapping::Anchor> anchor_near(const mapping::PathwayGraph& graph,
   return std::nullopt;
 }
 
-std::optional<mapping::Anchor> AnchorCache::anchor(const mapping::PathwayGraph& graph,
-                                                   const core::Vec3& p) const {
-  const Key key{&graph, p.x(), p.y(), p.z()};
-  {
-    const std::lock_guard lock(mutex_);
-    const auto it = anchors_.find(key);
-    if (it != anchors_.end()) return it->second;
+// ---- TaskAnchorCache -------------------------------------------------------------------------
+
+TaskAnchorCache::TaskAnchorCache(const GraphFor& graph_for) {
+  for (const core::PlatformKind kind : kPlatforms) {
+    platforms_[index_of(kind)].graph = graph_for ? graph_for(kind) : nullptr;
   }
-  auto a = anchor_near(graph, p);
-  const std::lock_guard lock(mutex_);
-  return anchors_.emplace(key, std::move(a)).first->second;
 }
 
-std::size_t AnchorCache::size() const {
-  const std::lock_guard lock(mutex_);
-  return anchors_.size();
+const mapping::PathwayGraph* TaskAnchorCache::graph(core::PlatformKind kind) const {
+  return platforms_[index_of(kind)].graph;
 }
 
-TaskAnchors::TaskAnchors(std::vector<PlanningTask> tasks, const GraphFor& graph_for,
-                         const AnchorCache* cache)
+std::vector<std::size_t> TaskAnchorCache::slots(core::PlatformKind kind,
+                                                const std::vector<Wanted>& wanted) const {
+  Platform& p = platforms_[index_of(kind)];
+  std::vector<std::size_t> out(wanted.size(), 0);
+  std::vector<std::size_t> missing;  // indices into wanted
+  {
+    const std::shared_lock lock(mutex_);
+    for (std::size_t i = 0; i < wanted.size(); ++i) {
+      const auto it = p.live.find(wanted[i].task_id);
+      if (it != p.live.end() && p.slots[it->second].entry_at == wanted[i].entry &&
+          p.slots[it->second].exit_at == wanted[i].exit) {
+        out[i] = it->second;
+      } else {
+        missing.push_back(i);
+      }
+    }
+  }
+  if (missing.empty()) return out;
+  // Anchored with no lock held (the expensive part); another thread may add the same task
+  // meanwhile, and whichever is stored last is kept (both are the same anchors).
+  std::vector<std::pair<std::optional<mapping::Anchor>, std::optional<mapping::Anchor>>> anchored;
+  anchored.reserve(missing.size());
+  for (const std::size_t i : missing) {
+    auto entry = anchor_near(*p.graph, wanted[i].entry);
+    auto exit = wanted[i].exit == wanted[i].entry ? entry : anchor_near(*p.graph, wanted[i].exit);
+    anchored.emplace_back(std::move(entry), std::move(exit));
+  }
+  const std::unique_lock lock(mutex_);
+  for (std::size_t k = 0; k < missing.size(); ++k) {
+    const Wanted& w = wanted[missing[k]];
+    const auto it = p.live.find(w.task_id);
+    if (it != p.live.end()) {
+      if (p.slots[it->second].entry_at == w.entry && p.slots[it->second].exit_at == w.exit) {
+        out[missing[k]] = it->second;  // added by another thread since
+        continue;
+      }
+      p.rows[it->second].reset();  // its old plan's (the slot stays, for rankings holding it)
+    }
+    const std::size_t slot = p.slots.size();
+    p.slots.push_back({w.task_id, w.entry, w.exit});
+    p.entries.push_back(std::move(anchored[k].first));
+    p.exits.push_back(std::move(anchored[k].second));
+    p.rows.emplace_back();
+    p.live[w.task_id] = slot;
+    out[missing[k]] = slot;
+  }
+  return out;
+}
+
+void TaskAnchorCache::anchors_of(core::PlatformKind kind, const std::vector<std::size_t>& slots,
+                                 const std::vector<std::size_t>& at,
+                                 std::vector<std::optional<mapping::Anchor>>& ends) const {
+  const Platform& p = platforms_[index_of(kind)];
+  const std::size_t n = ends.size() / 2;
+  const std::shared_lock lock(mutex_);
+  for (std::size_t k = 0; k < slots.size(); ++k) {
+    ends[at[k]] = p.entries[slots[k]];
+    ends[n + at[k]] = p.exits[slots[k]];
+  }
+}
+
+std::shared_ptr<const std::vector<double>> TaskAnchorCache::home_row(core::PlatformKind kind,
+                                                                     const core::Vec3& home,
+                                                                     std::size_t cover) const {
+  Platform& p = platforms_[index_of(kind)];
+  if (p.graph == nullptr) return nullptr;
+  const HomeKey key{home.x(), home.y(), home.z()};
+  std::optional<mapping::Anchor> at;
+  bool known = false;
+  {
+    const std::shared_lock lock(mutex_);
+    if (const auto it = p.homes.find(key); it != p.homes.end()) {
+      if (!it->second.anchor) return nullptr;
+      if (it->second.row && it->second.row->size() >= cover) return it->second.row;
+      at = it->second.anchor;
+      known = true;
+    }
+  }
+  if (!known) at = anchor_near(*p.graph, home);
+  std::shared_ptr<const std::vector<double>> computed;
+  if (at) {
+    const std::shared_lock lock(mutex_);  // as row(): the exits are not moved meanwhile
+    computed =
+        std::make_shared<const std::vector<double>>(row_of(p.graph->distances_from(*at, p.exits)));
+  }
+  const std::unique_lock lock(mutex_);
+  if (p.homes.size() >= kMaxHomes && p.homes.find(key) == p.homes.end()) p.homes.clear();
+  Home& kept = p.homes[key];
+  kept.anchor = std::move(at);
+  if (computed && (!kept.row || kept.row->size() < computed->size())) kept.row = computed;
+  return computed;
+}
+
+std::shared_ptr<const std::vector<double>> TaskAnchorCache::row(core::PlatformKind kind,
+                                                                std::size_t slot,
+                                                                std::size_t cover) const {
+  Platform& p = platforms_[index_of(kind)];
+  std::shared_ptr<const std::vector<double>> computed;
+  {
+    const std::shared_lock lock(mutex_);
+    const auto& kept = p.rows[slot];
+    if (kept && kept->size() >= cover) return kept;
+    // The search runs under the shared lock: the entries it reads are not moved meanwhile.
+    computed = std::make_shared<const std::vector<double>>(
+        row_of(p.graph->distances_from(*p.exits[slot], p.entries)));
+  }
+  const std::unique_lock lock(mutex_);
+  ++rows_computed_;
+  auto& kept = p.rows[slot];
+  if (!kept || kept->size() < computed->size()) kept = computed;
+  return computed;
+}
+
+void TaskAnchorCache::warm(std::int64_t task_id, core::PlatformKind kind, const core::Vec3& entry,
+                           const core::Vec3& exit) const {
+  if (graph(kind) == nullptr) return;
+  static_cast<void>(slots(kind, {{task_id, entry, exit}}));
+}
+
+void TaskAnchorCache::forget(std::int64_t task_id) const {
+  const std::unique_lock lock(mutex_);
+  for (Platform& p : platforms_) {
+    const auto it = p.live.find(task_id);
+    if (it == p.live.end()) continue;
+    p.rows[it->second].reset();  // the slot stays, for rankings holding it
+    p.live.erase(it);
+  }
+}
+
+std::size_t TaskAnchorCache::size() const {
+  const std::shared_lock lock(mutex_);
+  return platforms_[0].live.size() + platforms_[1].live.size();
+}
+
+std::size_t TaskAnchorCache::anchored() const {
+  const std::shared_lock lock(mutex_);
+  return platforms_[0].slots.size() + platforms_[1].slots.size();
+}
+
+std::size_t TaskAnchorCache::rows_computed() const {
+  const std::shared_lock lock(mutex_);
+  return rows_computed_;
+}
+
+// ---- TaskAnchors -----------------------------------------------------------------------------
+
+TaskAnchors::TaskAnchors(std::vector<PlanningTask> tasks, const GraphFor& graph_for)
     : tasks_(std::move(tasks)) {
-  const auto anchor = [cache](const mapping::PathwayGraph& g, const core::Vec3& p) {
-    return cache != nullptr ? cache->anchor(g, p) : anchor_near(g, p);
-  };
+  prepare(graph_for);
+  for (const core::PlatformKind kind : kPlatforms) {
+    PerPlatform& p = platforms_[index_of(kind)];
+    if (p.graph == nullptr) continue;
+    for (std::size_t t = 0; t < tasks_.size(); ++t) {
+      const TaskGeometry* g = tasks_[t].for_platform(kind);
+      if (g == nullptr) continue;
+      const std::size_t n = tasks_.size();
+      p.ends[t] = anchor_near(*p.graph, g->entry);
+      p.ends[n + t] = g->exit == g->entry ? p.ends[t] : anchor_near(*p.graph, g->exit);
+    }
+  }
+}
+
+TaskAnchors::TaskAnchors(std::vector<PlanningTask> tasks, const TaskAnchorCache& cache,
+                         std::array<bool, 2> platforms)
+    : tasks_(std::move(tasks)), cache_(&cache) {
+  prepare([&](core::PlatformKind kind) {
+    return platforms[index_of(kind)] ? cache.graph(kind) : nullptr;
+  });
+  for (const core::PlatformKind kind : kPlatforms) {
+    PerPlatform& p = platforms_[index_of(kind)];
+    p.slot.assign(tasks_.size(), kNoSlot);
+    if (p.graph == nullptr) continue;
+    std::vector<std::size_t> which;  // tasks with a plan on `kind`
+    std::vector<TaskAnchorCache::Wanted> wanted;
+    for (std::size_t t = 0; t < tasks_.size(); ++t) {
+      const TaskGeometry* g = tasks_[t].for_platform(kind);
+      if (g == nullptr) continue;
+      which.push_back(t);
+      wanted.push_back({tasks_[t].id, g->entry, g->exit});
+    }
+    const std::vector<std::size_t> slots = cache.slots(kind, wanted);
+    cache.anchors_of(kind, slots, which, p.ends);
+    for (std::size_t k = 0; k < which.size(); ++k) {
+      p.slot[which[k]] = slots[k];
+      p.cover = std::max(p.cover, slots[k] + 1);
+    }
+  }
+}
+
+void TaskAnchors::prepare(const GraphFor& graph_for) {
   for (const PlanningTask& t : tasks_) t.validate();
   for (const core::PlatformKind kind : kPlatforms) {
     PerPlatform& p = platforms_[index_of(kind)];
-    p.entry.resize(tasks_.size());
-    p.exit.resize(tasks_.size());
+    p.ends.resize(2 * tasks_.size());
     p.extra_s.assign(tasks_.size(), 0.0);
     p.rows.resize(tasks_.size());
     p.graph = graph_for ? graph_for(kind) : nullptr;
     if (p.graph == nullptr) continue;
     for (std::size_t t = 0; t < tasks_.size(); ++t) {
       const TaskGeometry* g = tasks_[t].for_platform(kind);
-      if (g == nullptr) continue;
-      p.extra_s[t] = std::max(0.0, g->duration_s - tasks_[t].base_duration_s());
-      p.entry[t] = anchor(*p.graph, g->entry);
-      p.exit[t] = g->exit == g->entry ? p.entry[t] : anchor(*p.graph, g->exit);
+      if (g != nullptr) p.extra_s[t] = std::max(0.0, g->duration_s - tasks_[t].base_duration_s());
     }
   }
 }
@@ -162,34 +336,33 @@ const mapping::PathwayGraph* TaskAnchors::graph(core::PlatformKind kind) const {
   return platforms_[index_of(kind)].graph;
 }
 
-const std::vector<std::optional<mapping::Anchor>>& TaskAnchors::entry(
-    core::PlatformKind kind) const {
-  return platforms_[index_of(kind)].entry;
+std::span<const std::optional<mapping::Anchor>> TaskAnchors::entry(core::PlatformKind kind) const {
+  return ends(kind).first(tasks_.size());
 }
 
-const std::vector<std::optional<mapping::Anchor>>& TaskAnchors::exit(
-    core::PlatformKind kind) const {
-  return platforms_[index_of(kind)].exit;
+std::span<const std::optional<mapping::Anchor>> TaskAnchors::exit(core::PlatformKind kind) const {
+  return ends(kind).last(tasks_.size());
+}
+
+std::span<const std::optional<mapping::Anchor>> TaskAnchors::ends(core::PlatformKind kind) const {
+  return platforms_[index_of(kind)].ends;
+}
+
+std::optional<std::vector<double>> TaskAnchors::home_row(core::PlatformKind kind,
+                                                         const core::Vec3& home) const {
+  const PerPlatform& p = platforms_[index_of(kind)];
+  if (cache_ == nullptr || p.graph == nullptr) return std::nullopt;
+  const auto over_slots = cache_->home_row(kind, home, p.cover);
+  if (!over_slots) return std::nullopt;
+  std::vector<double> out(tasks_.size(), kInf);
+  for (std::size_t t = 0; t < tasks_.size(); ++t) {
+    if (p.slot[t] != kNoSlot) out[t] = (*over_slots)[p.slot[t]];
+  }
+  return out;
 }
 
 const std::vector<double>& TaskAnchors::extra_s(core::PlatformKind kind) const {
   return platforms_[index_of(kind)].extra_s;
-}
-
-const std::vector<double>& TaskAnchors::row(core::PlatformKind kind, std::size_t from) const {
-  PerPlatform& p = platforms_[index_of(kind)];
-  if (from >= tasks_.size() || !p.exit[from]) {
-    throw std::invalid_argument("TaskAnchors::row: task index " + std::to_string(from) +
-                                " has no exit anchor on the " + std::string(core::to_string(kind)) +
-                                " graph");
-  }
-  const std::lock_guard lock(mutex_);
-  if (!p.rows[from]) {
-    p.rows[from] = std::make_unique<const std::vector<double>>(
-        row_of(p.graph->distances_from(*p.exit[from], p.entry)));
-    ++rows_computed_;
-  }
-  return *p.rows[from];
 }
 
 std::size_t TaskAnchors::rows_computed() const {
@@ -197,23 +370,60 @@ std::size_t TaskAnchors::rows_computed() const {
   return rows_computed_;
 }
 
+const std::vector<double>& TaskAnchors::row(core::PlatformKind kind, std::size_t from) const {
+  PerPlatform& p = platforms_[index_of(kind)];
+  if (from >= tasks_.size() || !exit(kind)[from]) {
+    throw std::invalid_argument("TaskAnchors::row: task index " + std::to_string(from) +
+                                " has no exit anchor on the " + std::string(core::to_string(kind)) +
+                                " graph");
+  }
+  const std::lock_guard lock(mutex_);
+  if (!p.rows[from]) {
+    if (cache_ == nullptr) {
+      p.rows[from] = std::make_unique<const std::vector<double>>(
+          row_of(p.graph->distances_from(*exit(kind)[from], entry(kind))));
+      ++rows_computed_;
+    } else {
+      // The cache's row over its slots, read at this ranking's tasks' slots.
+      const auto over_slots = cache_->row(kind, p.slot[from], p.cover);
+      std::vector<double> out(tasks_.size(), kInf);
+      for (std::size_t t = 0; t < tasks_.size(); ++t) {
+        if (p.slot[t] != kNoSlot) out[t] = (*over_slots)[p.slot[t]];
+      }
+      p.rows[from] = std::make_unique<const std::vector<double>>(std::move(out));
+      ++rows_computed_;
+    }
+  }
+  return *p.rows[from];
+}
+
 namespace {
+
+// The platforms some robot has (index: PlatformKind).
+std::array<bool, 2> used(const std::vector<PlanningRobot>& robots) {
+  std::array<bool, 2> out{false, false};
+  for (const PlanningRobot& r : robots) out[index_of(r.platform)] = true;
+  return out;
+}
 
 // `graph_for` limited to the platforms some robot has.
 GraphFor only_used(const std::vector<PlanningRobot>& robots, const GraphFor& graph_for) {
-  std::array<bool, 2> used{false, false};
-  for (const PlanningRobot& r : robots) used[index_of(r.platform)] = true;
-  return [used, graph_for](core::PlatformKind kind) -> const mapping::PathwayGraph* {
-    return used[index_of(kind)] && graph_for ? graph_for(kind) : nullptr;
+  return [in = used(robots), graph_for](core::PlatformKind kind) -> const mapping::PathwayGraph* {
+    return in[index_of(kind)] && graph_for ? graph_for(kind) : nullptr;
   };
 }
 
 }  // namespace
 
 GraphTravelCost::GraphTravelCost(std::vector<PlanningRobot> robots, std::vector<PlanningTask> tasks,
-                                 const GraphFor& graph_for, const AnchorCache* cache)
-    : GraphTravelCost(robots, std::make_shared<const TaskAnchors>(
-                                  std::move(tasks), only_used(robots, graph_for), cache)) {}
+                                 const GraphFor& graph_for)
+    : GraphTravelCost(robots, std::make_shared<const TaskAnchors>(std::move(tasks),
+                                                                  only_used(robots, graph_for))) {}
+
+GraphTravelCost::GraphTravelCost(std::vector<PlanningRobot> robots, std::vector<PlanningTask> tasks,
+                                 const TaskAnchorCache& cache)
+    : GraphTravelCost(robots,
+                      std::make_shared<const TaskAnchors>(std::move(tasks), cache, used(robots))) {}
 
 GraphTravelCost::GraphTravelCost(std::vector<PlanningRobot> robots,
                                  std::shared_ptr<const TaskAnchors> anchors)
@@ -222,27 +432,37 @@ GraphTravelCost::GraphTravelCost(std::vector<PlanningRobot> robots,
   for (const PlanningRobot& r : robots_) r.validate();
   const std::size_t n = anchors_->tasks().size();
   for (auto& rows : rows_) rows.resize(n);
-  // One search per robot to every entry, one from its home to every exit.
+  // Per robot: where its home is where it is, one search to every entry and exit; else one to
+  // every entry, and its home's row kept by the cache (a home does not move) or, without one, a
+  // search from its home to every exit.
   const std::vector<double> none(n, kInf);
   for (const PlanningRobot& r : robots_) {
     const mapping::PathwayGraph* graph = anchors_->graph(r.platform);
     std::optional<mapping::Anchor> at;
-    std::optional<mapping::Anchor> home;
-    if (graph != nullptr) {
-      at = anchor_near(*graph, r.position);
-      home = r.home == r.position ? at : anchor_near(*graph, r.home);
-    }
-    if (at) {
-      to_task_m_.push_back(row_of(graph->distances_from(*at, anchors_->entry(r.platform))));
-      ++searches_;
-    } else {
-      to_task_m_.push_back(none);
-    }
-    if (home) {
-      home_m_.push_back(row_of(graph->distances_from(*home, anchors_->exit(r.platform))));
-      ++searches_;
-    } else {
-      home_m_.push_back(none);
+    if (graph != nullptr) at = anchor_near(*graph, r.position);
+    to_task_m_.push_back(none);
+    home_m_.push_back(none);
+    if (graph != nullptr && r.home == r.position) {
+      if (at) {
+        const std::vector<double> both =
+            row_of(graph->distances_from(*at, anchors_->ends(r.platform)));
+        std::copy(both.begin(), both.begin() + static_cast<std::ptrdiff_t>(n),
+                  to_task_m_.back().begin());
+        std::copy(both.begin() + static_cast<std::ptrdiff_t>(n), both.end(),
+                  home_m_.back().begin());
+        ++searches_;
+      }
+    } else if (graph != nullptr) {
+      if (at) {
+        to_task_m_.back() = row_of(graph->distances_from(*at, anchors_->entry(r.platform)));
+        ++searches_;
+      }
+      if (auto kept = anchors_->home_row(r.platform, r.home)) {
+        home_m_.back() = std::move(*kept);
+      } else if (const auto home = anchor_near(*graph, r.home)) {
+        home_m_.back() = row_of(graph->distances_from(*home, anchors_->exit(r.platform)));
+        ++searches_;
+      }
     }
     std::vector<bool> excluded(n, false);
     for (std::size_t t = 0; t < n; ++t) {

@@ -9,6 +9,8 @@
 //   the same run: Ranking/distance_matrix (PathwayGraph::distance_matrix, robots to entries
 //   only) and Ranking/euclidean (straight-line seconds).
 // - Ranking/task_anchors: TaskAnchors construction alone, per platform (kept per map version).
+// - Ranking/jinchuan: 20 robots x 2,000 tasks on the real map at 0.2 m (see BM_RankingReal):
+//   over the map version's TaskAnchorCache (bar: <= 20 ms CPU) against anchoring every call.
 // - MissionStart: 50 robots x 2,000 tasks to the first dispatch: GraphTravelCost + plan_mission
 //   (affordability, core::allocate over closed routes, the battery cuts). First arg 0:
 //   construction only (search_iterations 0, max_improvement_moves 0, exact_work_limit 0); 1:
@@ -45,6 +47,7 @@
 #include "adit/server/event_log.hpp"
 #include "adit/server/mission_planner.hpp"
 #include "adit/server/site.hpp"
+#include "adit/server/view_planning.hpp"
 #include "adit/storage/sqlite_store.hpp"
 #include "adit/wire/in_memory_bus.hpp"
 #include "planner_maps.hpp"
@@ -57,6 +60,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -321,27 +325,22 @@ BENCHMARK(BM_MissionStartEuclidean)
 // What the Coordinator does first for a mission this large (quick_start): GraphTravelCost over
 // the idle robots and first_picks, each robot's nearest affordable task, dispatched before the
 // whole plan: the time to the first dispatch. Arg 0: the tasks anchored in the same call
-// (nothing kept); arg 1: over an AnchorCache warmed beforehand, as the Site warms its map
-// version's cache when it plans each task (LoadedMap::anchors).
+// (nothing kept); arg 1: over a TaskAnchorCache warmed beforehand, as the Site warms its map
+// version's cache when it plans each task (LoadedMap::task_anchors).
 void BM_MissionStartFirstPicks(benchmark::State& state) {
   const Mission m = mission(50, 2000);
   const test::SiteGraphs& site = network();
-  AnchorCache warmed;
-  if (state.range(0) == 1) {
-    for (const PlanningTask& t : m.tasks) {
-      for (const PlatformKind kind : {PlatformKind::kGround, PlatformKind::kAerial}) {
-        const TaskGeometry* g = t.for_platform(kind);
-        const auto* graph = site.graph_for()(kind);
-        if (g == nullptr || graph == nullptr) continue;
-        (void)warmed.anchor(*graph, g->entry);
-        (void)warmed.anchor(*graph, g->exit);
-      }
+  const TaskAnchorCache warmed(site.graph_for());
+  for (const PlanningTask& t : m.tasks) {
+    for (const PlatformKind kind : {PlatformKind::kGround, PlatformKind::kAerial}) {
+      if (const TaskGeometry* g = t.for_platform(kind)) warmed.warm(t.id, kind, g->entry, g->exit);
     }
   }
   std::size_t picked = 0;
   for (auto _ : state) {
-    const GraphTravelCost costs(m.robots, m.tasks, site.graph_for(),
-                                state.range(0) == 1 ? &warmed : nullptr);
+    const GraphTravelCost costs = state.range(0) == 1
+                                      ? GraphTravelCost(m.robots, m.tasks, warmed)
+                                      : GraphTravelCost(m.robots, m.tasks, site.graph_for());
     const auto picks = first_picks(costs);
     picked = picks.size();
     benchmark::DoNotOptimize(picks);
@@ -356,6 +355,163 @@ BENCHMARK(BM_MissionStartFirstPicks)
     ->Arg(1)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
+
+// ---- ranking on the real map (issue 15 item 3) -----------------------------------------------
+
+// The Jinchuan merge (../shared/data) imported at `resolution` (mapping::import_map, default
+// options) and the ground pathway graph over it as a Site with graph_resolution_m at that
+// resolution builds it (the map kept as imported, server::reference_limits, SiteOptions::graph):
+// about 5 s at 0.2 m, so it is built in each run. `piece`: the nodes of the graph's largest
+// connected piece (the graph is in pieces, issue 15 item 2: at 0.2 m the largest holds 12
+// nodes; robots and tasks drawn there reach each other, so every search covers the piece).
+struct RealGround {
+  std::unique_ptr<adit::mapping::OccupancyMap> map;
+  std::unique_ptr<adit::mapping::CollisionChecker> checker;
+  std::unique_ptr<adit::mapping::PathwayGraph> graph;
+  std::vector<Vec3> piece;
+  std::size_t pieces{0};          ///< connected pieces of the graph's anchored nodes
+  std::size_t anchored_nodes{0};  ///< nodes whose position anchors on the graph
+  double build_s{0.0};            ///< import and build wall time
+};
+
+std::unique_ptr<RealGround> build_real_ground(double resolution) {
+  const auto file = adit::test::data_file("maps/jinchuan_mine/21_all_25_all_downsampled.pcd");
+  if (!file) return nullptr;
+  const auto started = std::chrono::steady_clock::now();
+  auto g = std::make_unique<RealGround>();
+  g->map =
+      std::make_unique<adit::mapping::OccupancyMap>(adit::mapping::import_map(*file, resolution));
+  g->checker = std::make_unique<adit::mapping::CollisionChecker>(
+      *g->map, reference_limits(PlatformKind::kGround));
+  g->graph = std::make_unique<adit::mapping::PathwayGraph>(
+      adit::mapping::PathwayGraph::build(*g->checker, SiteOptions{}.graph));
+  g->build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  // Pieces: one search from a node not yet in a piece, until every node is in one.
+  const std::vector<Vec3>& nodes = g->graph->nodes();
+  std::vector<std::optional<adit::mapping::Anchor>> anchors;
+  for (const Vec3& n : nodes) {
+    anchors.push_back(g->graph->anchor(n));
+    g->anchored_nodes += anchors.back() ? 1 : 0;
+  }
+  std::vector<char> seen(nodes.size(), 0);
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    if (seen[i] != 0 || !anchors[i]) continue;
+    const auto d = g->graph->distances_from(*anchors[i], anchors);
+    std::vector<Vec3> piece;
+    for (std::size_t j = 0; j < nodes.size(); ++j) {
+      if (!d[j] || seen[j] != 0) continue;
+      seen[j] = 1;
+      piece.push_back(nodes[j]);
+    }
+    ++g->pieces;
+    if (piece.size() > g->piece.size()) g->piece = std::move(piece);
+  }
+  return g;
+}
+
+// Built once per resolution (0.2 m or 0.5 m); null without the real data.
+const RealGround* real_ground(double resolution) {
+  if (resolution > 0.2) {
+    static const std::unique_ptr<RealGround> coarse = build_real_ground(0.5);
+    return coarse.get();
+  }
+  static const std::unique_ptr<RealGround> fine = build_real_ground(0.2);
+  return fine.get();
+}
+
+// 20 quadrupeds and 2,000 ground tasks at a seeded draw of `nodes` (standable positions of
+// the map): each robot at a node with its home at one of 4 docks (nodes), each task a plan from
+// its node to another node drawn within 3 m (or the same node), 60 s.
+Mission real_mission(const std::vector<Vec3>& nodes) {
+  std::mt19937 rng(15);
+  std::uniform_int_distribution<std::size_t> pick(0, nodes.size() - 1);
+  Mission m;
+  const PlatformLimits limits = PlatformLimits::quadruped();
+  const std::array<Vec3, 4> docks{nodes[pick(rng)], nodes[pick(rng)], nodes[pick(rng)],
+                                  nodes[pick(rng)]};
+  for (std::size_t k = 0; k < 20; ++k) {
+    std::string id = std::to_string(k);
+    id.insert(0, 1, 'r');  // not "r" + ...: GCC 12's -Wrestrict false positive
+    m.robots.push_back(PlanningRobot{std::move(id), PlatformKind::kGround, limits.max_speed,
+                                     nodes[pick(rng)], docks[k % 4], 1.0,
+                                     EnergyModel::for_platform(PlatformKind::kGround)});
+  }
+  for (std::size_t k = 0; k < 2000; ++k) {
+    PlanningTask t;
+    t.id = static_cast<std::int64_t>(k) + 1;
+    t.platform = PlatformKind::kGround;
+    const Vec3 p = nodes[pick(rng)];
+    Vec3 q = p;
+    for (int tries = 0; tries < 8; ++tries) {
+      const Vec3& c = nodes[pick(rng)];
+      if ((c - p).norm() <= 3.0) {
+        q = c;
+        break;
+      }
+    }
+    t.geometry[0] = TaskGeometry{p, q, (q - p).norm(), 60.0};
+    m.tasks.push_back(std::move(t));
+  }
+  return m;
+}
+
+// Ranking/jinchuan: 20 robots x 2,000 tasks on the real map, GraphTravelCost construction and
+// every robot-to-task distance read. Arg 0: over the map version's TaskAnchorCache, warmed as
+// the Site warms it, the docks' rows kept there from the run's first ranking (the server path,
+// issue 15 item 3: one search per robot; bar <= 20 ms CPU); arg 1: anchoring every task in the
+// call (the uncached baseline: a search per robot and per robot's home); arg 2: over one
+// TaskAnchors kept from before (the path before the cache: its homes searched per call). Second
+// arg, where robots and tasks are drawn: 0: every node of the 0.2 m graph (the issue's figure; most
+// pairs in different pieces), 1: the 0.2 m graph's largest piece (12 nodes: every target within a
+// straight connection of every robot, so each search also tests 4,000 straight segments), 2: the
+// largest piece of the 0.5 m graph (thousands of nodes: searches over a connected piece).
+void BM_RankingReal(benchmark::State& state) {
+  const int draw = static_cast<int>(state.range(1));
+  const RealGround* g = real_ground(draw == 2 ? 0.5 : 0.2);
+  if (g == nullptr) {
+    state.SkipWithError("real data not found (ADIT_DATA_DIR or ../shared/data)");
+    return;
+  }
+  const Mission m = real_mission(draw == 0 ? g->graph->nodes() : g->piece);
+  const GraphFor graphs = [g](PlatformKind kind) -> const adit::mapping::PathwayGraph* {
+    return kind == PlatformKind::kGround ? g->graph.get() : nullptr;
+  };
+  const TaskAnchorCache cache(graphs);
+  for (const PlanningTask& t : m.tasks) {
+    const TaskGeometry& geo = *t.geometry[0];
+    cache.warm(t.id, PlatformKind::kGround, geo.entry, geo.exit);
+  }
+  const auto kept = std::make_shared<const TaskAnchors>(m.tasks, graphs);
+  std::size_t reachable = 0;
+  std::size_t searches = 0;
+  for (auto _ : state) {
+    const GraphTravelCost costs = state.range(0) == 0   ? GraphTravelCost(m.robots, m.tasks, cache)
+                                  : state.range(0) == 1 ? GraphTravelCost(m.robots, m.tasks, graphs)
+                                                        : GraphTravelCost(m.robots, kept);
+    searches = costs.searches();
+    reachable = 0;
+    for (std::size_t r = 0; r < m.robots.size(); ++r) {
+      for (std::size_t t = 0; t < m.tasks.size(); ++t) reachable += costs.distance_m(r, t) ? 1 : 0;
+    }
+  }
+  std::size_t anchored = 0;
+  for (const auto& a : kept->entry(PlatformKind::kGround)) anchored += a ? 1 : 0;
+  state.counters["searches"] = static_cast<double>(searches);
+  state.counters["reachable_pairs"] = static_cast<double>(reachable);
+  state.counters["anchored_tasks"] = static_cast<double>(anchored);
+  state.counters["ground_nodes"] = static_cast<double>(g->graph->node_count());
+  state.counters["piece_nodes"] = static_cast<double>(g->piece.size());
+  state.counters["pieces"] = static_cast<double>(g->pieces);
+  state.counters["anchored_nodes"] = static_cast<double>(g->anchored_nodes);
+  state.counters["build_s"] = g->build_s;
+  const char* what[] = {"TaskAnchorCache warm", "anchoring every call", "TaskAnchors kept"};
+  const char* where[] = {"0.2 m, all nodes", "0.2 m, largest piece", "0.5 m, largest piece"};
+  state.SetLabel(std::string(where[draw]) + ", " + what[state.range(0)]);
+}
+BENCHMARK(BM_RankingReal)
+    ->Name("Ranking/jinchuan")
+    ->ArgsProduct({{0, 1, 2}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond);
 
 // ---- progress ingest ------------------------------------------------------------------------
 

@@ -14,12 +14,14 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <memory>
 #include <numbers>
 #include <queue>
 #include <random>
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace adit::server {
@@ -235,8 +237,9 @@ TEST(GraphTravelCost, TraversableMetresAgreeWithTheReferenceAndCostsAreSeconds) 
                                   task(2, 12.0, 1.5, PlatformKind::kGround),  // down drift A
                                   task(3, 12.0, 5.5, PlatformKind::kGround)};
   const GraphTravelCost costs(robots, tasks, site.graph_for());
-  // One search from the robot, one from its home; none yet between tasks.
-  EXPECT_EQ(costs.searches(), 2U);
+  // Its home where it is: one search from the robot to the entries and exits; none yet
+  // between tasks.
+  EXPECT_EQ(costs.searches(), 1U);
   for (std::size_t t = 0; t < tasks.size(); ++t) {
     const TaskGeometry& g = *tasks[t].geometry[0];
     const auto m = costs.distance_m(0, t);
@@ -260,11 +263,11 @@ TEST(GraphTravelCost, TraversableMetresAgreeWithTheReferenceAndCostsAreSeconds) 
   }
   // One search per task the legs started from, kept with the anchors: costs for another robot
   // over the same anchors search only from that robot.
-  EXPECT_EQ(costs.searches(), 2U);
+  EXPECT_EQ(costs.searches(), 1U);
   EXPECT_EQ(costs.anchors()->rows_computed(), tasks.size());
   const GraphTravelCost other({robot("q2", PlatformKind::kGround, Vec3(12, 5.5, 0))},
                               costs.anchors());
-  EXPECT_EQ(other.searches(), 2U);
+  EXPECT_EQ(other.searches(), 1U);
   EXPECT_NEAR(*other.between_m(0, 1, 2), *costs.between_m(0, 1, 2), 1e-12);
   EXPECT_EQ(costs.anchors()->rows_computed(), tasks.size());
   EXPECT_THROW(static_cast<void>(costs.distance_m(1, 0)), std::out_of_range);
@@ -319,20 +322,146 @@ TEST(MissionPlanner, ClosestTaskFirstByTraversableDistanceNotStraightLine) {
   EXPECT_EQ(straight.routes[0].task_ids, (std::vector<std::int64_t>{1, 2}));
 }
 
-TEST(MissionPlanner, AnAnchorCacheGivesTheSamePlanAsAnchoringAnew) {
-  const auto& site = u_site();
-  const std::vector<PlanningRobot> robots{robot("q", PlatformKind::kGround, kInA)};
-  const std::vector<PlanningTask> tasks{task(1, 1.5, 5.5, PlatformKind::kGround),
-                                        task(2, 12.0, 1.5, PlatformKind::kGround)};
-  const MissionPlan fresh = plan_mission(robots, tasks, site.graph_for(), open_routes());
-  const AnchorCache cache;
-  for (int round = 0; round < 2; ++round) {  // filled, then read back
-    const MissionPlan cached = plan_mission(robots, tasks, site.graph_for(), open_routes(), &cache);
-    ASSERT_EQ(cached.routes.size(), 1U);
-    EXPECT_EQ(cached.routes[0].task_ids, fresh.routes[0].task_ids);
-    EXPECT_EQ(cached.routes[0].distance_m, fresh.routes[0].distance_m);
-    EXPECT_EQ(cached.routes[0].home_m, fresh.routes[0].home_m);
+// --- Task anchors kept per map version (issue 15 item 3) -----------------------------------
+
+// Every cost of `a` and `b` (same robots and tasks) is the same double, or both have none.
+void expect_same_costs(const GraphTravelCost& a, const GraphTravelCost& b) {
+  ASSERT_EQ(a.robots().size(), b.robots().size());
+  ASSERT_EQ(a.tasks().size(), b.tasks().size());
+  for (std::size_t r = 0; r < a.robots().size(); ++r) {
+    for (std::size_t t = 0; t < a.tasks().size(); ++t) {
+      EXPECT_EQ(a.robot_to_task(r, t), b.robot_to_task(r, t)) << r << " " << t;
+      EXPECT_EQ(a.task_to_home(r, t), b.task_to_home(r, t)) << r << " " << t;
+      for (std::size_t u = 0; u < a.tasks().size(); ++u) {
+        EXPECT_EQ(a.task_to_task(r, t, u), b.task_to_task(r, t, u)) << r << " " << t << " " << u;
+      }
+    }
   }
+}
+
+// Tasks of both platforms around the U (one ground only, one aerial only, one ground plan
+// only) and one robot of each platform in each drift (one of each with its home elsewhere).
+std::vector<PlanningTask> u_tasks() {
+  return {task(1, 1.5, 5.5, std::nullopt), task(2, 12.0, 1.5, PlatformKind::kGround),
+          task(3, 16.0, 5.5, PlatformKind::kAerial), task(4, 21.0, 3.5, std::nullopt, true, false),
+          task(5, 6.0, 1.5, std::nullopt)};
+}
+
+std::vector<PlanningRobot> u_robots() {
+  std::vector<PlanningRobot> out{robot("q1", PlatformKind::kGround, kInA),
+                                 robot("q2", PlatformKind::kGround, Vec3(8, 5.5, 0)),
+                                 robot("d1", PlatformKind::kAerial, Vec3(3, 1.5, 1.5)),
+                                 robot("d2", PlatformKind::kAerial, Vec3(14, 5.5, 1.5))};
+  out[1].home = Vec3(18, 1.5, 0);  // homes elsewhere: their rows kept by a cache
+  out[3].home = Vec3(2, 5.5, 1.5);
+  return out;
+}
+
+TEST(TaskAnchorCache, GivesExactlyTheCostsOfAnchoringAnewAcrossRankings) {
+  const auto& site = u_site();
+  const TaskAnchorCache cache(site.graph_for());
+  const std::vector<PlanningRobot> robots = u_robots();
+  std::vector<PlanningTask> tasks = u_tasks();
+  const GraphTravelCost fresh(robots, tasks, site.graph_for());
+  const GraphTravelCost first(robots, tasks, cache);
+  expect_same_costs(first, fresh);
+  const std::size_t anchored = cache.anchored();
+  const std::size_t rows = cache.rows_computed();
+  EXPECT_EQ(anchored, 7U) << "5 tasks: 4 for a quadruped, 3 for a drone, each anchored once";
+  EXPECT_GT(rows, 0U);
+
+  // A re-plan: other robots, the tasks in another order, one of them done. Nothing is anchored
+  // or searched again but the robots.
+  std::reverse(tasks.begin(), tasks.end());
+  tasks.pop_back();
+  std::vector<PlanningRobot> moved = robots;
+  moved[0].position = Vec3(18, 1.5, 0);
+  moved[0].home = moved[0].position;
+  const GraphTravelCost again(moved, tasks, cache);
+  expect_same_costs(again, GraphTravelCost(moved, tasks, site.graph_for()));
+  EXPECT_EQ(again.searches(), robots.size()) << "one per robot; the homes' rows were kept";
+  EXPECT_EQ(cache.anchored(), anchored);
+  EXPECT_EQ(cache.rows_computed(), rows);
+  EXPECT_EQ(cache.size(), 7U);
+
+  // The same plans through plan_mission.
+  const MissionPlan cached = plan_mission(robots, u_tasks(), cache, closed_routes());
+  const MissionPlan anew = plan_mission(robots, u_tasks(), site.graph_for(), closed_routes());
+  ASSERT_EQ(cached.routes.size(), anew.routes.size());
+  for (std::size_t r = 0; r < anew.routes.size(); ++r) {
+    EXPECT_EQ(cached.routes[r].task_ids, anew.routes[r].task_ids);
+    EXPECT_EQ(cached.routes[r].distance_m, anew.routes[r].distance_m);
+    EXPECT_EQ(cached.routes[r].home_m, anew.routes[r].home_m);
+  }
+}
+
+TEST(TaskAnchorCache, AnEditedPlanIsAnchoredAgainAndAForgottenTaskDropped) {
+  const auto& site = u_site();
+  const TaskAnchorCache cache(site.graph_for());
+  const std::vector<PlanningRobot> robots{robot("q", PlatformKind::kGround, kInA)};
+  std::vector<PlanningTask> tasks{task(1, 1.5, 5.5, PlatformKind::kGround),
+                                  task(2, 12.0, 1.5, PlatformKind::kGround)};
+  const GraphTravelCost before(robots, tasks, cache);
+  EXPECT_GT(*before.distance_m(0, 0), 30.0) << "behind the wall";
+  EXPECT_EQ(cache.anchored(), 2U);
+
+  // Task 1's plan moves into drift A (an edit): the next ranking anchors it at its new entry.
+  tasks[0] = task(1, 4.0, 1.5, PlatformKind::kGround);
+  const GraphTravelCost after(robots, tasks, cache);
+  expect_same_costs(after, GraphTravelCost(robots, tasks, site.graph_for()));
+  EXPECT_LT(*after.distance_m(0, 0), 5.0) << "in drift A now";
+  EXPECT_EQ(cache.anchored(), 3U);
+  EXPECT_EQ(cache.size(), 2U);
+
+  // The Site warms a plan when it stores it: ranking it then anchors nothing.
+  const TaskGeometry& moved = *task(1, 8.0, 1.5, PlatformKind::kGround).geometry[0];
+  cache.warm(1, PlatformKind::kGround, moved.entry, moved.exit);
+  EXPECT_EQ(cache.anchored(), 4U);
+  tasks[0] = task(1, 8.0, 1.5, PlatformKind::kGround);
+  expect_same_costs(GraphTravelCost(robots, tasks, cache),
+                    GraphTravelCost(robots, tasks, site.graph_for()));
+  EXPECT_EQ(cache.anchored(), 4U);
+
+  // Deleted: dropped; the costs kept by a ranking made before stay whole.
+  cache.forget(1);
+  EXPECT_EQ(cache.size(), 1U);
+  cache.forget(1);  // no-op
+  EXPECT_EQ(cache.size(), 1U);
+  EXPECT_EQ(before.between_m(0, 0, 1), GraphTravelCost(robots,
+                                                       {task(1, 1.5, 5.5, PlatformKind::kGround),
+                                                        task(2, 12.0, 1.5, PlatformKind::kGround)},
+                                                       site.graph_for())
+                                           .between_m(0, 0, 1));
+}
+
+TEST(TaskAnchorCache, TwoThreadsRankingAtOnceGetTheCostsOfAnchoringAnew) {
+  const auto& site = u_site();
+  const TaskAnchorCache cache(site.graph_for());
+  const std::vector<PlanningRobot> robots = u_robots();
+  const std::vector<PlanningTask> tasks = u_tasks();
+  const GraphTravelCost fresh(robots, tasks, site.graph_for());
+  // Each thread ranks over the shared cache (anchoring, rows, warming and forgetting a task
+  // the other does not rank) and keeps its costs; checked after both joined.
+  std::vector<std::unique_ptr<GraphTravelCost>> got(2);
+  const auto rank = [&](std::size_t k) {
+    for (int round = 0; round < 3; ++round) {
+      auto costs = std::make_unique<GraphTravelCost>(robots, tasks, cache);
+      for (std::size_t r = 0; r < robots.size(); ++r) {
+        for (std::size_t t = 0; t < tasks.size(); ++t) {
+          for (std::size_t u = 0; u < tasks.size(); ++u) (void)costs->task_to_task(r, t, u);
+        }
+      }
+      const auto g = geometry_at(2.0 + double(round), 1.5, PlatformKind::kGround);
+      cache.warm(100 + static_cast<std::int64_t>(k), PlatformKind::kGround, g.entry, g.exit);
+      cache.forget(100 + static_cast<std::int64_t>(k));
+      got[k] = std::move(costs);
+    }
+  };
+  std::thread other(rank, 1);
+  rank(0);
+  other.join();
+  for (const auto& costs : got) expect_same_costs(*costs, fresh);
+  EXPECT_EQ(cache.size(), 7U);
 }
 
 TEST(MissionPlanner, TheTaskBehindTheWallGoesToTheRobotNearestByPath) {

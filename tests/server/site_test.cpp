@@ -8,6 +8,7 @@
 
 #include "adit/core/checksum.hpp"
 #include "adit/mapping/map_import.hpp"
+#include "adit/server/travel_cost.hpp"
 #include "adit/server/view_planning.hpp"
 #include "adit/sim/scenario.hpp"
 #include "test_support.hpp"
@@ -156,7 +157,7 @@ TEST_F(SiteTest, AnOlderVersionLoadsOnRequestWithItsPlansAnchored) {
   ASSERT_NE(old, nullptr);
   EXPECT_EQ(old->info().version, 1U);
   EXPECT_EQ(old->blob().checksum, store.map_blob("drift", 1)->checksum);
-  EXPECT_GT(old->anchors().size(), 0U) << "the task's version-1 plans are anchored";
+  EXPECT_GT(old->task_anchors().size(), 0U) << "the task's version-1 plans are anchored";
   EXPECT_EQ(site.map_version("drift", 2), site.current_map("drift"));
   EXPECT_EQ(site.map_version("drift", 9), nullptr);
   EXPECT_EQ(site.map_version("elsewhere", 1), nullptr);
@@ -251,10 +252,8 @@ TEST_F(SiteTest, TasksAreValidatedAndPlannedPerAllowedPlatform) {
   EXPECT_EQ(stored->task.roi, aerial_only.roi);
   // Its plan's ends are anchored on the version's aerial graph once, at definition: missions
   // rank it without anchoring it again; a restarted site anchors it on load.
-  const auto plan = site.view_plan(id.value, PlatformKind::kAerial);
-  const std::size_t ends = plan->front().position == plan->back().position ? 1 : 2;
-  EXPECT_EQ(site.current_map("drift")->anchors().size(), ends);
-  EXPECT_EQ(Site(store, {}).current_map("drift")->anchors().size(), ends);
+  EXPECT_EQ(site.current_map("drift")->task_anchors().size(), 1U) << "one task, one platform";
+  EXPECT_EQ(Site(store, {}).current_map("drift")->task_anchors().size(), 1U);
 }
 
 TEST_F(SiteTest, EditReplansAndDeleteHidesThePlans) {
@@ -294,6 +293,84 @@ TEST_F(SiteTest, EditReplansAndDeleteHidesThePlans) {
   // A deleted task is not re-planned on the next version.
   ASSERT_TRUE(site.import_map(v2, "drift", "ops").ok());
   EXPECT_FALSE(store.view_plan(id.value, 2, PlatformKind::kGround));
+}
+
+// The task as the Coordinator ranks it on `map` (its stored plan per platform).
+PlanningTask planning_task(const Site& site, std::int64_t id) {
+  PlanningTask t;
+  t.id = id;
+  for (const auto kind : {PlatformKind::kGround, PlatformKind::kAerial}) {
+    if (const auto plan = site.view_plan(id, kind)) {
+      t.geometry[static_cast<std::size_t>(kind)] =
+          TaskGeometry{plan->front().position, plan->back().position, 1.0, 10.0};
+    }
+  }
+  return t;
+}
+
+// Metres from `robot` to the task over the map's kept anchors; checked equal, cost for cost, to
+// anchoring anew on the map's graphs.
+double ranked(const LoadedMap& map, const PlanningRobot& robot, const PlanningTask& task) {
+  const GraphTravelCost cached({robot}, {task}, map.task_anchors());
+  const GraphTravelCost anew({robot}, {task}, [&](PlatformKind k) { return &map.graph(k); });
+  EXPECT_EQ(cached.distance_m(0, 0), anew.distance_m(0, 0));
+  EXPECT_EQ(cached.home_m(0, 0), anew.home_m(0, 0));
+  EXPECT_EQ(cached.between_m(0, 0, 0), anew.between_m(0, 0, 0));
+  const auto d = cached.distance_m(0, 0);
+  EXPECT_TRUE(d) << "the robot reaches the task";
+  return d.value_or(-1.0);
+}
+
+TEST_F(SiteTest, TaskAnchorsFollowEditsDeletesAndMapVersions) {
+  Site site(store, {});
+  ASSERT_TRUE(site.import_map(v1, "drift", "ops").ok());
+  const auto id = site.add_task(wall_task("drift", 2.0), "ops");
+  ASSERT_TRUE(id.ok()) << id.reason;
+  const auto v1_map = site.current_map("drift");
+  const TaskAnchorCache& v1_anchors = v1_map->task_anchors();
+  EXPECT_EQ(v1_anchors.graph(PlatformKind::kGround), &v1_map->graph(PlatformKind::kGround));
+  const std::size_t plans = v1_anchors.size();
+  EXPECT_EQ(plans, 2U) << "a plan per platform, anchored when stored";
+  const std::size_t anchored = v1_anchors.anchored();
+  const double z = site.view_plan(id.value, PlatformKind::kGround)->front().position.z();
+  const PlanningRobot robot{"q",
+                            PlatformKind::kGround,
+                            1.0,
+                            Vec3(11.0, 0.0, z),
+                            Vec3(11.0, 0.0, z),
+                            1.0,
+                            EnergyModel::for_platform(PlatformKind::kGround)};
+  const double at_2 = ranked(*v1_map, robot, planning_task(site, id.value));
+  EXPECT_EQ(v1_anchors.anchored(), anchored) << "ranked without anchoring the task again";
+
+  // Edited (ground only, further along): the next ranking uses the new plan's anchors, which
+  // the edit put there.
+  auto moved = wall_task("drift", 6.0);
+  moved.platform = PlatformKind::kGround;
+  ASSERT_TRUE(site.edit_task(id.value, moved, "ops").ok());
+  EXPECT_EQ(v1_anchors.size(), 1U) << "the aerial plan's anchors went with it";
+  EXPECT_EQ(v1_anchors.anchored(), anchored + 1);
+  const double at_6 = ranked(*v1_map, robot, planning_task(site, id.value));
+  EXPECT_LT(at_6, at_2 - 3.0);
+  EXPECT_EQ(v1_anchors.anchored(), anchored + 1);
+
+  // A new version (a slab across the drift at x 9..10): its own anchors, on its own graphs,
+  // the robot's way round the slab longer.
+  ASSERT_TRUE(site.import_map(v2, "drift", "ops").ok());
+  const auto v2_map = site.current_map("drift");
+  ASSERT_NE(v2_map, v1_map);
+  const TaskAnchorCache& v2_anchors = v2_map->task_anchors();
+  EXPECT_NE(&v2_anchors, &v1_anchors);
+  EXPECT_EQ(v2_anchors.graph(PlatformKind::kGround), &v2_map->graph(PlatformKind::kGround));
+  EXPECT_EQ(v2_anchors.size(), 1U) << "the task re-planned on version 2, anchored there";
+  const std::size_t v2_anchored = v2_anchors.anchored();
+  const double on_v2 = ranked(*v2_map, robot, planning_task(site, id.value));
+  EXPECT_GT(on_v2, at_6 + 0.5) << "round the slab";
+  EXPECT_EQ(v2_anchors.anchored(), v2_anchored);
+
+  // Deleted: dropped from the current version's anchors.
+  ASSERT_TRUE(site.delete_task(id.value, "ops").ok());
+  EXPECT_EQ(v2_anchors.size(), 0U);
 }
 
 TEST_F(SiteTest, ARestartLoadsTheLatestVersionAndRebuildsAGraphThatDoesNotLoad) {

@@ -66,8 +66,14 @@ struct MissionPlan {
 [[nodiscard]] MissionPlan plan_mission(const std::vector<PlanningRobot>& robots,
                                        const std::vector<PlanningTask>& tasks,
                                        const GraphFor& graph_for,
-                                       const core::AllocationOptions& options,
-                                       const AnchorCache* cache = nullptr);
+                                       const core::AllocationOptions& options);
+
+/// As above over the task anchors and rows `cache` keeps for its map version (on its graphs):
+/// only the robots are anchored and searched from; the same plan as anchoring anew.
+[[nodiscard]] MissionPlan plan_mission(const std::vector<PlanningRobot>& robots,
+                                       const std::vector<PlanningTask>& tasks,
+                                       const TaskAnchorCache& cache,
+                                       const core::AllocationOptions& options);
 
 /// As above over costs already built (e.g. kept by the caller for its logs: distance_m).
 [[nodiscard]] MissionPlan plan_mission(const GraphTravelCost& costs,

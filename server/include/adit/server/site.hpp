@@ -106,11 +106,13 @@ class LoadedMap {
   [[nodiscard]] const mapping::OccupancyMap& graph_map(core::PlatformKind kind) const;
   [[nodiscard]] const mapping::PathwayGraph& graph(core::PlatformKind kind) const;
   [[nodiscard]] const mapping::CollisionChecker& checker(core::PlatformKind kind) const;
-  /// Anchors on this version's graphs (of task plans, robots' positions), kept for the life of
-  /// the version: every mission on it ranks its tasks without anchoring them again.
-  [[nodiscard]] const AnchorCache& anchors() const { return anchors_; }
-  /// Anchors the first and last pose of a plan for `kind` into anchors() (when not empty).
-  void warm(const core::PoseSequence& plan, core::PlatformKind kind) const;
+  /// The tasks' anchors and task-to-task rows on this version's graphs, by task id, kept for
+  /// the life of the version: every mission and re-plan on it ranks its tasks without anchoring
+  /// them or searching their rows again (thread-safe, see TaskAnchorCache).
+  [[nodiscard]] const TaskAnchorCache& task_anchors() const { return *task_anchors_; }
+  /// Anchors the first and last pose of task `task_id`'s plan for `kind` into task_anchors()
+  /// (when not empty), replacing what was kept for it there.
+  void warm(std::int64_t task_id, const core::PoseSequence& plan, core::PlatformKind kind) const;
 
  private:
   friend class Site;  // sets info_ to the stored record before sharing the map
@@ -120,7 +122,7 @@ class LoadedMap {
   std::array<std::optional<mapping::OccupancyMap>, 2> graph_maps_;      // nullopt: map_ itself
   std::array<std::unique_ptr<mapping::CollisionChecker>, 2> checkers_;  // by PlatformKind
   std::array<std::unique_ptr<mapping::PathwayGraph>, 2> graphs_;        // refer to checkers_
-  AnchorCache anchors_;
+  std::unique_ptr<TaskAnchorCache> task_anchors_;                       // over graphs_
 };
 
 /// What import_site stored.
