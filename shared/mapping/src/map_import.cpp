@@ -8,12 +8,20 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <stdexcept>
 #include <string>
 
 namespace adit::mapping {
 namespace {
+
+// A parameter as a person writes it ("3", "2.5").
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
 
 constexpr double kMinScale = 1e-6;
 constexpr double kMaxScale = 1e6;
@@ -140,7 +148,7 @@ std::vector<Vec3> cloud_points(std::vector<Vec3> points, double resolution_m,
     if (kept.removed > 0) {
       report.dropped.push_back({"isolated points (mean distance to their " +
                                     std::to_string(filter.neighbours) + " nearest over " +
-                                    std::to_string(filter.stddev_factor).substr(0, 3) +
+                                    number(filter.stddev_factor) +
                                     " standard deviations above the cloud's)",
                                 kept.removed});
     }
