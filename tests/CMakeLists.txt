@@ -14,16 +14,28 @@ if(ADIT_DATA_DIR)
   target_compile_definitions(adit_test_support PRIVATE ADIT_DATA_DIR="${ADIT_DATA_DIR}")
 endif()
 
-# adit_add_test(NAME SOURCES... LIBS ... [OWN_MAIN])
+# adit_add_test(NAME SOURCES... LIBS ... [OWN_MAIN] [SHARED_SUITES SUITE...])
+# SHARED_SUITES: suites whose tests share one costly fixture built once per process (a static
+# graph, say); they run as one ctest entry per executable (`NAME.shared_suites`) instead of one
+# process per test, which would build the fixture again for each.
 function(adit_add_test name)
-  cmake_parse_arguments(T "OWN_MAIN" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "OWN_MAIN" "" "SOURCES;LIBS;SHARED_SUITES" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   target_link_libraries(${name} PRIVATE adit_test_support ${T_LIBS} adit::options GTest::gmock)
   if(NOT T_OWN_MAIN)
     target_link_libraries(${name} PRIVATE GTest::gtest_main)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  if(T_SHARED_SUITES)
+    list(TRANSFORM T_SHARED_SUITES APPEND ".*" OUTPUT_VARIABLE _patterns)
+    list(JOIN _patterns ":" _filter)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${_filter}"
+                         PROPERTIES TIMEOUT 300)
+    add_test(NAME ${name}.shared_suites COMMAND ${name} --gtest_filter=${_filter})
+    set_tests_properties(${name}.shared_suites PROPERTIES TIMEOUT 600)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  endif()
 endfunction()
 
 # adit_add_bench(NAME SOURCES... LIBS ...): Google Benchmark executables in tests/bench/,
