@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <exception>
 #include <stdexcept>
+#include <thread>
 #include <utility>
 
 namespace adit::agent {
@@ -140,11 +141,51 @@ void Agent::step() {
   const double stamp = robot_.now();
   if (stamp >= next_state_s_) {
     next_state_s_ = stamp + 1.0 / config_.state_hz;
-    try {
-      bus_.publish(executor_.state());
-    } catch (const std::exception& e) {
-      log_error("robot state not sent", e);
+    publish_state(executor_.state());
+  }
+}
+
+void Agent::publish_state(const core::RobotState& state) {
+  try {
+    bus_.publish(state);
+  } catch (const std::exception& e) {
+    log_error("robot state not sent", e);
+    return;
+  }
+  const std::lock_guard lock(beat_mutex_);
+  last_state_ = state;
+  last_state_sent_ = std::chrono::steady_clock::now();
+}
+
+void Agent::mark_loop() {
+  const std::lock_guard lock(beat_mutex_);
+  loop_moved_ = std::chrono::steady_clock::now();
+}
+
+void Agent::beat(std::stop_token stop) {
+  using Clock = std::chrono::steady_clock;
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(1.0 / config_.state_hz));
+  const auto stall = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(config_.heartbeat_stall_s));
+  std::unique_lock lock(beat_mutex_);
+  while (!stop.stop_requested()) {
+    // Nothing notifies beat_cv_: it waits for the period or the stop.
+    const Clock::time_point due = last_state_ ? last_state_sent_ + period : Clock::now() + period;
+    (void)beat_cv_.wait_until(lock, stop, due, [] { return false; });
+    if (stop.stop_requested()) break;
+    const Clock::time_point now = Clock::now();
+    if (!last_state_ || now < last_state_sent_ + period) continue;
+    if (now - loop_moved_ >= stall) {
+      // The loop is stuck: fall silent so that the server takes the task back at its lease
+      // (the next look a period later).
+      last_state_sent_ = now;
+      continue;
     }
+    const core::RobotState state = *last_state_;
+    lock.unlock();
+    publish_state(state);  // takes the lock to note the time
+    lock.lock();
   }
 }
 
@@ -186,14 +227,20 @@ void Agent::flush() {
 void Agent::run(const std::function<bool()>& stop) {
   const double period = 1.0 / config_.tick_hz;
   double next = robot_.now();
+  mark_loop();
+  std::jthread heartbeat([this](std::stop_token t) { beat(std::move(t)); });
   while (!stop()) {
     step();
+    mark_loop();
     next += period;
     // Idle: wait for the server on the host clock rather than spin the robot clock.
     if (!executor_.busy()) (void)wait_for_input(std::chrono::milliseconds(100));
     robot_.wait_until(std::max(next, robot_.now()));
+    mark_loop();
     next = std::max(next, robot_.now());
   }
+  heartbeat.request_stop();
+  heartbeat.join();
   robot_.stop();
   std::fprintf(stderr, "adit-agent %s: %s\n", config_.robot_id.c_str(),
                wire::describe_rejections(bus_.stats()).c_str());

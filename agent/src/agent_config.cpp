@@ -66,6 +66,7 @@ void AgentConfig::validate() const {
   require_positive(hold_timeout_s, "hold_timeout_s");
   if (progress_every < 1) throw std::invalid_argument("AgentConfig.progress_every must be >= 1");
   require_positive(state_hz, "state_hz");
+  require_positive(heartbeat_stall_s, "heartbeat_stall_s");
   require_positive(link_timeout_s, "link_timeout_s");
   require_positive(map_wait_s, "map_wait_s");
   tracking.validate();

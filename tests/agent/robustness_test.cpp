@@ -5,9 +5,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <limits>
+#include <mutex>
+#include <thread>
 
 namespace {
 
@@ -275,3 +281,129 @@ INSTANTIATE_TEST_SUITE_P(Agent, LinkLoss,
                          });
 
 }  // namespace
+
+// ---- the heartbeat while a period takes long on the host --------------------------------
+
+// A robot whose clock stands still while `hold()` is on: wait_until blocks until `release()`,
+// as a period that takes long on the host (a long planning tick, a loaded machine) looks to
+// the agent's loop. Idle otherwise: no sensors, no motion.
+class HeldRobot final : public adit::agent::RobotBackend {
+ public:
+  [[nodiscard]] const adit::core::PlatformLimits& limits() const override { return limits_; }
+  [[nodiscard]] double now() const override {
+    const std::lock_guard lock(mutex_);
+    return now_;
+  }
+  void wait_until(double t_s) override {
+    std::unique_lock lock(mutex_);
+    held_since_ = std::chrono::steady_clock::now();
+    waiting_ = true;
+    cv_.notify_all();
+    cv_.wait(lock, [&] { return !held_; });
+    waiting_ = false;
+    now_ = std::max(now_, t_s);
+  }
+  [[nodiscard]] adit::agent::Odometry odometry() const override {
+    adit::agent::Odometry o;
+    o.stamp_s = now();
+    return o;
+  }
+  [[nodiscard]] std::shared_ptr<const adit::agent::PointCloud> latest_scan() const override {
+    return nullptr;
+  }
+  [[nodiscard]] std::shared_ptr<const adit::agent::DepthImage> latest_depth() const override {
+    return nullptr;
+  }
+  [[nodiscard]] double battery() const override { return 1.0; }
+  void command_velocity(const adit::agent::VelocityCommand&) override {}
+  void command_pose(const adit::core::ViewPose&) override {}
+  void stop() override {}
+
+  /// Blocks until the agent's loop waits in wait_until (held); returns when that began.
+  std::chrono::steady_clock::time_point wait_until_held() {
+    std::unique_lock lock(mutex_);
+    cv_.wait(lock, [&] { return waiting_; });
+    return held_since_;
+  }
+  void release() {
+    {
+      const std::lock_guard lock(mutex_);
+      held_ = false;
+    }
+    cv_.notify_all();
+  }
+
+ private:
+  adit::core::PlatformLimits limits_{adit::core::PlatformLimits::quadruped()};
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  double now_{0.0};
+  bool held_{true};
+  bool waiting_{false};
+  std::chrono::steady_clock::time_point held_since_{};
+};
+
+// Host times at which the server's bus received a state of robot `id`.
+class StateLog {
+ public:
+  StateLog(adit::wire::Bus& bus, std::string id)
+      : id_(std::move(id)), sub_(bus.subscribe_robot_state([this](const auto& s) {
+          if (s.robot_id != id_) return;
+          {
+            const std::lock_guard lock(mutex_);
+            times_.push_back(std::chrono::steady_clock::now());
+          }
+          cv_.notify_all();
+        })) {}
+  /// Waits (at most 20 s) until `n` states arrived after `since`; true when they did.
+  bool wait_for(std::size_t n, std::chrono::steady_clock::time_point since) {
+    std::unique_lock lock(mutex_);
+    return cv_.wait_for(lock, std::chrono::seconds(20), [&] { return after(since) >= n; });
+  }
+  std::size_t count_after(std::chrono::steady_clock::time_point since) {
+    const std::lock_guard lock(mutex_);
+    return after(since);
+  }
+
+ private:
+  std::size_t after(std::chrono::steady_clock::time_point since) const {
+    return static_cast<std::size_t>(
+        std::count_if(times_.begin(), times_.end(), [&](auto t) { return t > since; }));
+  }
+  std::string id_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::vector<std::chrono::steady_clock::time_point> times_;
+  adit::wire::Subscription sub_;
+};
+
+// The loop stuck in one period: the last state keeps going out at state_hz of the host clock
+// (the server does not judge a busy robot lost), until heartbeat_stall_s without the loop
+// moving on; then the robot falls silent (the server takes its task back at its lease).
+TEST(Agent, TheHeartbeatGoesOnWhileAPeriodTakesLongAndStopsWhenTheLoopIsStuck) {
+  adit::wire::InMemoryNetwork network;
+  adit::wire::InMemoryBus server_bus(network);
+  adit::wire::InMemoryBus agent_bus(network);
+  StateLog states(server_bus, "held");
+  HeldRobot robot;
+  adit::agent::AgentConfig config;
+  config.robot_id = "held";
+  config.state_hz = 20.0;
+  config.heartbeat_stall_s = 1.0;
+  adit::agent::Agent agent(agent_bus, robot, config);
+  std::atomic<bool> stop{false};
+  std::thread loop([&] { agent.run([&] { return stop.load(); }); });
+  const auto held = robot.wait_until_held();  // after the first step: one state sent
+  EXPECT_TRUE(states.wait_for(3, held)) << "no heartbeat while the period took long";
+  // Silent once the loop has not moved on for heartbeat_stall_s (1 s); the beat's last
+  // decision and the delivery of its state may lag that under load: a margin of 2 s. The
+  // condition waited for is the host time itself.
+  const auto silent_from = held + std::chrono::seconds(3);
+  std::this_thread::sleep_until(silent_from + std::chrono::seconds(1));
+  EXPECT_EQ(states.count_after(silent_from), 0U) << "a stuck loop kept the heartbeat going";
+  const auto released = std::chrono::steady_clock::now();
+  robot.release();
+  EXPECT_TRUE(states.wait_for(1, released)) << "no state once the loop moved on";
+  stop = true;
+  loop.join();
+}

@@ -11,6 +11,8 @@
 #include <deque>
 #include <functional>
 #include <mutex>
+#include <optional>
+#include <stop_token>
 #include <variant>
 #include <vector>
 
@@ -30,7 +32,9 @@ using LinkClock = std::function<double()>;
 ///   The server re-publishes each active assignment about once a second: that refresh is
 ///   the agent's evidence of the link ("lease"). No refresh for `link_timeout_s` of the link
 ///   clock = link lost.
-/// - agent -> server: RobotInfo (latched, at start), RobotState (at `state_hz`), CommandAck
+/// - agent -> server: RobotInfo (latched, at start), RobotState (at `state_hz` of the robot
+///   clock; under `run` also at `state_hz` of the host clock while a period takes long, the
+///   last state again, for at most `heartbeat_stall_s` without the loop moving on), CommandAck
 ///   for every assignment and command, ProgressSample (seq from 0 per assignment, no gaps;
 ///   the last one has phase kDone), TaskResult, and the observed map M_C at the end.
 /// - Link lost: with kFinish the task goes on, with kHold the robot holds still; nothing is
@@ -58,7 +62,8 @@ class Agent {
   /// one executor tick and sends (or buffers) its output. Does not advance the robot clock.
   void step();
   /// Repeats `step` and `RobotBackend::wait_until(next period)` until `stop()` is true, then
-  /// prints the bus's rejected-sample counts to stderr (wire::describe_rejections).
+  /// prints the bus's rejected-sample counts to stderr (wire::describe_rejections). Meanwhile a
+  /// second thread keeps the heartbeat going while a period takes long (see the protocol).
   void run(const std::function<bool()>& stop);
   /// Waits (host time, at most `timeout`) until a received record is queued; true if one is.
   [[nodiscard]] bool wait_for_input(std::chrono::milliseconds timeout);
@@ -77,6 +82,11 @@ class Agent {
   void receive(Inbound record);
   void dispatch(ExecutorOutput out);
   void flush();
+  void publish_state(const core::RobotState& state);
+  // run()'s second thread: the last state again while the loop is slow (see the protocol).
+  void beat(std::stop_token stop);
+  // Host-clock marks of run()'s loop for beat().
+  void mark_loop();
 
   wire::Bus& bus_;
   RobotBackend& robot_;
@@ -100,6 +110,14 @@ class Agent {
   std::vector<core::ProgressSample> history_;  // of the current (or last) assignment
   std::optional<core::TaskResult> last_result_;
   std::optional<core::MapBlob> last_map_;
+
+  // The heartbeat of run(): the last state sent and when (host clock), when the loop last
+  // moved on (began or ended a step or a wait).
+  std::mutex beat_mutex_;
+  std::condition_variable_any beat_cv_;
+  std::optional<core::RobotState> last_state_;
+  std::chrono::steady_clock::time_point last_state_sent_{};
+  std::chrono::steady_clock::time_point loop_moved_{};
 
   std::vector<wire::Subscription> subscriptions_;  // last: reset first on destruction
 };

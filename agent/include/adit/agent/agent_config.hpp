@@ -64,6 +64,11 @@ struct AgentConfig {
   double hold_timeout_s{3.0};  ///< held this long in all since the last visit: next pose dropped, s
   std::uint32_t progress_every{1};  ///< one progress sample every n ticks (1: every tick)
   double state_hz{5.0};             ///< RobotState (heartbeat) rate, Hz
+  /// Agent::run: while one period takes long on the host (a long planning tick, a loaded
+  /// machine), the last RobotState is sent again at state_hz host time so the server does not
+  /// judge a busy robot lost; after this long without the loop moving on it is not, and the
+  /// server takes the task back at its lease. s (host clock), > 0.
+  double heartbeat_stall_s{30.0};
   double link_timeout_s{3.0};  ///< no assignment refresh for this long = link lost, s (link clock)
   /// An assignment whose map is not here is refused (unknown map) after this long without a
   /// map chunk arriving, s (link clock).
