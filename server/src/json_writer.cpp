@@ -1,5 +1,6 @@
 #include "adit/server/json_writer.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -46,8 +47,21 @@ JsonWriter& JsonWriter::end_array() {
 }
 
 JsonWriter& JsonWriter::key(std::string_view name) {
-  value(name);
-  out_->push_back(':');
+  // Names are almost always plain ASCII: one append then; value() escapes the others.
+  const bool plain = std::all_of(name.begin(), name.end(), [](char ch) {
+    const auto c = static_cast<unsigned char>(ch);
+    return c >= 0x20 && c != '"' && c != '\\';
+  });
+  if (plain) {
+    separate();
+    std::string& out = *out_;
+    out.push_back('"');
+    out.append(name);
+    out.append("\":", 2);
+  } else {
+    value(name);
+    out_->push_back(':');
+  }
   after_key_ = true;
   return *this;
 }
@@ -88,9 +102,12 @@ JsonWriter& JsonWriter::value(double v) {
   char buf[32];
   const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
   (void)ec;  // 32 characters hold any double's shortest form
-  const std::string_view text(buf, static_cast<std::size_t>(end - buf));
-  out_->append(text);
-  if (text.find_first_of(".e") == std::string_view::npos) out_->append(".0");
+  char* last = end;
+  if (std::find_if(buf, end, [](char c) { return c == '.' || c == 'e'; }) == end) {
+    *last++ = '.';  // 32 characters hold any double's shortest form and this
+    *last++ = '0';
+  }
+  out_->append(buf, static_cast<std::size_t>(last - buf));
   return *this;
 }
 

@@ -124,6 +124,7 @@ struct ApiResponse {
 template <typename T, typename F>
 std::string page_json(const storage::PageOf<T>& page, F&& item) {
   std::string out;
+  out.reserve(64 + 512 * page.items.size());  // most items take less: few reallocations
   JsonWriter w(out);
   w.begin_object().key("items").begin_array();
   for (const T& x : page.items) {

@@ -21,7 +21,7 @@ namespace adit::server {
 /// (a key before each member of an object, none in an array). Not thread-safe.
 class JsonWriter {
  public:
-  explicit JsonWriter(std::string& out) : out_(&out) {}
+  explicit JsonWriter(std::string& out) : out_(&out) { first_.reserve(16); }
 
   JsonWriter& begin_object();
   JsonWriter& end_object();
@@ -63,7 +63,7 @@ class JsonWriter {
   JsonWriter& unsigned_integer(std::uint64_t v);
 
   std::string* out_;
-  std::vector<bool> first_;  // per open object / array: nothing written in it yet
+  std::vector<std::uint8_t> first_;  // per open object / array: nothing written in it yet
   bool after_key_{false};
 };
 
