@@ -210,16 +210,6 @@ TEST(Scenario, RecedingSurfaceAdaptiveClosesTheGapBaselineDoesNot) {
       baseline.result->rms_distance_error);
 }
 
-TEST(Scenario, RockfallIsReplannedAround) {
-  int replans = 0;
-  const AssignmentRecord r = run_mission("rockfall", AgentMode::kAdaptive, [&](MissionHarness& h) {
-    replans = h.robot(0).agent->executor().replans();
-  });
-  ASSERT_TRUE(r.result);
-  EXPECT_EQ(r.result->status, ResultStatus::kCompleted) << r.result->reason;
-  EXPECT_GE(replans, 1);
-}
-
 // A planning budget that runs out is not "unreachable": with a first budget far too small the
 // robot waits and tries again at each map update with twice the budget, and completes.
 TEST(Scenario, ARouteWhosePlanningBudgetRunsOutIsTriedAgain) {
@@ -252,12 +242,15 @@ TEST(Scenario, ARouteIsGivenUpAfterItsTriesSayingItWasNotProvenUnreachable) {
   EXPECT_NE(r.result->reason.find("budget_exhausted"), std::string::npos) << r.result->reason;
 }
 
-// Planning is bounded by work and seeded per agent: the same run under a CPU hog on every core
-// is the same run, to the last progress sample (the route around the rock fall included).
-TEST(Scenario, TheSameSeedGivesTheSameRunOnAnyLoad) {
+// The rock fall blocks the pre-planned route: re-planned around over the current map, the
+// task completes. Planning is bounded by work and seeded per agent: the same run under a CPU
+// hog on every core is the same run, to the last progress sample (the route around included).
+TEST(Scenario, RockfallIsReplannedAroundTheSameWayOnAnyLoad) {
   int replans = 0;
   const auto count = [&](MissionHarness& h) { replans = h.robot(0).agent->executor().replans(); };
   const AssignmentRecord quiet = run_mission("rockfall", AgentMode::kAdaptive, count);
+  ASSERT_TRUE(quiet.result);
+  EXPECT_EQ(quiet.result->status, ResultStatus::kCompleted) << quiet.result->reason;
   ASSERT_GE(replans, 1);
   const AssignmentRecord loaded = [&] {
     const adit::test::CpuHog hog;
