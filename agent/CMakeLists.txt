@@ -7,8 +7,15 @@ add_library(adit_agent
   src/agent.cpp
   src/agent_cli.cpp
   src/agent_config.cpp
+  src/current_map.cpp
+  src/detour_phase.cpp
+  src/inspection_phase.cpp
   src/mission_executor.cpp
+  src/return_phase.cpp
+  src/route.cpp
+  src/route_phase.cpp
   src/sensing.cpp
+  src/task_context.cpp
   src/tracking_controller.cpp
 )
 add_library(adit::agent ALIAS adit_agent)

@@ -6,6 +6,7 @@ adit_add_test(test_agent
     mission_harness.cpp
     mission_report_browser_test.cpp
     observed_map_test.cpp
+    phases_test.cpp
     process_test.cpp
     robustness_test.cpp
     scenario_test.cpp
@@ -17,6 +18,8 @@ target_compile_definitions(test_agent PRIVATE ADIT_AGENT_EXE="$<TARGET_FILE:adit
                                               ADIT_DISPATCH_EXE="$<TARGET_FILE:adit-dispatch>"
                                               ADIT_SERVER_EXE="$<TARGET_FILE:adit-server>"
                                               ADIT_CHROMIUM="${ADIT_CHROMIUM}")
+# phases_test.cpp checks the executor's private phase units (agent/src).
+target_include_directories(test_agent PRIVATE ${PROJECT_SOURCE_DIR}/agent/src)
 add_dependencies(test_agent adit-agent adit-dispatch adit-server)
 
 adit_add_bench(bench_agent

@@ -13,15 +13,12 @@
 #include <utility>
 #include <vector>
 
-namespace adit::mapping {
-class CollisionChecker;
-}  // namespace adit::mapping
-
 namespace adit::agent {
 
 namespace internal {
 struct Task;
-}
+enum class InspectionStatus;
+}  // namespace internal
 
 /// What one input or tick produced for the server (the Agent sends it over the Bus).
 struct ExecutorOutput {
@@ -43,10 +40,20 @@ struct PoseRepairNote {
   core::DropReason cause{core::DropReason::kInCollision};  ///< why (UpdatePlan: in collision)
 };
 
+/// What a tick's work was (for logs, tests and the benchmark; not sent to the server).
+enum class TickActivity {
+  kIdle,    ///< no task, done, paused or held: the robot stopped
+  kRoute,   ///< NavigateToTask: driving (or waiting for) the route to the task
+  kView,    ///< inspection: the adaptive loop over the tour
+  kDetour,  ///< inspection: planning or following a route around to a tour pose
+  kReturn,  ///< driving (or waiting for) the route home
+};
+
 /// What the executor did in its last tick (for logs, tests and the benchmark).
 struct TickTrace {
   double stamp_s{0.0};
   core::TaskPhase phase{core::TaskPhase::kIdle};
+  TickActivity activity{TickActivity::kIdle};  ///< what the tick worked on
   core::TrackingMode mode{core::TrackingMode::kGlobal};
   std::optional<core::ViewPose> reference;  ///< first pose given to the tracker
   double planning_s{0.0};                   ///< wall time of the tick's planning + control, s
@@ -79,6 +86,10 @@ struct TickTrace {
 /// or none was visited or dropped in `stall_timeout_s`; the tour goes on over the rest. The
 /// result carries its reason and summary measures; M_C goes back as the observed map. In
 /// kBaseline mode the global tour is tracked directly.
+///
+/// Each phase is its own unit in agent/src (route_phase, inspection_phase, detour_phase,
+/// return_phase) over a shared TaskContext; this class routes inputs and ticks to them and
+/// reports (acks, progress, result).
 ///
 /// Time is the robot's clock: the caller calls `tick()` once per period (1 / tick_hz) and
 /// advances the backend in between (`RobotBackend::wait_until`). Not thread-safe: one
@@ -138,61 +149,13 @@ class MissionExecutor {
                                       std::string reason) const;
   [[nodiscard]] std::optional<std::pair<core::ErrorCode, std::string>> validate(
       const core::Assignment& assignment) const;
-  // The body point the map checks for a camera position (ground: the floor under it).
-  [[nodiscard]] std::optional<core::Vec3> body_point(const core::Vec3& camera);
-  // The checker over the whole of M_C as it is now (rebuilt when a scan changed M_C).
-  [[nodiscard]] const mapping::CollisionChecker& whole_checker();
-  // The local checker when it answers exactly at every point, else whole_checker().
-  [[nodiscard]] const mapping::CollisionChecker& checker_for(const core::Path& points);
-  // What a route request came to: a route (in the task's route), another try due at the next
-  // map update (the planner's budget ran out, or the start is too tight to plan from), or no
-  // route (proven by the planner, or config_.route_tries tries failed; `reason` says which).
-  enum class RouteOutcome { kPlanned, kRetry, kNoRoute };
-  struct RouteAttempt {
-    RouteOutcome outcome{RouteOutcome::kNoRoute};
-    std::string reason;  // empty when planned
-  };
-  // Plans the route from `from` (camera) to `goal` over M_C (the whole-map checker, waypoints
-  // segment_length apart). `goal` by value: callers pass the current route's end, which this
-  // replaces.
-  [[nodiscard]] RouteAttempt plan_route(const core::Vec3& from, core::ViewPose goal);
-  // The same over `checker`, with waypoints at most `spacing` metres apart. Tries of one goal
-  // are counted (each with twice the previous iteration budget) until one succeeds.
-  [[nodiscard]] RouteAttempt plan_route(const core::Vec3& from, core::ViewPose goal,
-                                        const mapping::CollisionChecker& checker, double spacing);
-  // NavigateToTask with a pending route: one try per map update (else hold, backing off toward
-  // the last waypoint passed when the start was too tight); true when a route is ready.
-  [[nodiscard]] bool retry_route(ExecutorOutput& out, const Odometry& odom);
-  // A checker over M_C around `points` (m) for the body's radius grown by `extra` (m).
-  [[nodiscard]] mapping::CollisionChecker reach_checker(const core::Path& points,
-                                                        double extra) const;
-  // Valid in M_C, and no point of the newest sweep within the body's reach of it (at the
-  // camera and, ground, half-way down to the feet: M_C lags the sweep).
-  [[nodiscard]] bool commandable(const core::ViewPose& pose);
-  // The tracker's clearance query over the newest sweep.
-  [[nodiscard]] ObstacleQuery sweep_obstacles() const;
-  // Inspection: a route around what blocks the straight line to tour pose `goal`, over M_C
-  // for the reach checker's body.
-  [[nodiscard]] RouteAttempt plan_detour(const Odometry& odom, core::ViewPose goal);
-  // Tracks the detour (re-planned when blocked), the same rules as every commanded pose.
-  void follow_detour(ExecutorOutput& out, const Odometry& odom);
-  // Moves past the route waypoints within waypoint_tolerance; the route from the last one
-  // passed through the next two.
-  core::Path advance_route(const Odometry& odom);
+  // One tick of the phase the task is in (route to the task, inspection, or the way home).
   void navigate(ExecutorOutput& out, const Odometry& odom);
+  void return_home(const Odometry& odom);
   void inspect(ExecutorOutput& out, const Odometry& odom);
-  void update_current_map(const Odometry& odom);
   void begin_inspection(ExecutorOutput& out, const Odometry& odom);
-  // UpdatePlan over M_C for these view-plan poses, then ComputeVisitingTour from the robot
-  // and a new adaptive planner; false when the task ended (nothing left to visit).
-  [[nodiscard]] bool plan_views(ExecutorOutput& out, const Odometry& odom,
-                                const std::vector<std::size_t>& plan_indices);
-  // "v of p view poses visited, d dropped: #i why; ..." for the result, empty when none was.
-  [[nodiscard]] std::string drop_reason() const;
-  // Drops the next tour pose (and those within visit_tolerance of it) with `cause` and
-  // `reason`, and plans the tour over the rest (or finishes).
-  void drop_next(ExecutorOutput& out, const Odometry& odom, core::DropReason cause,
-                 std::string reason);
+  // Finishes the task when the inspection's status ends it; true when it did.
+  bool conclude(ExecutorOutput& out, internal::InspectionStatus status);
   void emit_progress(ExecutorOutput& out, const Odometry& odom);
 
   RobotBackend& robot_;
