@@ -14,7 +14,8 @@ enum class ReturnStatus {
   kNoWay,    ///< no route home (`detail` says why)
 };
 
-/// A return's status and why (empty unless kNoWay, or kWaiting on the first try).
+/// A return's status and why: as RouteStep (the reason for kNoWay, the planner's for a
+/// kWaiting that just tried).
 struct ReturnStep {
   ReturnStatus status{ReturnStatus::kWaiting};
   std::string detail;

@@ -16,7 +16,8 @@ enum class RouteStatus {
   kNoRoute,  ///< no route to the goal (`detail` says why): the phase is over
 };
 
-/// A route phase's status and why (empty unless kNoRoute).
+/// A route phase's status and why: the reason for kNoRoute, the planner's for a kWaiting
+/// that just tried (empty otherwise).
 struct RouteStep {
   RouteStatus status{RouteStatus::kWaiting};
   std::string detail;

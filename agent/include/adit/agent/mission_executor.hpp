@@ -134,7 +134,8 @@ class MissionExecutor {
   [[nodiscard]] const TickTrace& trace() const { return trace_; }
   /// UpdatePlan's notes for the current (or last) assignment.
   [[nodiscard]] const std::vector<PoseRepairNote>& repairs() const;
-  /// Route re-plans done in NavigateToTask for the current (or last) assignment.
+  /// Route re-plans done in NavigateToTask (and on the way home) for the current (or last)
+  /// assignment.
   [[nodiscard]] int replans() const;
   /// The visiting tour Z* of the current (or last) assignment (empty before inspection).
   [[nodiscard]] const core::PoseSequence& tour() const;
