@@ -72,6 +72,46 @@ int main(int argc, char** argv) {
             << " s; truth cells " << truth.cells().size() << ", pieces " << sizes.size()
             << ", largest " << sizes[0] << "\n";
 
+  // Why truth cells fail the body check: unknown or occupied voxels in the body cylinder
+  // (0.3-0.7 m over the floor; occupied: within the radius, and within radius + res / 2).
+  std::size_t in_piece = 0;
+  std::size_t with_unknown = 0;
+  std::size_t with_occupied = 0;
+  std::size_t with_occupied_grown = 0;
+  const double radius = adit::core::PlatformLimits::quadruped().radius;
+  for (std::uint32_t c = 0; c < label.size(); ++c) {
+    if (label[c] != 0) continue;
+    ++in_piece;
+    const Vec3 f = truth.position(c);
+    bool unknown = false;
+    bool occupied = false;
+    bool grown = false;
+    const double reach = radius + res / 2;
+    for (double z = std::floor((f.z() + 0.3) / res) * res + res / 2; z < f.z() + 0.7; z += res) {
+      for (double y = std::floor((f.y() - reach) / res) * res + res / 2; y <= f.y() + reach;
+           y += res) {
+        for (double x = std::floor((f.x() - reach) / res) * res + res / 2; x <= f.x() + reach;
+             x += res) {
+          const double d = std::hypot(x - f.x(), y - f.y());
+          if (d >= reach) continue;
+          const Occupancy o = map.occupancy(Vec3(x, y, z));
+          if (o == Occupancy::kOccupied) {
+            grown = true;
+            occupied = occupied || d < radius;
+          } else if (o == Occupancy::kUnknown && d < radius) {
+            unknown = true;
+          }
+        }
+      }
+    }
+    with_unknown += unknown ? 1 : 0;
+    with_occupied += occupied ? 1 : 0;
+    with_occupied_grown += grown ? 1 : 0;
+  }
+  std::cout << "  truth cells of its largest piece " << in_piece << ": unknown voxel in the body "
+            << with_unknown << ", occupied within the radius " << with_occupied
+            << ", within radius + res / 2 " << with_occupied_grown << "\n";
+
   std::size_t high = 0;
   std::size_t very_high = 0;
   const std::vector<Vec3> positions = checker.valid_positions();

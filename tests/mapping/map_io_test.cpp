@@ -687,6 +687,48 @@ TEST(FreeSpace, EnclosedVoxelsAreFreeAndRockStaysUnknown) {
   expect_invalid([&] { rule.validate(); }, "min_horizontal_hits");
 }
 
+TEST(FreeSpace, ClosesTheScanInMetresNotVoxels) {
+  // A tunnel scanned about every 0.5 m (0.493 m along x), mapped at 0.1 m: one voxel of
+  // closing leaves gaps between the points' squares, and the rays through them leave the
+  // tunnel unknown; the closing from the spacing (1.5 x 0.493 m: 7 voxels) encloses it.
+  const std::vector<Vec3> cloud = test::surface_cloud(test::tunnel_with_door(), 0.5);
+  EXPECT_EQ(FreeSpaceRule{}.close_voxels(cloud, 0.1), 7);
+  const auto free_on_axis = [](const OccupancyMap& map) {
+    int n = 0;
+    for (double x = 0.55; x < 14.5; x += 0.1) n += map.is_free(Vec3(x, 0.25, 1.55)) ? 1 : 0;
+    return n;
+  };
+  const OccupancyMap spaced = map_from_points(cloud, 0.1);
+  EXPECT_EQ(free_on_axis(spaced), 140);
+  EXPECT_TRUE(spaced.is_unknown(Vec3(5.0, 0.0, 4.0)));   // rock above the roof
+  EXPECT_TRUE(spaced.is_unknown(Vec3(5.0, 3.2, 1.5)));   // rock beside the tunnel
+  EXPECT_TRUE(spaced.is_unknown(Vec3(-1.2, 0.0, 1.5)));  // beyond the closed end
+  FreeSpaceRule one_voxel;
+  one_voxel.close_radius_m = 0.1;
+  EXPECT_EQ(one_voxel.close_voxels(cloud, 0.1), 1);
+  EXPECT_LT(free_on_axis(map_from_points(cloud, 0.1, one_voxel)), 70);
+  FreeSpaceRule bad;
+  bad.close_radius_m = -0.1;
+  expect_invalid([&] { bad.validate(); }, "close_radius_m");
+  bad.close_radius_m = 2.5;
+  expect_invalid([&] { bad.validate(); }, "close_radius_m");
+}
+
+TEST(FreeSpace, AnOpenTopIsNotEnclosedInALowBox) {
+  // A 3 m deep trench (floor and walls, no roof): the box of the cloud is lower than
+  // max_vertical_span_m, yet nothing closes the space above the floor.
+  std::vector<Vec3> cloud;
+  for (const Vec3& p : test::surface_cloud({Box{Vec3(0, -2, 0), Vec3(10, 2, 3)}}, 0.1)) {
+    if (p.z() < 2.95) cloud.push_back(p);
+  }
+  const OccupancyMap map = map_from_points(cloud, 0.2);
+  EXPECT_TRUE(map.is_occupied(Vec3(5.0, 0.0, 0.05)));
+  EXPECT_TRUE(map.is_unknown(Vec3(5.0, 0.0, 1.5)));
+  // The same trench with a roof is a drift.
+  EXPECT_TRUE(map_from_points(test::surface_cloud({Box{Vec3(0, -2, 0), Vec3(10, 2, 3)}}, 0.1), 0.2)
+                  .is_free(Vec3(5.0, 0.0, 1.5)));
+}
+
 TEST(RealData, ImportsTheFreiburgOctoMap) {
   ADIT_REQUIRE_DATA(file, "maps/fr078/fr_078_tidyup.bt");
   const OccupancyMap map = import_map(file, 0.0);

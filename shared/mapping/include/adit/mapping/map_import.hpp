@@ -143,14 +143,27 @@ struct Mesh {
 /// nearest sample; throws std::invalid_argument on a bad spacing.
 [[nodiscard]] std::vector<Vec3> sample_surface(const Mesh& mesh, double spacing_m);
 
-/// Parameters of the free-space derivation of a bare cloud (rules above).
+/// Largest closing radius of a scan's surface, m (FreeSpaceRule::close_radius_m).
+inline constexpr double kMaxCloseRadiusM = 2.0;
+/// The automatic closing radius in median point spacings (FreeSpaceRule::close_radius_m).
+inline constexpr double kCloseSpacings = 1.5;
+
+/// Parameters of the free-space derivation of a bare cloud (shared/mapping/README.md, "Free
+/// space of a bare point cloud").
 struct FreeSpaceRule {
   double max_vertical_span_m{12.0};    ///< floor-to-roof distance still called an opening
   double max_horizontal_span_m{15.0};  ///< wall-to-wall reach looked for in each direction
   int min_horizontal_hits{4};          ///< of 8 horizontal directions, in [1, 8]
+  /// Radius of the closing that fills the scan's holes for the enclosure test, m, in
+  /// [0, kMaxCloseRadiusM]; 0 (default): kCloseSpacings times the cloud's median
+  /// nearest-neighbour distance (capped at kMaxCloseRadiusM). Used as a cube of half-width
+  /// max(1, round(radius / resolution)) voxels.
+  double close_radius_m{0.0};
 
   /// Throws std::invalid_argument naming the first non-finite or out-of-range field.
   void validate() const;
+  /// The closing's half-width for `points` at `resolution_m` (> 0), voxels (>= 1).
+  [[nodiscard]] int close_voxels(std::span<const Vec3> points, double resolution_m) const;
 };
 
 /// Builds a map from a point cloud: occupied voxels at the points, free voxels by `rule`.
