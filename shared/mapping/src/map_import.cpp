@@ -115,7 +115,7 @@ void check_extent(const Box& box, double resolution_m, const ImportOptions& opti
           std::to_string(kMaxVoxelsFromOrigin) + " voxels of " + metres(resolution_m) +
           " m from the origin (kMaxVoxelsFromOrigin)" + hint);
     }
-    cells *= hi - lo + 3;  // map_from_points. margin, at least one voxel on each side
+    cells *= hi - lo + 3;  // map_from_points' margin, at least one voxel on each side
   }
   if (cells > static_cast<double>(kMaxCloudCells)) {
     const Vec3 size = box.max - box.min;
