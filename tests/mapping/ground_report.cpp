@@ -1,6 +1,6 @@
 // Driver: a ground model's pathway graph on the Jinchuan merge against the independent truth
 // from its raw points (ground_truth.hpp), with issue 15's bars for items 1-2. Longer than a test
-// (a 0.2 m graph takes minutes on 2 cores), so not a ctest.
+// (a 0.2 m run takes 20-30 s on 2 cores), so not a ctest.
 //
 //   build/tests/bench/ground_report RES MODEL [UNKNOWN] [POINTS]
 //
@@ -75,6 +75,7 @@ int main(int argc, char** argv) {
   // Why truth cells fail the body check: unknown or occupied voxels in the body cylinder
   // (0.3-0.7 m over the floor; occupied: within the radius, and within radius + res / 2).
   std::size_t in_piece = 0;
+  std::size_t standable = 0;  // the checker snaps it to a floor within a voxel and a step
   std::size_t with_unknown = 0;
   std::size_t with_occupied = 0;
   std::size_t with_occupied_grown = 0;
@@ -104,13 +105,16 @@ int main(int argc, char** argv) {
         }
       }
     }
+    const auto stand = checker.snap(f + Vec3(0, 0, 0.3));
+    standable += stand && std::abs(stand->z() - f.z()) <= res + 0.3 ? 1 : 0;
     with_unknown += unknown ? 1 : 0;
     with_occupied += occupied ? 1 : 0;
     with_occupied_grown += grown ? 1 : 0;
   }
   std::cout << "  truth cells of its largest piece " << in_piece << ": unknown voxel in the body "
             << with_unknown << ", occupied within the radius " << with_occupied
-            << ", within radius + res / 2 " << with_occupied_grown << "\n";
+            << ", within radius + res / 2 " << with_occupied_grown << "; standable for the checker "
+            << standable << "\n";
 
   std::size_t high = 0;
   std::size_t very_high = 0;
