@@ -18,11 +18,16 @@ core::PlatformLimits with_reach(core::PlatformLimits limits, double extra) {
 }  // namespace
 
 mapping::Box checker_region(const core::Vec3& lo, const core::Vec3& hi, double pad,
-                            const mapping::Box& prior, const core::PlatformLimits& limits) {
-  const double margin = 2.0 * (limits.height + limits.camera_z_max);
+                            const mapping::Box& prior, const core::PlatformLimits& limits,
+                            double resolution) {
+  // Below and above: what exact_at needs of a point at the map's floor or roof (the camera's
+  // reach included), with a voxel to spare.
+  const auto reach = mapping::CollisionChecker::exact_reach(limits, resolution);
+  const double below = reach.down + limits.camera_z_max + resolution;
+  const double above = reach.up + limits.camera_z_max + resolution;
   return mapping::Box{
-      core::Vec3(lo.x() - pad, lo.y() - pad, std::min(lo.z(), prior.min.z()) - margin),
-      core::Vec3(hi.x() + pad, hi.y() + pad, std::max(hi.z(), prior.max.z()) + margin)};
+      core::Vec3(lo.x() - pad, lo.y() - pad, std::min(lo.z(), prior.min.z()) - below),
+      core::Vec3(hi.x() + pad, hi.y() + pad, std::max(hi.z(), prior.max.z()) + above)};
 }
 
 CurrentMap::CurrentMap(mapping::OccupancyMap prior, const core::PlatformLimits& limits,
@@ -65,7 +70,7 @@ void CurrentMap::update(const Odometry& odom, const RobotBackend& robot) {
       2.0 * config_.segment_length + config_.navigation_speed / config_.map_update_hz + 2.0;
   local_ = std::make_unique<mapping::CollisionChecker>(
       current_, limits_,
-      checker_region(odom.position, odom.position, reach, prior_bounds_, limits_));
+      checker_region(odom.position, odom.position, reach, prior_bounds_, limits_, resolution()));
 }
 
 const mapping::CollisionChecker& CurrentMap::whole_checker() {
@@ -99,8 +104,9 @@ mapping::CollisionChecker CurrentMap::reach_checker(const core::Path& points, do
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  return mapping::CollisionChecker(current_, with_reach(limits_, extra),
-                                   checker_region(lo, hi, kReachPad, prior_bounds_, limits_));
+  return mapping::CollisionChecker(
+      current_, with_reach(limits_, extra),
+      checker_region(lo, hi, kReachPad, prior_bounds_, limits_, resolution()));
 }
 
 }  // namespace adit::agent::internal

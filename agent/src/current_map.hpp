@@ -62,12 +62,13 @@ class CurrentMap {
   double last_update_s_{-std::numeric_limits<double>::infinity()};
 };
 
-/// The region of a checker over M_C that holds `lo`..`hi` with `pad` metres beside, over M_H's
-/// height `prior` (and the points') with the platform's body and camera reach above and below:
-/// points near the map's floor and roof keep their exact answers (CollisionChecker::exact_at).
+/// The region of a checker over M_C (voxels of `resolution`, m) that holds `lo`..`hi` with `pad`
+/// metres beside, over M_H's height `prior` (and the points') with the checker's exact reach
+/// and the camera's above and below: points near the map's floor and roof keep their exact
+/// answers (CollisionChecker::exact_at, exact_reach).
 /// The checker keeps only the region's part over the map.
 [[nodiscard]] mapping::Box checker_region(const core::Vec3& lo, const core::Vec3& hi, double pad,
                                           const mapping::Box& prior,
-                                          const core::PlatformLimits& limits);
+                                          const core::PlatformLimits& limits, double resolution);
 
 }  // namespace adit::agent::internal

@@ -368,10 +368,17 @@ void CollisionChecker::build_ground() {
       std::max(1, static_cast<int>(std::ceil(kClutterAir / g.resolution() - 1e-9))));
 }
 
-int CollisionChecker::max_gap() const {
-  if (!ground_.scan_support) return 3;
-  return static_cast<int>(std::floor(ground_.max_gap_m / grid_->resolution() + 1e-9));
+namespace {
+
+// CollisionChecker::max_gap() for a rule and resolution.
+int gap_voxels(const GroundRule& ground, double resolution) {
+  if (!ground.scan_support) return 3;
+  return static_cast<int>(std::floor(ground.max_gap_m / resolution + 1e-9));
 }
+
+}  // namespace
+
+int CollisionChecker::max_gap() const { return gap_voxels(ground_, grid_->resolution()); }
 
 int CollisionChecker::max_step() const {
   return std::max(1, static_cast<int>(std::floor(ground_.max_step_m / grid_->resolution() + 1e-9)));
@@ -385,23 +392,29 @@ double CollisionChecker::resolution() const { return grid_->resolution(); }
 double CollisionChecker::step() const { return grid_->resolution() / 2.0; }
 Box CollisionChecker::bounds() const { return grid_->box(); }
 
+CollisionChecker::Reach CollisionChecker::exact_reach(const core::PlatformLimits& platform,
+                                                      double resolution, const GroundRule& ground) {
+  // Horizontally: the body grown by a segment's half sample spacing (step()), then the voxels
+  // read to bridge a floor hole (max_gap()). Vertically: aerial the same sphere; ground the
+  // body above the floor and the drop to the floor below, each with the snap's voxel, and with
+  // scan support the floor's thickness and the clutter test's height under it.
+  const double res = resolution;
+  const double side = platform.radius + res / 2.0 + res * (gap_voxels(ground, res) + 3);
+  if (platform.kind != core::PlatformKind::kGround) return {side, side, side};
+  const double floor_reach =
+      ground.scan_support ? ground.max_floor_thickness_m + ground.max_clutter_height_m : 0.0;
+  return {
+      side, platform.radius + platform.height + 3 * res,
+      std::max(platform.camera_z_max, platform.height) + platform.radius + floor_reach + 4 * res};
+}
+
 bool CollisionChecker::exact_at(const Vec3& p) const {
   if (!region_) return true;
-  // Horizontally: the body grown by a segment's half sample spacing, then the voxels read to
-  // bridge a floor hole. Vertically: aerial the same sphere; ground the body above the floor
-  // and the drop to the floor below, each with the snap's voxel.
-  const double res = grid_->resolution();
-  const double side = platform_.radius + step() + res * (max_gap() + 3);
-  const bool ground = platform_.kind == core::PlatformKind::kGround;
-  const double up = ground ? platform_.radius + platform_.height + 3 * res : side;
-  const double down = ground ? std::max(platform_.camera_z_max, platform_.height) +
-                                   platform_.radius + ground_.max_floor_thickness_m +
-                                   ground_.max_clutter_height_m + 4 * res
-                             : side;
+  const Reach reach = exact_reach(platform_, grid_->resolution(), ground_);
   const Box& r = *region_;
-  return p.allFinite() && p.x() - side >= r.min.x() && p.x() + side <= r.max.x() &&
-         p.y() - side >= r.min.y() && p.y() + side <= r.max.y() && p.z() - down >= r.min.z() &&
-         p.z() + up <= r.max.z();
+  return p.allFinite() && p.x() - reach.side >= r.min.x() && p.x() + reach.side <= r.max.x() &&
+         p.y() - reach.side >= r.min.y() && p.y() + reach.side <= r.max.y() &&
+         p.z() - reach.down >= r.min.z() && p.z() + reach.up <= r.max.z();
 }
 
 int CollisionChecker::body_layers() const {

@@ -118,8 +118,18 @@ class CollisionChecker {
   [[nodiscard]] Box bounds() const;
   /// True when every query at `p` (is_free, a segment sample, valid_position or snap of `p`)
   /// answers as over the whole map: always for a whole-map checker; for a region checker when
-  /// `p` lies inside the region by the body's reach, its height and the floor-bridging span.
+  /// `p` lies inside the region by exact_reach() (the body's reach, its height and the
+  /// floor-bridging span).
   [[nodiscard]] bool exact_at(const Vec3& p) const;
+  /// How far inside a region checker's region a point must lie for exact_at, metres:
+  /// horizontally `side`, above `up`, below `down`. What a caller sizes a region by.
+  struct Reach {
+    double side{0.0};
+    double up{0.0};
+    double down{0.0};
+  };
+  [[nodiscard]] static Reach exact_reach(const core::PlatformLimits& platform, double resolution,
+                                         const GroundRule& ground = {});
 
   /// True when the body at `p` touches no blocked voxel (and, ground, stands on a floor).
   [[nodiscard]] bool is_free(const Vec3& p) const;
