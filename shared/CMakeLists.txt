@@ -8,6 +8,7 @@ add_library(adit_core
   src/checksum.cpp
   src/frechet.cpp
   src/geometry.cpp
+  src/inspection_quality.cpp
   src/local_planner.cpp
   src/mission.cpp
   src/nearest_point.cpp

@@ -4,6 +4,7 @@ adit_add_test(test_core
     alignment_test.cpp
     allocation_test.cpp
     frechet_test.cpp
+    inspection_quality_test.cpp
     local_planner_test.cpp
     nearest_point_test.cpp
     tour_test.cpp
