@@ -140,6 +140,8 @@ void ProgressSample::validate() const {
   non_negative(rmse_before, "ProgressSample.rmse_before");
   non_negative(rmse_after, "ProgressSample.rmse_after");
   non_negative(path_length, "ProgressSample.path_length");
+  unit(coverage, "ProgressSample.coverage", true);
+  non_negative(gsd_mm, "ProgressSample.gsd_mm", true);
 }
 
 void TaskResult::validate() const {
@@ -152,6 +154,11 @@ void TaskResult::validate() const {
   unit(min_utility, "TaskResult.min_utility", true);
   non_negative(rms_distance_error, "TaskResult.rms_distance_error", true);
   unit(adaptive_share, "TaskResult.adaptive_share");
+  unit(coverage_at_spec, "TaskResult.coverage_at_spec", true);
+  non_negative(mean_gsd_mm, "TaskResult.mean_gsd_mm", true);
+  non_negative(max_gsd_mm, "TaskResult.max_gsd_mm", true);
+  non_negative(settle_time_s, "TaskResult.settle_time_s", true);
+  non_negative(steady_rms_error, "TaskResult.steady_rms_error", true);
   check_dropped_views(*this);
 }
 

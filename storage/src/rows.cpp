@@ -126,6 +126,9 @@ core::ProgressSample progress_row(const Query& q, int c) {
   s.views_planned = static_cast<std::uint32_t>(q.int64(c + 18));
   s.path_length = nan_column(q, c + 19);
   s.views_dropped = static_cast<std::uint32_t>(q.int64(c + 20));
+  s.taking_view = q.int64(c + 21) != 0;
+  s.coverage = nan_column(q, c + 22);
+  s.gsd_mm = nan_column(q, c + 23);
   return s;
 }
 
@@ -147,6 +150,11 @@ std::optional<core::TaskResult> result_row(const Query& q, int c, const Assignme
   r.rms_distance_error = nan_column(q, c + 9);
   r.adaptive_share = nan_column(q, c + 10);
   r.views_dropped = static_cast<std::uint32_t>(q.int64(c + 11));
+  r.coverage_at_spec = nan_column(q, c + 12);
+  r.mean_gsd_mm = nan_column(q, c + 13);
+  r.max_gsd_mm = nan_column(q, c + 14);
+  r.settle_time_s = nan_column(q, c + 15);
+  r.steady_rms_error = nan_column(q, c + 16);
   return r;
 }
 

@@ -286,8 +286,25 @@ DROP TABLE progress_rtree;
 DROP TABLE progress_segments;
 )sql";
 
+// v6: inspection quality (issue 17). Progress says whether its tick took a view (rows stored
+// before v6 read as taking one when inspecting: every inspecting tick counted then), the
+// coverage at spec so far and the view's GSD; results the coverage at spec, the mean and
+// largest GSD, the settle time and the steady RMS error. Rows stored before v6 read NULL for
+// these: NaN, not measured.
+constexpr const char* kMigration6 = R"sql(
+ALTER TABLE progress ADD COLUMN taking_view INTEGER NOT NULL DEFAULT 0;
+UPDATE progress SET taking_view = 1 WHERE phase = 2;
+ALTER TABLE progress ADD COLUMN coverage REAL;
+ALTER TABLE progress ADD COLUMN gsd_mm REAL;
+ALTER TABLE results ADD COLUMN coverage_at_spec REAL;
+ALTER TABLE results ADD COLUMN mean_gsd_mm REAL;
+ALTER TABLE results ADD COLUMN max_gsd_mm REAL;
+ALTER TABLE results ADD COLUMN settle_time_s REAL;
+ALTER TABLE results ADD COLUMN steady_rms_error REAL;
+)sql";
+
 constexpr std::array<const char*, SqliteStore::kSchemaVersion> kMigrations{
-    kMigration1, kMigration2, kMigration3, kMigration4, kMigration5};
+    kMigration1, kMigration2, kMigration3, kMigration4, kMigration5, kMigration6};
 
 [[noreturn]] void refuse(StorageErrorKind kind, const std::string& why) {
   throw StorageError(kind, why);

@@ -161,14 +161,15 @@ inline constexpr const char* kProgressColumns =
     "a.robot_id, a.assignment_id, p.epoch, p.seq, p.stamp_s, p.phase, p.x, p.y, p.z, p.yaw, "
     "p.mode, p.gamma_s, p.viewing_distance, p.viewing_distance_error, p.utility, "
     "p.rmse_before, p.rmse_after, p.views_visited, p.views_planned, p.path_length, "
-    "p.views_dropped";
+    "p.views_dropped, p.taking_view, p.coverage, p.gsd_mm";
 [[nodiscard]] core::ProgressSample progress_row(const Query& q, int first);
 
 /// Column list and reader of a result row (alias `r`; NULL status column: no result).
 inline constexpr const char* kResultColumns =
     "r.status, r.epoch, r.reason, r.duration_s, r.path_length, r.views_visited, "
     "r.views_planned, r.mean_utility, r.min_utility, r.rms_distance_error, r.adaptive_share, "
-    "r.views_dropped";
+    "r.views_dropped, r.coverage_at_spec, r.mean_gsd_mm, r.max_gsd_mm, r.settle_time_s, "
+    "r.steady_rms_error";
 /// The result's dropped views are not read here: see dropped_views().
 [[nodiscard]] std::optional<core::TaskResult> result_row(const Query& q, int first,
                                                          const AssignmentRecord& a);

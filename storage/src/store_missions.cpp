@@ -373,8 +373,9 @@ ProgressBatchResult SqliteStore::append_progress(std::span<const core::ProgressS
       Query q(c.prepare(
           "INSERT OR IGNORE INTO progress (assignment, task_id, epoch, seq, stamp_s, phase, x, y, "
           "z, yaw, mode, gamma_s, viewing_distance, viewing_distance_error, utility, rmse_before, "
-          "rmse_after, views_visited, views_planned, path_length, views_dropped) "
-          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+          "rmse_after, views_visited, views_planned, path_length, views_dropped, taking_view, "
+          "coverage, gsd_mm) "
+          "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
       q.bind(1, key->row).bind(2, key->task_id).bind(3, s.epoch).bind(4, s.seq);
       q.bind(5, s.stamp_s).bind(6, static_cast<int>(s.phase)).bind(7, s.pose.position.x());
       q.bind(8, s.pose.position.y()).bind(9, s.pose.position.z()).bind(10, s.pose.yaw);
@@ -382,7 +383,8 @@ ProgressBatchResult SqliteStore::append_progress(std::span<const core::ProgressS
       q.bind(14, s.viewing_distance_error).bind(15, s.utility).bind(16, s.rmse_before);
       q.bind(17, s.rmse_after).bind(18, static_cast<std::int64_t>(s.views_visited));
       q.bind(19, static_cast<std::int64_t>(s.views_planned)).bind(20, s.path_length);
-      q.bind(21, static_cast<std::int64_t>(s.views_dropped)).run();
+      q.bind(21, static_cast<std::int64_t>(s.views_dropped)).bind(22, s.taking_view ? 1 : 0);
+      q.bind(23, s.coverage).bind(24, s.gsd_mm).run();
       if (c.changes() == 0) {
         ++out.duplicates;
         continue;
@@ -432,8 +434,9 @@ Result<> SqliteStore::record_result(const core::TaskResult& result) {
     Query q(
         c.prepare("INSERT OR IGNORE INTO results (assignment, epoch, status, reason, duration_s, "
                   "path_length, views_visited, views_planned, mean_utility, min_utility, "
-                  "rms_distance_error, adaptive_share, recorded_s, views_dropped) "
-                  "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+                  "rms_distance_error, adaptive_share, recorded_s, views_dropped, "
+                  "coverage_at_spec, mean_gsd_mm, max_gsd_mm, settle_time_s, steady_rms_error) "
+                  "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
     const double now = impl_->now();
     q.bind(1, key->row).bind(2, result.epoch).bind(3, static_cast<int>(result.status));
     q.bind(4, result.reason).bind(5, result.duration_s).bind(6, result.path_length);
@@ -441,7 +444,9 @@ Result<> SqliteStore::record_result(const core::TaskResult& result) {
     q.bind(8, static_cast<std::int64_t>(result.views_planned)).bind(9, result.mean_utility);
     q.bind(10, result.min_utility).bind(11, result.rms_distance_error);
     q.bind(12, result.adaptive_share).bind(13, now);
-    q.bind(14, static_cast<std::int64_t>(result.views_dropped)).run();
+    q.bind(14, static_cast<std::int64_t>(result.views_dropped)).bind(15, result.coverage_at_spec);
+    q.bind(16, result.mean_gsd_mm).bind(17, result.max_gsd_mm).bind(18, result.settle_time_s);
+    q.bind(19, result.steady_rms_error).run();
     if (c.changes() == 0) {
       return refuse(Outcome::kConflict,
                     "a result for assignment " + result.assignment_id + " is stored already");

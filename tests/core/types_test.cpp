@@ -185,6 +185,8 @@ TEST(RecordValidate, ProgressRejectsEachBadFieldNamingItAndTheAcceptedRange) {
   bad([](auto& s) { s.rmse_before = kNan; }, "ProgressSample.rmse_before must be finite");
   bad([](auto& s) { s.rmse_after = -0.1; }, "ProgressSample.rmse_after");
   bad([](auto& s) { s.path_length = kInf; }, "ProgressSample.path_length");
+  bad([](auto& s) { s.coverage = 1.1; }, "ProgressSample.coverage must be in [0, 1] or NaN");
+  bad([](auto& s) { s.gsd_mm = -1.0; }, "ProgressSample.gsd_mm must be finite and >= 0, or NaN");
 }
 
 TEST(RecordValidate, StateInfoAssignmentCommandAckRejectEachBadField) {
@@ -252,6 +254,11 @@ TEST(RecordValidate, ResultRejectsEachBadFieldAndChecksItsDroppedViews) {
   nan.mean_utility = kNan;  // no inspection tick
   nan.min_utility = kNan;
   nan.rms_distance_error = kNan;
+  nan.coverage_at_spec = kNan;  // no view taken
+  nan.mean_gsd_mm = kNan;
+  nan.max_gsd_mm = kNan;
+  nan.settle_time_s = kNan;  // never settled
+  nan.steady_rms_error = kNan;
   EXPECT_NO_THROW(nan.validate());
 
   const auto bad = [](const std::function<void(core::TaskResult&)>& change,
@@ -270,6 +277,11 @@ TEST(RecordValidate, ResultRejectsEachBadFieldAndChecksItsDroppedViews) {
   bad([](auto& r) { r.rms_distance_error = kInf; }, "TaskResult.rms_distance_error");
   bad([](auto& r) { r.adaptive_share = kNan; }, "TaskResult.adaptive_share must be in [0, 1]");
   bad([](auto& r) { r.views_dropped = 1; }, "views_dropped is 1");
+  bad([](auto& r) { r.coverage_at_spec = -0.1; }, "TaskResult.coverage_at_spec must be in [0, 1]");
+  bad([](auto& r) { r.mean_gsd_mm = kInf; }, "TaskResult.mean_gsd_mm");
+  bad([](auto& r) { r.max_gsd_mm = -2.0; }, "TaskResult.max_gsd_mm");
+  bad([](auto& r) { r.settle_time_s = -1.0; }, "TaskResult.settle_time_s");
+  bad([](auto& r) { r.steady_rms_error = kInf; }, "TaskResult.steady_rms_error");
 }
 
 TEST(ObservedMapId, RoundTripsAndRejectsOtherIds) {

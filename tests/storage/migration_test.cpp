@@ -7,7 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <string>
+#include <vector>
 
 namespace adit::storage {
 namespace {
@@ -252,6 +255,76 @@ TEST(Migration, FromV4KeepsEveryRecordAndMovesTheSpatialIndexIntoOneTable) {
     std::vector<core::ProgressSample> more{test::make_sample("spot-1", "a-3", 1, 0, 300, 50)};
     EXPECT_EQ(s.append_progress(more).stored, 1U);
     EXPECT_EQ(s.views_in(SpatialQuery::near({50, 3, 1}, 0.5, 0, 1e9), {}).items.size(), 1U);
+  }
+  const auto fresh = dir / "fresh.db";
+  { SqliteStore s(fresh); }
+  EXPECT_EQ(test::schema_of(path), test::schema_of(fresh));
+}
+
+TEST(Migration, FromV5KeepsEveryRecordWithInspectionQualityNotMeasured) {
+  adit::test::TempDir dir;
+  const auto path = dir / "v5.db";
+  test::exec_sql(path, test::read_text(kFixtures / "v5.sql"));
+  ASSERT_EQ(test::query_int(path, "PRAGMA user_version"), 5);
+  {
+    SqliteStore s(path);
+    EXPECT_EQ(s.schema_version(), SqliteStore::kSchemaVersion);
+    EXPECT_EQ(s.integrity_check(), "ok");
+    // v5 results read the new figures as NaN (not measured); inspecting samples took a view
+    // (every inspecting tick counted then), the navigating one did not.
+    const auto runs = s.task_runs(1, {});
+    ASSERT_EQ(runs.items.size(), 2U);
+    for (const auto& run : runs.items) {
+      ASSERT_TRUE(run.result);
+      EXPECT_TRUE(std::isnan(run.result->coverage_at_spec));
+      EXPECT_TRUE(std::isnan(run.result->mean_gsd_mm));
+      EXPECT_TRUE(std::isnan(run.result->max_gsd_mm));
+      EXPECT_TRUE(std::isnan(run.result->settle_time_s));
+      EXPECT_TRUE(std::isnan(run.result->steady_rms_error));
+      EXPECT_NO_THROW(run.result->validate());
+    }
+    const auto a1 = s.assignment_progress("a-1", {});
+    ASSERT_EQ(a1.items.size(), 3U);
+    for (const auto& p : a1.items) {
+      EXPECT_TRUE(p.taking_view) << p.seq;
+      EXPECT_TRUE(std::isnan(p.coverage));
+      EXPECT_TRUE(std::isnan(p.gsd_mm));
+    }
+    const auto a2 = s.assignment_progress("a-2", {});
+    ASSERT_EQ(a2.items.size(), 1U);
+    EXPECT_FALSE(a2.items[0].taking_view) << "navigating";
+    // New records keep their figures.
+    test::expect_ok(s.create_assignment({"a-3", 1, 1, "spot-1", 1, 2, 1.0}, "server"), "a-3");
+    core::ProgressSample p = test::make_sample("spot-1", "a-3", 1, 0, 300, 50);
+    p.taking_view = true;
+    p.coverage = 0.4;
+    p.gsd_mm = 17.5;
+    EXPECT_EQ(s.append_progress(std::vector<core::ProgressSample>{p}).stored, 1U);
+    const auto back = s.assignment_progress("a-3", {});
+    ASSERT_EQ(back.items.size(), 1U);
+    EXPECT_TRUE(back.items[0].taking_view);
+    EXPECT_EQ(back.items[0].coverage, 0.4);
+    EXPECT_EQ(back.items[0].gsd_mm, 17.5);
+    core::TaskResult r;
+    r.robot_id = "spot-1";
+    r.assignment_id = "a-3";
+    r.epoch = 1;
+    r.task_id = 1;
+    r.status = core::ResultStatus::kCompleted;
+    r.coverage_at_spec = 0.96;
+    r.mean_gsd_mm = 17.4;
+    r.max_gsd_mm = 18.9;
+    r.settle_time_s = 2.5;
+    r.steady_rms_error = std::numeric_limits<double>::quiet_NaN();
+    test::expect_ok(s.record_result(r), "a-3 result");
+    const auto all = s.task_runs(1, {});
+    ASSERT_EQ(all.items.size(), 3U);
+    const auto& got = *all.items[0].result;  // newest first
+    EXPECT_EQ(got.coverage_at_spec, 0.96);
+    EXPECT_EQ(got.mean_gsd_mm, 17.4);
+    EXPECT_EQ(got.max_gsd_mm, 18.9);
+    EXPECT_EQ(got.settle_time_s, 2.5);
+    EXPECT_TRUE(std::isnan(got.steady_rms_error));
   }
   const auto fresh = dir / "fresh.db";
   { SqliteStore s(fresh); }

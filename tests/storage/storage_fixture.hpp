@@ -48,6 +48,9 @@ inline core::ProgressSample make_sample(const std::string& robot, const std::str
   s.seq = seq;
   s.stamp_s = t0 + 0.1 * static_cast<double>(seq);
   s.phase = core::TaskPhase::kInspecting;
+  s.taking_view = true;
+  s.coverage = 0.001 * static_cast<double>(seq % 1000);
+  s.gsd_mm = 17.0 + 0.01 * static_cast<double>(seq % 10);
   s.pose.position = core::Vec3(x0 + 0.1 * static_cast<double>(seq), 3.0, 1.0);
   s.pose.yaw = 1.5;
   s.mode = seq % 4 == 0 ? core::TrackingMode::kAdaptive : core::TrackingMode::kGlobal;

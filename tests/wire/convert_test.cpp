@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -68,6 +70,39 @@ TEST(Convert, ResultWithoutDropsAndProgressCountSurviveCdr) {
   EXPECT_EQ(back.views_dropped, 11U);
   EXPECT_EQ(back.views_visited, 7U);
   EXPECT_EQ(back.seq, 4U);
+}
+
+TEST(Convert, InspectionQualityFiguresSurviveCdrAndNaNMeansNotMeasured) {
+  core::TaskResult r = test::sample_result("r1");
+  r.coverage_at_spec = 0.93;
+  r.mean_gsd_mm = 17.4;
+  r.max_gsd_mm = 19.0;
+  r.settle_time_s = 3.6;
+  r.steady_rms_error = 0.019;
+  const core::TaskResult got =
+      internal::from_idl(through_cdr<msg::TaskResultPubSubType>(internal::to_idl(r)));
+  EXPECT_EQ(got.coverage_at_spec, 0.93);
+  EXPECT_EQ(got.mean_gsd_mm, 17.4);
+  EXPECT_EQ(got.max_gsd_mm, 19.0);
+  EXPECT_EQ(got.settle_time_s, 3.6);
+  EXPECT_EQ(got.steady_rms_error, 0.019);
+  r.settle_time_s = std::numeric_limits<double>::quiet_NaN();  // never settled
+  EXPECT_TRUE(
+      std::isnan(internal::from_idl(through_cdr<msg::TaskResultPubSubType>(internal::to_idl(r)))
+                     .settle_time_s));
+  msg::TaskResult bad = internal::to_idl(test::sample_result("r1"));
+  bad.coverage_at_spec(1.5);
+  expect_rejected(bad, "TaskResult.coverage_at_spec must be in [0, 1] or NaN");
+
+  core::ProgressSample p = test::sample_progress("r1", 4);
+  p.taking_view = true;
+  p.coverage = 0.5;
+  p.gsd_mm = 18.2;
+  const core::ProgressSample back =
+      internal::from_idl(through_cdr<msg::ProgressPubSubType>(internal::to_idl(p)));
+  EXPECT_TRUE(back.taking_view);
+  EXPECT_EQ(back.coverage, 0.5);
+  EXPECT_EQ(back.gsd_mm, 18.2);
 }
 
 TEST(Convert, UnknownDropReasonIsRejectedNamingTheEntry) {

@@ -202,6 +202,9 @@ msg::Progress to_idl(const core::ProgressSample& v) {
   m.views_planned(v.views_planned);
   m.path_length(v.path_length);
   m.views_dropped(v.views_dropped);
+  m.taking_view(v.taking_view);
+  m.coverage(v.coverage);
+  m.gsd_mm(v.gsd_mm);
   return m;
 }
 
@@ -225,6 +228,9 @@ core::ProgressSample from_idl(const msg::Progress& m) {
   v.views_planned = m.views_planned();
   v.path_length = m.path_length();
   v.views_dropped = m.views_dropped();
+  v.taking_view = m.taking_view();
+  v.coverage = m.coverage();
+  v.gsd_mm = m.gsd_mm();
   v.validate();
   return v;
 }
@@ -255,6 +261,11 @@ msg::TaskResult to_idl(const core::TaskResult& v) {
     w.detail(d.detail);
     m.dropped().push_back(std::move(w));
   }
+  m.coverage_at_spec(v.coverage_at_spec);
+  m.mean_gsd_mm(v.mean_gsd_mm);
+  m.max_gsd_mm(v.max_gsd_mm);
+  m.settle_time_s(v.settle_time_s);
+  m.steady_rms_error(v.steady_rms_error);
   return m;
 }
 
@@ -284,6 +295,11 @@ core::TaskResult from_idl(const msg::TaskResult& m) {
         w.plan_index(), enum_from(w.reason(), core::DropReason::kOther, field.c_str()),
         w.detail().to_string()});
   }
+  v.coverage_at_spec = m.coverage_at_spec();
+  v.mean_gsd_mm = m.mean_gsd_mm();
+  v.max_gsd_mm = m.max_gsd_mm();
+  v.settle_time_s = m.settle_time_s();
+  v.steady_rms_error = m.steady_rms_error();
   v.validate();
   return v;
 }

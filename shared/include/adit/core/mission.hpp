@@ -131,10 +131,16 @@ struct ProgressSample {
   std::uint32_t views_planned{0};
   double path_length{0.0};         ///< travelled so far in this assignment, m
   std::uint32_t views_dropped{0};  ///< view poses dropped so far (not visited, given up)
+  /// True on a tick that takes a view (inspecting, not on a detour): only these count in the
+  /// measures; route, detour and return ticks are false.
+  bool taking_view{false};
+  double coverage{0.0};  ///< coverage at spec so far (agent's estimate), [0, 1]; NaN unknown
+  double gsd_mm{0.0};    ///< ground sampling distance of the latest view, mm; NaN when none
 
   /// robot_id and assignment_id non-empty; epoch and seq at most kMaxCounter; stamp_s finite
   /// and >= 0; pose finite; gamma_s in [0, 1); viewing_distance and its error >= 0 or NaN;
-  /// utility in [0, 1] or NaN; rmse_before, rmse_after and path_length finite and >= 0.
+  /// utility and coverage in [0, 1] or NaN; gsd_mm >= 0 or NaN; rmse_before, rmse_after and
+  /// path_length finite and >= 0.
   void validate() const;
 };
 
@@ -159,15 +165,24 @@ struct TaskResult {
   std::uint32_t views_planned{0};
   double mean_utility{0.0};
   double min_utility{0.0};
-  double rms_distance_error{0.0};
+  double rms_distance_error{0.0};    ///< over the view-taking ticks, m
   double adaptive_share{0.0};        ///< share of ticks in adaptive mode, [0, 1]
   std::uint32_t views_dropped{0};    ///< view poses dropped (== dropped.size())
   std::vector<DroppedView> dropped;  ///< each dropped view pose, in the order dropped
+  /// Coverage at spec of the ROI (agent's estimate, core::InspectionQuality), [0, 1]; NaN when
+  /// not measured (no view taken).
+  double coverage_at_spec{0.0};
+  double mean_gsd_mm{0.0};  ///< mean ground sampling distance of the views, mm; NaN when none
+  double max_gsd_mm{0.0};   ///< largest of them, mm; NaN when none
+  /// Time from the first view-taking tick until the viewing-distance error stays below
+  /// 0.25 m, s; NaN when it never does (core::split_distance_error).
+  double settle_time_s{0.0};
+  double steady_rms_error{0.0};  ///< RMS viewing-distance error after it, m; NaN when unsettled
 
   /// robot_id and assignment_id non-empty; epoch at most kMaxCounter; duration_s
-  /// and path_length finite and >= 0; mean_utility and min_utility in [0, 1] or
-  /// NaN; rms_distance_error >= 0 or NaN; adaptive_share in [0, 1]; the dropped views as
-  /// check_dropped_views.
+  /// and path_length finite and >= 0; mean_utility, min_utility and coverage_at_spec in
+  /// [0, 1] or NaN; rms_distance_error, the GSDs, settle_time_s and steady_rms_error >= 0
+  /// or NaN; adaptive_share in [0, 1]; the dropped views as check_dropped_views.
   void validate() const;
 };
 

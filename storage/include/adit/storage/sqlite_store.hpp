@@ -63,7 +63,7 @@ struct StoreOptions {
 class SqliteStore {
  public:
   /// Schema version this binary writes (PRAGMA user_version).
-  static constexpr int kSchemaVersion = 5;
+  static constexpr int kSchemaVersion = 6;
 
   /// Opens or creates the database, checks its integrity and upgrades an older schema
   /// (each migration one transaction). Throws StorageError: kCorrupt when the file is not a
