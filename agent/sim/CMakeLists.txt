@@ -11,6 +11,7 @@ target_link_libraries(adit_robot_backend PUBLIC adit::core adit::options)
 add_library(adit_sim
   src/drift_grid.cpp
   src/historical_map.cpp
+  src/inspection_truth.cpp
   src/kinematics.cpp
   src/mesh.cpp
   src/ray_caster.cpp

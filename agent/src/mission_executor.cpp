@@ -1,6 +1,7 @@
 #include "adit/agent/mission_executor.hpp"
 
 #include "adit/core/adaptive_planner.hpp"
+#include "adit/core/inspection_quality.hpp"
 #include "adit/core/nearest_point.hpp"
 #include "adit/core/polygon.hpp"
 #include "adit/core/tour.hpp"
@@ -94,6 +95,11 @@ struct Task {
   double rmse_before{0.0};
   double rmse_after{0.0};
   std::size_t views_visited{0};
+  // Coverage at spec (issue 17), fed on the view-taking ticks: inspecting, no detour under way.
+  std::unique_ptr<core::InspectionQuality> quality;
+  std::vector<core::DistanceErrorSample> errors;  // |r - d_view| of the view-taking ticks
+  bool taking_view{false};
+  double gsd_mm{std::numeric_limits<double>::quiet_NaN()};  // of the latest view
 
   Task(core::Assignment a, mapping::OccupancyMap map)
       : assignment(std::move(a)), current(std::move(map)) {}
@@ -245,6 +251,10 @@ const std::vector<PoseRepairNote>& MissionExecutor::repairs() const {
 }
 
 int MissionExecutor::replans() const { return task_ ? task_->replans : 0; }
+
+const core::InspectionQuality* MissionExecutor::inspection_quality() const {
+  return task_ ? task_->quality.get() : nullptr;
+}
 
 const core::PoseSequence& MissionExecutor::tour() const {
   static const core::PoseSequence kNone;
@@ -715,6 +725,10 @@ void MissionExecutor::begin_inspection(ExecutorOutput& out, const Odometry& odom
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
   t.phase = core::TaskPhase::kInspecting;
   t.progress_s = odom.stamp_s;
+  if (!t.quality) {
+    t.quality = std::make_unique<core::InspectionQuality>(core::Polygon(t.assignment.roi),
+                                                          t.assignment.camera);
+  }
   if (!plan_views(out, odom, all)) return;
   inspect(out, odom);
 }
@@ -874,19 +888,29 @@ void MissionExecutor::inspect(ExecutorOutput& out, const Odometry& odom) {
   ++t.inspect_ticks;
   if (t.mode == core::TrackingMode::kAdaptive) ++t.adaptive_ticks;
 
+  t.taking_view = !t.detour_to;
   if (const auto depth = robot_.latest_depth(); depth && depth->sequence != t.depth_sequence) {
     t.depth_sequence = depth->sequence;
-    const core::ViewpointUtility u =
-        core::viewpoint_utility(internal::to_core(*depth), depth->intrinsics.max_range);
+    const core::DepthImage image = internal::to_core(*depth);
+    const core::ViewpointUtility u = core::viewpoint_utility(image, depth->intrinsics.max_range);
     t.utility = u.utility;
     t.viewing_distance = internal::central_depth(*depth);
-    if (std::isfinite(t.utility)) {
+    if (t.taking_view) {
+      t.gsd_mm = t.quality
+                     ->add_image(image, depth->world_from_camera, depth->intrinsics.max_range,
+                                 depth->stamp_s)
+                     .gsd_mm;
+    }
+    if (std::isfinite(t.utility) && t.taking_view) {
       t.utility_sum += t.utility;
       ++t.utility_count;
       t.utility_min = std::min(t.utility_min, t.utility);
     }
   }
-  if (std::isfinite(t.viewing_distance)) {
+  if (t.taking_view) {
+    t.errors.push_back({odom.stamp_s, std::abs(t.viewing_distance - t.assignment.camera.d_view())});
+  }
+  if (std::isfinite(t.viewing_distance) && t.taking_view) {
     const double e = t.viewing_distance - t.assignment.camera.d_view();
     t.error_sq_sum += e * e;
     ++t.error_count;
@@ -1083,6 +1107,9 @@ void MissionExecutor::emit_progress(ExecutorOutput& out, const Odometry& odom) {
   s.path_length = t.path_length;
   s.views_dropped = static_cast<std::uint32_t>(
       std::count_if(t.repairs.begin(), t.repairs.end(), [](const auto& n) { return n.dropped; }));
+  s.taking_view = t.phase == core::TaskPhase::kInspecting && t.taking_view;
+  s.coverage = t.quality ? t.quality->coverage() : 0.0;
+  s.gsd_mm = t.gsd_mm;
   out.progress.push_back(std::move(s));
 }
 
@@ -1112,6 +1139,13 @@ ExecutorOutput MissionExecutor::finish(core::ResultStatus status, std::string re
   r.adaptive_share = t.inspect_ticks > 0 ? double(t.adaptive_ticks) / double(t.inspect_ticks) : 0.0;
   r.dropped = dropped_views(t.repairs);
   r.views_dropped = static_cast<std::uint32_t>(r.dropped.size());
+  const bool viewed = t.quality && !t.quality->views().empty();
+  r.coverage_at_spec = viewed ? t.quality->coverage() : kNaN;
+  r.mean_gsd_mm = viewed ? t.quality->mean_gsd_mm() : kNaN;
+  r.max_gsd_mm = viewed ? t.quality->max_gsd_mm() : kNaN;
+  const core::DistanceErrorPhases phases = core::split_distance_error(t.errors);
+  r.settle_time_s = phases.settle_time_s;
+  r.steady_rms_error = phases.steady_rms;
   out.result = std::move(r);
   out.observed_map = t.current.to_blob(
       core::observed_map_id({t.assignment.map_id, config_.robot_id, t.assignment.assignment_id}),

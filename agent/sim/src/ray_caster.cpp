@@ -144,6 +144,30 @@ std::optional<double> RayCaster::cast(const core::Vec3& origin, const core::Vec3
   return static_cast<double>(rh.ray.tfar);
 }
 
+std::optional<RayCaster::Hit> RayCaster::hit(const core::Vec3& origin, const core::Vec3& direction,
+                                             double max_range) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRayHit rh{};
+  rh.ray.org_x = static_cast<float>(origin.x());
+  rh.ray.org_y = static_cast<float>(origin.y());
+  rh.ray.org_z = static_cast<float>(origin.z());
+  rh.ray.dir_x = static_cast<float>(direction.x());
+  rh.ray.dir_y = static_cast<float>(direction.y());
+  rh.ray.dir_z = static_cast<float>(direction.z());
+  rh.ray.tnear = 0.0f;
+  rh.ray.tfar = static_cast<float>(max_range);
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->scene, &context, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
+  core::Vec3 n(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+  if (!(n.norm() > 0.0)) return std::nullopt;  // a degenerate triangle
+  n.normalize();
+  if (n.dot(direction) > 0.0) n = -n;
+  return Hit{static_cast<double>(rh.ray.tfar), n};
+}
+
 void RayCaster::cast_many(const core::Vec3& origin, std::span<const Eigen::Vector3f> directions,
                           double max_range, std::span<float> ranges) const {
   if (directions.size() != ranges.size()) {

@@ -13,6 +13,10 @@
 #include <utility>
 #include <vector>
 
+namespace adit::core {
+class InspectionQuality;
+}  // namespace adit::core
+
 namespace adit::mapping {
 class CollisionChecker;
 }  // namespace adit::mapping
@@ -127,6 +131,9 @@ class MissionExecutor {
   [[nodiscard]] int replans() const;
   /// The visiting tour Z* of the current (or last) assignment (empty before inspection).
   [[nodiscard]] const core::PoseSequence& tour() const;
+  /// Coverage at spec of the current (or last) task's ROI, fed on its view-taking ticks;
+  /// nullptr before its inspection began.
+  [[nodiscard]] const core::InspectionQuality* inspection_quality() const;
   /// Visited flags of the tour poses.
   [[nodiscard]] std::vector<bool> visited() const;
   [[nodiscard]] const AgentConfig& config() const { return config_; }

@@ -30,6 +30,17 @@ class RayCaster {
   [[nodiscard]] std::optional<double> cast(const core::Vec3& origin, const core::Vec3& direction,
                                            double max_range) const;
 
+  /// A ray's first surface: distance (m) and the unit normal of the triangle hit, turned to
+  /// face the ray's origin.
+  struct Hit {
+    double distance{0.0};
+    core::Vec3 normal{core::Vec3::UnitZ()};
+  };
+  /// The first surface along the unit `direction` from `origin` within `max_range`, or
+  /// nullopt when nothing is hit.
+  [[nodiscard]] std::optional<Hit> hit(const core::Vec3& origin, const core::Vec3& direction,
+                                       double max_range) const;
+
   /// Casts one ray per unit direction from `origin` (ray packets); `ranges[i]` gets the hit
   /// distance (m) or +infinity when nothing is hit within `max_range`. Throws
   /// std::invalid_argument when the spans differ in size.
