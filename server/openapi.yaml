@@ -1800,6 +1800,31 @@ components:
           type: number
         views_dropped:
           type: integer
+        coverage_at_spec:
+          type: number
+          nullable: true
+          description: >-
+            Share of the ROI's surface seen at least once within spec (viewing distance
+            within d_view +- 0.25 m, incidence <= 45 deg, GSD <= 1.25 x planned), the agent's
+            estimate from its depth images, [0, 1]; null when not measured
+        mean_gsd_mm:
+          type: number
+          nullable: true
+          description: Mean ground sampling distance of the views on the ROI, mm per pixel
+        max_gsd_mm:
+          type: number
+          nullable: true
+          description: Largest ground sampling distance of a view on the ROI, mm per pixel
+        settle_time_s:
+          type: number
+          nullable: true
+          description: >-
+            Time from the first view-taking tick until the viewing-distance error stays
+            below 0.25 m, s; null when it never does
+        steady_rms_error:
+          type: number
+          nullable: true
+          description: RMS viewing-distance error after settle_time_s, m; null when unsettled
         dropped:
           type: array
           items:
@@ -1870,6 +1895,19 @@ components:
           type: number
         views_dropped:
           type: integer
+        taking_view:
+          type: boolean
+          description: >-
+            The tick took a view (inspecting, not on a detour); only these count in the
+            measures
+        coverage:
+          type: number
+          nullable: true
+          description: Coverage at spec so far (agent's estimate), [0, 1]
+        gsd_mm:
+          type: number
+          nullable: true
+          description: Ground sampling distance of the latest view, mm per pixel
 
     DroppedView:
       type: object

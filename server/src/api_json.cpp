@@ -102,6 +102,11 @@ void write_json(JsonWriter& w, const core::TaskResult& r) {
       .member("rms_distance_error", r.rms_distance_error)
       .member("adaptive_share", r.adaptive_share)
       .member("views_dropped", r.views_dropped)
+      .member("coverage_at_spec", r.coverage_at_spec)
+      .member("mean_gsd_mm", r.mean_gsd_mm)
+      .member("max_gsd_mm", r.max_gsd_mm)
+      .member("settle_time_s", r.settle_time_s)
+      .member("steady_rms_error", r.steady_rms_error)
       .key("dropped")
       .begin_array();
   for (const core::DroppedView& d : r.dropped) {
@@ -147,6 +152,9 @@ void write_json(JsonWriter& w, const core::ProgressSample& s) {
       .member("views_planned", s.views_planned)
       .member("path_length", s.path_length)
       .member("views_dropped", s.views_dropped)
+      .member("taking_view", s.taking_view)
+      .member("coverage", s.coverage)
+      .member("gsd_mm", s.gsd_mm)
       .end_object();
 }
 

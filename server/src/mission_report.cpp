@@ -354,7 +354,8 @@ std::string render_chart(const Chart& c, const std::string& check_id) {
 }
 
 // The paper's series of one run: viewing distance vs d_view, Gamma_s vs the threshold, the
-// alignment's RMSE before and after, the viewpoint utility; inspection samples only.
+// alignment's RMSE before and after, the viewpoint utility; and the coverage at spec so far;
+// the samples of view-taking ticks only (route, detour and return leave gaps).
 std::string run_charts(const Run& run, const TaskData& task, const MissionReportOptions& o,
                        std::size_t run_index) {
   const auto& ps = run.progress;
@@ -365,38 +366,44 @@ std::string run_charts(const Run& run, const TaskData& task, const MissionReport
   const double t0 = ps.front().stamp_s;
   const auto pick = thinned(ps.size(), o.max_points);
   std::size_t inspecting = 0;
-  for (const auto& p : ps) inspecting += p.phase == core::TaskPhase::kInspecting ? 1 : 0;
+  for (const auto& p : ps) inspecting += p.taking_view ? 1 : 0;
   Chart dist{"Viewing distance", "distance (m)", {}, {}, {}, {}, {}};
   Chart gamma{"Deviation score Gamma_s", "Gamma_s (1)", {}, {}, {}, std::pair{0.0, 1.0}, {}};
   Chart rmse{"Alignment RMSE, GVP vs LVP", "RMSE (m)", {}, {}, {}, {}, {}};
   Chart util{"Viewpoint utility", "utility (1)", {}, {}, {}, std::pair{0.0, 1.0}, {}};
+  Chart cover{
+      "Coverage at spec so far", "share of the ROI (1)", {}, {}, {}, std::pair{0.0, 1.0}, {}};
   Line r{"r", run.colour, {}, false};
   Line g{"Gamma_s", run.colour, {}, false};
   Line before{"before", "#888888", {}, true};
   Line after{"after", run.colour, {}, false};
   Line u{"utility", run.colour, {}, false};
+  Line cv{"coverage", run.colour, {}, false};
   double band_from = kNaN;  // start of the adaptive band open now, s
   double last_x = 0.0;
   for (const std::size_t i : pick) {
     const core::ProgressSample& p = ps[i];
     const double x = p.stamp_s - t0;
-    const bool in = p.phase == core::TaskPhase::kInspecting;
+    const bool in = p.taking_view;
     const auto v = [&](double y) { return in ? y : kNaN; };
     r.points.emplace_back(x, v(p.viewing_distance));
     g.points.emplace_back(x, v(p.gamma_s));
     before.points.emplace_back(x, v(p.rmse_before));
     after.points.emplace_back(x, v(p.rmse_after));
     u.points.emplace_back(x, v(p.utility));
+    cv.points.emplace_back(x, v(p.coverage));
     const bool adaptive = in && p.mode == core::TrackingMode::kAdaptive;
     if (adaptive && std::isnan(band_from)) band_from = x;
     if (!adaptive && !std::isnan(band_from)) {
-      for (Chart* c : {&dist, &gamma, &rmse, &util}) c->bands.emplace_back(band_from, x);
+      for (Chart* c : {&dist, &gamma, &rmse, &util, &cover}) c->bands.emplace_back(band_from, x);
       band_from = kNaN;
     }
     last_x = x;
   }
   if (!std::isnan(band_from)) {
-    for (Chart* c : {&dist, &gamma, &rmse, &util}) c->bands.emplace_back(band_from, last_x);
+    for (Chart* c : {&dist, &gamma, &rmse, &util, &cover}) {
+      c->bands.emplace_back(band_from, last_x);
+    }
   }
   if (task.record) {
     dist.levels.emplace_back(task.record->task.camera.d_view(),
@@ -409,14 +416,23 @@ std::string run_charts(const Run& run, const TaskData& task, const MissionReport
   rmse.lines.push_back(std::move(before));
   rmse.lines.push_back(std::move(after));
   util.lines.push_back(std::move(u));
+  cover.lines.push_back(std::move(cv));
   const std::string prefix = "chart-" + std::to_string(run_index) + "-";
-  out += "<p class=\"note\">" + markup_escape(thinning_note(ps.size(), o.max_points)) + ", " +
-         std::to_string(inspecting) +
-         " while inspecting (charted; other phases leave gaps). Shaded: adaptive (local) "
-         "tracking. Coverage at the inspection spec: <b>not measured</b> (not stored by this "
-         "version).</p><div class=\"charts\">";
+  out +=
+      "<p class=\"note\">" + markup_escape(thinning_note(ps.size(), o.max_points)) + ", " +
+      std::to_string(inspecting) +
+      " taking a view (charted; route, detour and return leave gaps). Shaded: adaptive "
+      "(local) tracking. Coverage at spec: the share of the ROI seen within d_view +- 0.25 m, "
+      "incidence <= 45 deg and GSD <= 1.25 x planned (the agent's estimate): " +
+      (run.result ? percent(run.result->coverage_at_spec) : std::string("-")) +
+      (run.result && std::isfinite(run.result->settle_time_s)
+           ? "; viewing-distance error below 0.25 m after " + fixed(run.result->settle_time_s, 1) +
+                 " s, then RMS " + fixed(run.result->steady_rms_error, 3) + " m"
+           : std::string("")) +
+      ".</p><div class=\"charts\">";
   out += render_chart(dist, prefix + "distance") + render_chart(gamma, prefix + "gamma") +
-         render_chart(rmse, prefix + "rmse") + render_chart(util, prefix + "utility");
+         render_chart(rmse, prefix + "rmse") + render_chart(util, prefix + "utility") +
+         render_chart(cover, prefix + "coverage");
   out += "</div>";
   return out;
 }
@@ -689,8 +705,8 @@ std::string tasks_table(const ReportData& d) {
   std::string s =
       "<table class=\"tasks\"><thead><tr><th>task</th><th>robot</th><th>traversable "
       "distance (m)</th><th>duration (s, robot clock)</th><th>views visited / planned</th><th>mean "
-      "utility</th><th>adaptive share</th><th>result</th><th>dropped views</th></tr></thead>"
-      "<tbody>";
+      "utility</th><th>coverage at spec</th><th>GSD (mm, mean / max)</th><th>adaptive "
+      "share</th><th>result</th><th>dropped views</th></tr></thead><tbody>";
   for (const TaskData& t : d.tasks) {
     std::vector<const Run*> runs;
     for (const Run& r : d.runs) {
@@ -699,7 +715,7 @@ std::string tasks_table(const ReportData& d) {
     const std::string label = "<b>" + std::to_string(t.id) + "</b> " + markup_escape(t.name());
     if (runs.empty()) {
       s += "<tr data-task=\"" + std::to_string(t.id) + "\">" + cell(label) +
-           "<td colspan=\"8\" class=\"none\">never assigned in this mission</td></tr>";
+           "<td colspan=\"10\" class=\"none\">never assigned in this mission</td></tr>";
       continue;
     }
     for (const Run* r : runs) {
@@ -722,6 +738,10 @@ std::string tasks_table(const ReportData& d) {
            num_cell(fixed(r->record.assignment.traversable_distance, 1)) +
            num_cell(fixed(duration_of(*r), 1)) + num_cell(views_of(*r)) +
            num_cell(r->result ? fixed(r->result->mean_utility, 3) : "-") +
+           num_cell(r->result ? percent(r->result->coverage_at_spec) : "-") +
+           num_cell(r->result
+                        ? fixed(r->result->mean_gsd_mm, 1) + " / " + fixed(r->result->max_gsd_mm, 1)
+                        : "-") +
            num_cell(percent(adaptive_share(*r))) + cell(result) + cell(dropped) + "</tr>";
     }
   }
@@ -917,7 +937,7 @@ th{background:#f3f3f3;font-weight:600}td.n{text-align:right;font-variant-numeric
 .charts{display:flex;flex-wrap:wrap;gap:8px}svg text{font-size:11px;fill:#333}
 svg .ct{font-size:13px;font-weight:600}svg .grid{stroke:#e2e2e2}svg .roi{font-size:12px;font-weight:700;fill:#6a1b9a}
 .legend span{margin-right:14px}.meta td:first-child{color:#555}
-tr.st-completed td:nth-child(8){color:#2e7d32}tr.st-unreachable td:nth-child(8),tr.st-failed td:nth-child(8){color:#c62828}
+tr.st-completed td:nth-child(10){color:#2e7d32}tr.st-unreachable td:nth-child(10),tr.st-failed td:nth-child(10){color:#c62828}
 )";
 
 }  // namespace

@@ -123,6 +123,11 @@ class MissionReportTest : public ::testing::Test {
     r.mean_utility = 0.72;
     r.min_utility = 0.5;
     r.adaptive_share = 0.25;
+    r.coverage_at_spec = 0.934;
+    r.mean_gsd_mm = 17.4;
+    r.max_gsd_mm = 19.31;
+    r.settle_time_s = 3.5;
+    r.steady_rms_error = 0.021;
     r.views_dropped = 1;
     r.dropped = {{2, core::DropReason::kInCollision, "in collision <near> the slab"}};
     expect_ok(store_.record_result(r), "result");
@@ -167,20 +172,24 @@ TEST_F(MissionReportTest, EveryTaskHasItsRowEveryStringIsEscapedAndNothingIsExte
   EXPECT_EQ(h.find("src="), std::string::npos);
   EXPECT_EQ(h.find("<link"), std::string::npos);
   // The top view with the floor plan, the ROIs, the view poses and the run's path; four
-  // charts of the run that reported, none of the one that did not.
+  // charts of the run that reported, none of the one that did not (the paper's and the
+  // coverage at spec).
   EXPECT_EQ(count(h, "data-check=\"map\""), 1U);
   EXPECT_GT(count(h, "<rect"), 10U);
   EXPECT_EQ(count(h, "<polygon"), 2U) << "one ROI per task";
   EXPECT_GE(count(h, "<circle"), 3U) << "the view poses";
   EXPECT_NE(h.find("stroke=\"#ffc400\""), std::string::npos) << "adaptive segments";
-  EXPECT_EQ(count(h, "class=\"chart\""), 4U);
-  for (const char* c : {"distance", "gamma", "rmse", "utility"}) {
+  EXPECT_EQ(count(h, "class=\"chart\""), 5U);
+  for (const char* c : {"distance", "gamma", "rmse", "utility", "coverage"}) {
     EXPECT_EQ(count(h, std::string("data-check=\"chart-0-") + c + "\""), 1U) << c;
   }
   EXPECT_NE(h.find("d_view 2.00 m"), std::string::npos);
   EXPECT_NE(h.find("threshold 0.50"), std::string::npos);
   EXPECT_NE(h.find("distance (m)"), std::string::npos) << "axis with its unit";
-  EXPECT_NE(h.find("not measured"), std::string::npos) << "coverage is not stored";
+  EXPECT_EQ(h.find("not measured"), std::string::npos) << "coverage at spec is stored";
+  EXPECT_NE(h.find("<td class=\"n\">93 %</td>"), std::string::npos) << "coverage at spec";
+  EXPECT_NE(h.find("17.4 / 19.3"), std::string::npos) << "GSD mean / max";
+  EXPECT_NE(h.find("below 0.25 m after 3.5 s, then RMS 0.021 m"), std::string::npos);
   EXPECT_NE(h.find("No progress was stored for this run"), std::string::npos);
   // Robots and the decision log.
   EXPECT_NE(h.find("data-robot=\"spot-1\""), std::string::npos);
