@@ -1,5 +1,6 @@
 adit_add_test(test_sim
   SOURCES
+    inspection_truth_test.cpp
     ray_caster_test.cpp
     sensors_test.cpp
     scenario_test.cpp

@@ -36,6 +36,20 @@ TEST(RayCaster, HitsAxisAlignedWallsAtExactDistances) {
   EXPECT_FALSE(caster.cast(o, core::Vec3::UnitX(), 7.9).has_value());
 }
 
+TEST(RayCaster, AHitGivesTheDistanceAndTheNormalFacingTheRay) {
+  const RayCaster caster(make_box(kRoom));
+  const core::Vec3 o(2, 3, 1);
+  const auto wall = caster.hit(o, core::Vec3::UnitX(), 50);
+  ASSERT_TRUE(wall);
+  EXPECT_NEAR(wall->distance, 8.0, 1e-4);
+  EXPECT_NEAR((wall->normal - (-core::Vec3::UnitX())).norm(), 0.0, 1e-6);
+  const auto floor = caster.hit(o, core::Vec3(1, 0, -1).normalized(), 50);
+  ASSERT_TRUE(floor);
+  EXPECT_NEAR(floor->distance, std::sqrt(2.0), 1e-4);
+  EXPECT_NEAR((floor->normal - core::Vec3::UnitZ()).norm(), 0.0, 1e-6);
+  EXPECT_FALSE(caster.hit(o, core::Vec3::UnitX(), 7.9));
+}
+
 TEST(RayCaster, RandomRaysSingleAndPacketMatchAnalyticRoom) {
   const RayCaster caster(make_box(kRoom));
   std::mt19937_64 rng(7);
