@@ -47,6 +47,8 @@ class InspectionPhase {
 
   /// The last `observe`'s result of the adaptive planner.
   [[nodiscard]] const core::TickResult& last_tick() const { return tick_; }
+  /// True while a detour toward a tour pose is under way (its ticks take no view).
+  [[nodiscard]] bool detouring() const { return detour_.target().has_value(); }
   /// The mode tracked (kGlobal in baseline mode).
   [[nodiscard]] core::TrackingMode mode() const { return mode_; }
   /// View poses visited so far, under every tour of the task.

@@ -1,5 +1,6 @@
 #include "adit/agent/mission_executor.hpp"
 
+#include "adit/core/inspection_quality.hpp"
 #include "adit/core/polygon.hpp"
 #include "adit/core/utility.hpp"
 #include "adit/core/view_plan.hpp"
@@ -54,6 +55,11 @@ struct Task {
   double gamma_s{0.0};
   double rmse_before{0.0};
   double rmse_after{0.0};
+  // Coverage at spec (issue 17), fed on the view-taking ticks: inspecting, no detour under way.
+  std::unique_ptr<core::InspectionQuality> quality;
+  std::vector<core::DistanceErrorSample> errors;  // |r - d_view| of the view-taking ticks
+  bool taking_view{false};
+  double gsd_mm{std::numeric_limits<double>::quiet_NaN()};  // of the latest view
 
   Task(core::Assignment a, mapping::OccupancyMap map, const core::Vec3& view_direction,
        RobotBackend& robot, const AgentConfig& config, TrackingController& controller,
@@ -135,6 +141,10 @@ const std::vector<PoseRepairNote>& MissionExecutor::repairs() const {
 int MissionExecutor::replans() const {
   if (!task_) return 0;
   return task_->route.replans() + (task_->home ? task_->home->replans() : 0);
+}
+
+const core::InspectionQuality* MissionExecutor::inspection_quality() const {
+  return task_ ? task_->quality.get() : nullptr;
 }
 
 const core::PoseSequence& MissionExecutor::tour() const {
@@ -403,6 +413,10 @@ void MissionExecutor::begin_inspection(ExecutorOutput& out, const Odometry& odom
   internal::Task& t = *task_;
   t.ctx.map.update_now(odom, robot_);  // the freshest M_C for isCollisionFree
   t.phase = core::TaskPhase::kInspecting;
+  if (!t.quality) {
+    t.quality = std::make_unique<core::InspectionQuality>(core::Polygon(t.assignment.roi),
+                                                          t.assignment.camera);
+  }
   if (conclude(out, t.inspection.begin(t.ctx, odom))) return;
   inspect(out, odom);
 }
@@ -442,19 +456,29 @@ void MissionExecutor::inspect(ExecutorOutput& out, const Odometry& odom) {
   ++t.inspect_ticks;
   if (t.mode == core::TrackingMode::kAdaptive) ++t.adaptive_ticks;
 
+  t.taking_view = !t.inspection.detouring();  // as the tick begins
   if (const auto depth = robot_.latest_depth(); depth && depth->sequence != t.depth_sequence) {
     t.depth_sequence = depth->sequence;
-    const core::ViewpointUtility u =
-        core::viewpoint_utility(internal::to_core(*depth), depth->intrinsics.max_range);
+    const core::DepthImage image = internal::to_core(*depth);
+    const core::ViewpointUtility u = core::viewpoint_utility(image, depth->intrinsics.max_range);
     t.utility = u.utility;
     t.viewing_distance = internal::central_depth(*depth);
-    if (std::isfinite(t.utility)) {
+    if (t.taking_view) {
+      t.gsd_mm = t.quality
+                     ->add_image(image, depth->world_from_camera, depth->intrinsics.max_range,
+                                 depth->stamp_s)
+                     .gsd_mm;
+    }
+    if (std::isfinite(t.utility) && t.taking_view) {
       t.utility_sum += t.utility;
       ++t.utility_count;
       t.utility_min = std::min(t.utility_min, t.utility);
     }
   }
-  if (std::isfinite(t.viewing_distance)) {
+  if (t.taking_view) {
+    t.errors.push_back({odom.stamp_s, std::abs(t.viewing_distance - t.assignment.camera.d_view())});
+  }
+  if (std::isfinite(t.viewing_distance) && t.taking_view) {
     const double e = t.viewing_distance - t.assignment.camera.d_view();
     t.error_sq_sum += e * e;
     ++t.error_count;
@@ -488,6 +512,9 @@ void MissionExecutor::emit_progress(ExecutorOutput& out, const Odometry& odom) {
   const std::vector<PoseRepairNote>& repairs = t.inspection.repairs();
   s.views_dropped = static_cast<std::uint32_t>(
       std::count_if(repairs.begin(), repairs.end(), [](const auto& n) { return n.dropped; }));
+  s.taking_view = t.phase == core::TaskPhase::kInspecting && t.taking_view;
+  s.coverage = t.quality ? t.quality->coverage() : 0.0;
+  s.gsd_mm = t.gsd_mm;
   out.progress.push_back(std::move(s));
 }
 
@@ -517,6 +544,13 @@ ExecutorOutput MissionExecutor::finish(core::ResultStatus status, std::string re
   r.adaptive_share = t.inspect_ticks > 0 ? double(t.adaptive_ticks) / double(t.inspect_ticks) : 0.0;
   r.dropped = dropped_views(t.inspection.repairs());
   r.views_dropped = static_cast<std::uint32_t>(r.dropped.size());
+  const bool viewed = t.quality && !t.quality->views().empty();
+  r.coverage_at_spec = viewed ? t.quality->coverage() : kNaN;
+  r.mean_gsd_mm = viewed ? t.quality->mean_gsd_mm() : kNaN;
+  r.max_gsd_mm = viewed ? t.quality->max_gsd_mm() : kNaN;
+  const core::DistanceErrorPhases phases = core::split_distance_error(t.errors);
+  r.settle_time_s = phases.settle_time_s;
+  r.steady_rms_error = phases.steady_rms;
   out.result = std::move(r);
   out.observed_map = t.ctx.map.map().to_blob(
       core::observed_map_id({t.assignment.map_id, config_.robot_id, t.assignment.assignment_id}),
