@@ -14,6 +14,7 @@ add_library(adit_sim
   src/kinematics.cpp
   src/mesh.cpp
   src/ray_caster.cpp
+  src/real_worlds.cpp
   src/scenario_cli.cpp
   src/scenario_generator.cpp
   src/scenario_io.cpp

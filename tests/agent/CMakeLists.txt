@@ -7,6 +7,7 @@ adit_add_test(test_agent
     mission_report_browser_test.cpp
     observed_map_test.cpp
     process_test.cpp
+    real_worlds_test.cpp
     robustness_test.cpp
     scenario_test.cpp
     server_process_test.cpp

@@ -2,6 +2,7 @@
 
 #include "adit/mapping/occupancy_map.hpp"
 #include "adit/server/view_planning.hpp"
+#include "test_support.hpp"
 
 #include <octomap/OcTree.h>
 
@@ -20,7 +21,7 @@ const ScenarioData& scenario_data(const std::string& name) {
   auto& slot = cache[name];
   if (!slot) {
     slot = std::make_unique<ScenarioData>();
-    slot->scenario = sim::generate_scenario(name, 1);
+    slot->scenario = sim::generate_scenario(name, 1, data_dir().value_or(""));
     mapping::OccupancyMap map(sim::build_historical_octree(
         slot->scenario.historical, slot->scenario.survey, slot->scenario.map_resolution));
     slot->historical = map.to_blob(name, 1);

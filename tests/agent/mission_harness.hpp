@@ -24,7 +24,8 @@
 
 namespace adit::test {
 
-/// A generated scenario with its historical map as a MapBlob (cached per name and seed).
+/// A generated scenario with its historical map as a MapBlob (cached per name; the data
+/// scenarios read from `data_dir()`).
 struct ScenarioData {
   sim::Scenario scenario;
   core::MapBlob historical;

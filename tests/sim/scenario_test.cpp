@@ -416,5 +416,56 @@ TEST(ScenarioCli, CheckFailsOnATruncatedOrCorruptMap) {
   test::expect_invalid([&] { (void)read_historical_map(half / "historical.bt"); }, "historical.bt");
 }
 
+// The SubT cave tunnel: real tiles joined without gaps, ROIs on its walls, the slab face
+// receded 1 m in the true world, files that load back (the data folder is an input).
+TEST(SubtCave, TilesJoinRoisLieOnTheWallsAndTheSlabFaceReceded) {
+  ADIT_REQUIRE_DATA(tile, "maps/subt_cave/straight.obj");
+  const auto data = tile.parent_path().parent_path().parent_path();
+  Scenario s = generate_scenario("subt_cave", 1, data);
+  ASSERT_EQ(s.tasks.size(), 2U);
+  const World truth{s.truth};
+  const World history{s.historical};
+  for (const auto& r : s.robots) {
+    EXPECT_FALSE(truth.in_collision(r.start.position, r.limits)) << r.name;
+    EXPECT_NEAR(r.start.position.z() - *truth.floor_below(r.start.position), 0.8, 1e-6);
+  }
+  const auto depth = [](const World& w, const ScenarioTask& t) {
+    const core::Vec3 n = t.roi.normal();
+    return w.caster().cast(t.roi.centroid() + 2.0 * n, -n, 10.0).value_or(1e9);
+  };
+  for (const auto& t : s.tasks) {
+    EXPECT_NEAR(depth(history, t), 2.0, 0.05) << t.name;  // on the historical surface
+    EXPECT_GT(history.clearance(t.roi.centroid() + 1.0 * t.roi.normal()), 0.5) << t.name;
+  }
+  EXPECT_NEAR(depth(truth, s.tasks[0]), 2.0, 0.05);  // A-north: unchanged
+  EXPECT_NEAR(depth(truth, s.tasks[1]), 3.0, 0.05);  // B-slab: the real wall 1 m behind
+  // At both seams every ray across the tunnel (within 70 deg of its cross-section) meets rock
+  // within 8 m: no gap where the tiles join.
+  for (const auto& [seam, axis] :
+       {std::pair{core::Vec3(13.07, 0.0, 1.2), core::Vec3::UnitX()},
+        std::pair{core::Vec3(26.13, -13.03, 1.2), core::Vec3::UnitY()}}) {
+    const core::Vec3 from = seam + core::Vec3(0, 0, *truth.floor_below(seam));
+    for (int i = 0; i < 400; ++i) {
+      const double z = 1.0 - 2.0 * (i + 0.5) / 400.0;
+      const double phi = i * 2.399963;
+      const core::Vec3 dir(std::sqrt(1 - z * z) * std::cos(phi),
+                           std::sqrt(1 - z * z) * std::sin(phi), z);
+      if (std::abs(dir.dot(axis)) > 0.34) continue;
+      EXPECT_TRUE(truth.caster().cast(from, dir, 8.0))
+          << seam.transpose() << " along " << dir.transpose();
+    }
+  }
+  const test::TempDir dir;
+  write_scenario(s, dir / "subt_cave");
+  const Scenario l = load_scenario(dir / "subt_cave");
+  EXPECT_EQ(l.truth.triangles, s.truth.triangles);
+  EXPECT_EQ(l.tasks[1].roi.vertices(), s.tasks[1].roi.vertices());
+  const mapping::OccupancyMap map = read_historical_map(l.historical_map_path);
+  EXPECT_TRUE(map.is_free(l.robots[0].start.position));
+  EXPECT_TRUE(map.is_occupied(l.tasks[1].roi.centroid() - 0.05 * l.tasks[1].roi.normal()));
+  test::expect_invalid([&] { (void)generate_scenario("subt_cave", 1, dir.path()); },
+                       "straight.obj");
+}
+
 }  // namespace
 }  // namespace adit::sim

@@ -28,6 +28,7 @@ int run_scenario_cli(std::span<const std::string> args, std::ostream& out, std::
   std::string name;
   std::string dir;
   std::uint64_t seed = 1;
+  std::string data = "../shared/data";
   try {
     const auto app = cli::make_app("Generates, lists and checks the simulator's scenario worlds.",
                                    "adit-scenario");
@@ -35,9 +36,11 @@ int run_scenario_cli(std::span<const std::string> args, std::ostream& out, std::
     CLI::App* list = app->add_subcommand("list", "Print the names generate accepts.");
     CLI::App* generate =
         app->add_subcommand("generate", "Generate a scenario deterministically into a folder.");
+    std::vector<std::string> names = scenario_names();
+    for (const auto& n : data_scenario_names()) names.push_back(n);
     generate->add_option("name", name, "scenario name")
         ->required()
-        ->check(cli::one_of(scenario_names()))
+        ->check(cli::one_of(names))
         ->type_name("NAME");
     generate->add_option("out-dir", dir, "folder to write (created if needed)")
         ->required()
@@ -45,6 +48,11 @@ int run_scenario_cli(std::span<const std::string> args, std::ostream& out, std::
     generate->add_option("--seed", seed, "seeds the wall roughness and rock shapes")
         ->check(cli::integer_in(0, std::numeric_limits<std::uint32_t>::max()))
         ->type_name("N");
+    generate
+        ->add_option("--data", data,
+                     "folder holding maps/ for the real-geometry scenarios (default "
+                     "../shared/data)")
+        ->type_name("DIR");
     CLI::App* check = app->add_subcommand(
         "check", "Load a scenario folder and read its historical map whole; print its summary.");
     check->add_option("dir", dir, "scenario folder")->required()->type_name("DIR");
@@ -52,8 +60,9 @@ int run_scenario_cli(std::span<const std::string> args, std::ostream& out, std::
 
     if (list->parsed()) {
       for (const auto& n : scenario_names()) out << n << '\n';
+      for (const auto& n : data_scenario_names()) out << n << '\n';
     } else if (generate->parsed()) {
-      Scenario s = generate_scenario(name, seed);
+      Scenario s = generate_scenario(name, seed, data);
       write_scenario(s, dir);
       internal::summarise(s, out);
     } else {

@@ -1,6 +1,7 @@
 #include "adit/sim/scenario.hpp"
 
 #include "drift_grid.hpp"
+#include "scenario_parts.hpp"
 
 #include <numbers>
 #include <random>
@@ -9,19 +10,6 @@
 
 namespace adit::sim {
 namespace internal {
-namespace {
-
-constexpr double kDriftHeight = 3.5;     // m, floor to back (roof)
-constexpr double kHalfWidth = 2.0;       // m: drifts are 4 m wide
-constexpr double kRowHeight = 0.5;       // m, wall mesh rows
-constexpr double kSurveyHeight = 1.5;    // m, height of the survey scanner
-constexpr double kStartHeight = 0.8;     // m, a quadruped's camera height at the start
-constexpr double kSlabThickness = 1.3;   // m, the rock slab of the receding case
-constexpr double kRoughness = 0.03;      // m, wall roughness amplitude
-constexpr double kFineCell = 0.25;       // m, plan grid of the single-drift scenarios
-constexpr double kFineResolution = 0.1;  // m, their historical OctoMap
-constexpr double kMineCell = 0.5;        // m, plan grid of the mine
-constexpr double kMineResolution = 0.2;  // m, its historical OctoMap
 
 // A rectangle on a vertical wall from `a` to `b` (floor points), between heights z0 and z1,
 // its vertex order chosen so that the polygon's normal points along `into_drift`.
@@ -34,11 +22,23 @@ core::Polygon wall_roi(const core::Vec3& a, const core::Vec3& b, double z0, doub
   return core::Polygon({v.rbegin(), v.rend()});
 }
 
-ScenarioTask ground_task(std::string name, core::Polygon roi,
-                         core::ResultStatus expected = core::ResultStatus::kCompleted) {
+ScenarioTask ground_task(std::string name, core::Polygon roi, core::ResultStatus expected) {
   return ScenarioTask{std::move(name), std::move(roi), core::CameraModel{},
                       core::PlatformKind::kGround, expected};
 }
+
+namespace {
+
+constexpr double kDriftHeight = 3.5;     // m, floor to back (roof)
+constexpr double kHalfWidth = 2.0;       // m: drifts are 4 m wide
+constexpr double kRowHeight = 0.5;       // m, wall mesh rows
+constexpr double kSurveyHeight = 1.5;    // m, height of the survey scanner
+constexpr double kSlabThickness = 1.3;   // m, the rock slab of the receding case
+constexpr double kRoughness = 0.03;      // m, wall roughness amplitude
+constexpr double kFineCell = 0.25;       // m, plan grid of the single-drift scenarios
+constexpr double kFineResolution = 0.1;  // m, their historical OctoMap
+constexpr double kMineCell = 0.5;        // m, plan grid of the mine
+constexpr double kMineResolution = 0.2;  // m, its historical OctoMap
 
 ScenarioRobot quadruped(std::string name, double x, double y, double yaw) {
   return ScenarioRobot{std::move(name), core::PlatformLimits::quadruped(),
@@ -262,15 +262,20 @@ std::vector<std::string> scenario_names() {
   return {"nominal", "receding", "rockfall", "rockfall_dead_end", "obstacle", "mine"};
 }
 
-Scenario generate_scenario(std::string_view name, std::uint64_t seed) {
+std::vector<std::string> data_scenario_names() { return {"subt_cave"}; }
+
+Scenario generate_scenario(std::string_view name, std::uint64_t seed,
+                           const std::filesystem::path& data) {
   if (name == "nominal") return internal::nominal(seed);
   if (name == "receding") return internal::receding(seed);
   if (name == "rockfall") return internal::rockfall(true, seed);
   if (name == "rockfall_dead_end") return internal::rockfall(false, seed);
   if (name == "obstacle") return internal::obstacle(seed);
   if (name == "mine") return internal::mine(seed);
+  if (name == "subt_cave") return internal::subt_cave(data, seed);
   std::string accepted;
   for (const auto& n : scenario_names()) accepted += (accepted.empty() ? "" : ", ") + n;
+  for (const auto& n : data_scenario_names()) accepted += ", " + n + " (with its data folder)";
   throw std::invalid_argument("unknown scenario '" + std::string(name) +
                               "'; accepted: " + accepted);
 }

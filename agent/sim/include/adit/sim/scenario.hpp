@@ -55,13 +55,20 @@ struct Scenario {
   std::filesystem::path historical_map_path;
 };
 
-/// Names `generate_scenario` accepts: nominal, receding, rockfall, rockfall_dead_end,
-/// obstacle, mine.
+/// Names of the procedural scenarios (`generate_scenario` needs nothing else): nominal,
+/// receding, rockfall, rockfall_dead_end, obstacle, mine.
 [[nodiscard]] std::vector<std::string> scenario_names();
 
-/// Generates a scenario deterministically from `seed` (wall roughness, rock shapes); throws
-/// std::invalid_argument for an unknown name, listing the accepted ones.
-[[nodiscard]] Scenario generate_scenario(std::string_view name, std::uint64_t seed = 1);
+/// Names of the scenarios built from real geometry in the data folder (`generate_scenario`'s
+/// `data`): subt_cave (maps/subt_cave/straight.obj, corner01.obj).
+[[nodiscard]] std::vector<std::string> data_scenario_names();
+
+/// Generates a scenario deterministically from `seed` (wall roughness, rock shapes); the
+/// data scenarios read their geometry from `data` (the folder holding `maps/`). Throws
+/// std::invalid_argument for an unknown name, listing the accepted ones, or for a data
+/// scenario whose files are not in `data`, naming the file.
+[[nodiscard]] Scenario generate_scenario(std::string_view name, std::uint64_t seed = 1,
+                                         const std::filesystem::path& data = {});
 
 /// The historical OctoMap of a world as a survey along `survey` would have left it: surface
 /// voxels seen from the survey occupied, the space between them and the survey free,

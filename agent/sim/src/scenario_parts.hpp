@@ -1,0 +1,30 @@
+#pragma once
+
+// Pieces the scenario generators share (scenario_generator.cpp, real_worlds.cpp).
+
+#include "adit/sim/ray_caster.hpp"
+#include "adit/sim/scenario.hpp"
+
+#include <filesystem>
+#include <string>
+
+namespace adit::sim::internal {
+
+/// Height of a quadruped's camera above the floor at its start, m.
+inline constexpr double kStartHeight = 0.8;
+
+/// A rectangle on a vertical wall from `a` to `b` (floor points), between heights z0 and z1,
+/// its vertex order chosen so that the polygon's normal points along `into_drift`.
+[[nodiscard]] core::Polygon wall_roi(const core::Vec3& a, const core::Vec3& b, double z0, double z1,
+                                     const core::Vec3& into_drift);
+
+/// A ground task with the paper's camera.
+[[nodiscard]] ScenarioTask ground_task(
+    std::string name, core::Polygon roi,
+    core::ResultStatus expected = core::ResultStatus::kCompleted);
+
+/// The scenarios built from real geometry in the data folder (`data` is the folder holding
+/// `maps/`): subt_cave (real_worlds.cpp). Throw std::invalid_argument naming the missing file.
+[[nodiscard]] Scenario subt_cave(const std::filesystem::path& data, std::uint64_t seed);
+
+}  // namespace adit::sim::internal
