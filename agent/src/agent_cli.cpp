@@ -86,6 +86,7 @@ int run_agent_cli(std::span<const std::string> args, std::ostream& out, std::ost
     sim::SimulationConfig sim_config;
     sim_config.speed = speed;
     sim_config.seed = config.seed;
+    scenario.sensors.apply(sim_config.camera);
     wire::ParticipantConfig participant;
     participant.domain_id = domain;
     participant.name = "adit-agent-" + config.robot_id;

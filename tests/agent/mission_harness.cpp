@@ -90,6 +90,7 @@ MissionHarness::MissionHarness(const ScenarioData& data, HarnessOptions options)
     HarnessRobot h;
     sim::SimulationConfig sim_config;
     sim_config.seed = options.seed + robot_index;
+    data.scenario.sensors.apply(sim_config.camera);
     h.robot = std::make_unique<sim::SimulatedRobot>(world_, r.limits, r.start, sim_config);
     h.bus = std::make_unique<wire::InMemoryBus>(network_, options.bus);
     agent::AgentConfig config;

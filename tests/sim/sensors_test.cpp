@@ -195,6 +195,70 @@ TEST(DepthCamera, ObliquePlaneDepthMatchesGeometry) {
   EXPECT_THROW((void)short_image.point(0, 1), std::out_of_range);
 }
 
+// Mean and deviation of the valid depths of `image`, and the share of pixels with none.
+struct DepthStats {
+  double mean{0.0};
+  double sd{0.0};
+  double holes{0.0};
+};
+DepthStats stats_of(const agent::DepthImage& image) {
+  double sum = 0.0;
+  double sq = 0.0;
+  std::size_t n = 0;
+  for (const float z : image.depth) {
+    if (z <= 0.0f) continue;
+    sum += z;
+    sq += double(z) * z;
+    ++n;
+  }
+  const double mean = n > 0 ? sum / double(n) : 0.0;
+  return {mean, n > 1 ? std::sqrt(std::max(0.0, sq / double(n) - mean * mean)) : 0.0,
+          1.0 - double(n) / double(image.depth.size())};
+}
+
+TEST(DepthCamera, NoiseGrowsWithTheSquareOfDepth) {
+  DepthCameraConfig c;  // sigma(z) = 5 mm + 0.0025 z^2
+  c.depth_noise_quadratic = 0.0025;
+  const DepthCamera camera(c);
+  std::mt19937_64 rng(3);
+  for (const double z : {1.0, 4.0}) {
+    const RayCaster plane(wall_at(z));
+    const auto s = stats_of(
+        camera.render(plane, camera.world_from_camera(core::Vec3::Zero(), 0.0), 0.0, 1, rng));
+    const double sigma = 0.005 + 0.0025 * z * z;
+    EXPECT_NEAR(s.mean, z, 0.1 * sigma) << z;
+    EXPECT_NEAR(s.sd, sigma, 0.1 * sigma) << z;
+    EXPECT_EQ(s.holes, 0.0) << z;
+  }
+}
+
+TEST(DepthCamera, GrazingIncidenceAndDarkPatchesGiveHoles) {
+  DepthCameraConfig c = exact_camera();
+  c.grazing_limit_deg = 70.0;
+  const DepthCamera grazing(c);
+  std::mt19937_64 rng(1);
+  // Head on: no hole. A wall seen at 75-85 deg incidence (yawed 80 deg off its normal): nearly
+  // every pixel is a hole, and none at 45 deg.
+  const RayCaster plane(wall_at(4.0));
+  const auto at_yaw = [&](const DepthCamera& cam, double yaw_deg) {
+    return stats_of(cam.render(
+        plane, cam.world_from_camera(core::Vec3::Zero(), yaw_deg * std::numbers::pi / 180), 0, 1,
+        rng));
+  };
+  EXPECT_EQ(at_yaw(grazing, 0.0).holes, 0.0);
+  EXPECT_EQ(at_yaw(grazing, 20.0).holes, 0.0);  // incidence at most 20 + 35 = 55 deg
+  EXPECT_GT(at_yaw(grazing, 75.0).holes, 0.5);  // beyond 70 deg over most of the image
+  // Dark patches: about the configured share of the surface, the same pixels in every image.
+  c.grazing_limit_deg = 90.0;
+  c.dark_fraction = 0.2;
+  const DepthCamera dark(c);
+  const auto pose = dark.world_from_camera(core::Vec3::Zero(), 0.0);
+  const auto a = dark.render(plane, pose, 0, 1, rng);
+  const auto b = dark.render(plane, pose, 0, 2, rng);
+  EXPECT_EQ(a.depth, b.depth);  // exact camera: only the holes could differ
+  EXPECT_NEAR(stats_of(a).holes, 0.2, 0.1);
+}
+
 TEST(DepthCamera, OutOfRangeIsNoReturnAndPitchTiltsTheAxis) {
   const RayCaster plane(wall_at(4.0));
   DepthCameraConfig config = exact_camera();

@@ -160,6 +160,7 @@ Scenario subt_cave(const std::filesystem::path& data, std::uint64_t seed) {
       "map has against a wall of tile B and the true world has not (the face receded 1 m).";
   s.seed = seed;
   s.map_resolution = kCaveResolution;
+  s.sensors = real_camera_effects();
   s.truth = tunnel;
   const RayCaster caster(tunnel);
   // A-north: the north wall of tile A's wide middle; B-slab: the same spot of tile B (its

@@ -73,6 +73,10 @@ json manifest(const Scenario& s) {
           {"historical_map",
            {{"file", kHistoricalMap}, {"format", "octomap-bt"}, {"resolution", s.map_resolution}}},
           {"survey", to_json(s.survey)},
+          {"sensors",
+           {{"depth_noise_quadratic", s.sensors.depth_noise_quadratic},
+            {"grazing_limit_deg", s.sensors.grazing_limit_deg},
+            {"dark_fraction", s.sensors.dark_fraction}}},
           {"tasks", tasks},
           {"robots", robots}};
 }
@@ -284,6 +288,17 @@ Scenario load_scenario(const std::filesystem::path& dir) {
   }
   s.survey = r.points(j, "$", "survey");
   if (s.survey.empty()) r.fail("$.survey", "expected at least one point");
+  if (const auto it = j.find("sensors"); it != j.end()) {  // optional: absent = clean camera
+    s.sensors.depth_noise_quadratic = r.number(*it, "$.sensors", "depth_noise_quadratic");
+    s.sensors.grazing_limit_deg = r.number(*it, "$.sensors", "grazing_limit_deg");
+    s.sensors.dark_fraction = r.number(*it, "$.sensors", "dark_fraction");
+    r.checked("$.sensors", [&] {
+      DepthCameraConfig camera;
+      s.sensors.apply(camera);
+      camera.validate();
+      return 0;
+    });
+  }
 
   const json& tasks = r.array(j, "$", "tasks");
   if (tasks.empty()) r.fail("$.tasks", "expected at least one task");

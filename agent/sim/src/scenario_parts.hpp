@@ -23,6 +23,13 @@ inline constexpr double kStartHeight = 0.8;
     std::string name, core::Polygon roi,
     core::ResultStatus expected = core::ResultStatus::kCompleted);
 
+/// The depth-camera effects of the newer scenarios (SCENARIOS.md, "Sensors"): a
+/// stereo-like sigma(z) = 5 mm + 0.0025 z^2 (1 cm at 2 m, 4.5 cm at 4 m), no depth beyond
+/// 80 deg incidence, 3 % of the surface dark.
+[[nodiscard]] inline ScenarioSensors real_camera_effects() {
+  return ScenarioSensors{0.0025, 80.0, 0.03};
+}
+
 /// The scenarios built from real geometry in the data folder (`data` is the folder holding
 /// `maps/`): subt_cave (real_worlds.cpp). Throw std::invalid_argument naming the missing file.
 [[nodiscard]] Scenario subt_cave(const std::filesystem::path& data, std::uint64_t seed);

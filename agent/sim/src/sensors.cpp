@@ -75,6 +75,21 @@ class GaussianNoise {
   std::uint64_t state_;
 };
 
+// Whether the world-fixed cube of edge `patch` holding `p` is dark: a hash of its integer
+// coordinates below `fraction` (the same cubes in every image and for every robot).
+bool dark(const Eigen::Vector3f& p, double patch, double fraction) {
+  auto h = static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(p.x() / patch))) *
+               0x9E3779B97F4A7C15ULL ^
+           static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(p.y() / patch))) *
+               0xC2B2AE3D27D4EB4FULL ^
+           static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(p.z() / patch))) *
+               0x165667B19E3779F9ULL;
+  h ^= h >> 31;
+  h *= 0xBF58476D1CE4E5B9ULL;
+  h ^= h >> 29;
+  return static_cast<double>(h >> 11) * 0x1.0p-53 < fraction;
+}
+
 }  // namespace
 }  // namespace internal
 
@@ -108,6 +123,13 @@ void DepthCameraConfig::validate() const {
   require(max_range > min_range, "camera max_range", "accepted: > min_range", max_range);
   require(rate_hz > 0.0, "camera rate_hz", "accepted: > 0 Hz", rate_hz);
   require(depth_noise_std >= 0.0, "camera depth_noise_std", "accepted: >= 0 m", depth_noise_std);
+  require(depth_noise_quadratic >= 0.0, "camera depth_noise_quadratic", "accepted: >= 0 1/m",
+          depth_noise_quadratic);
+  require(grazing_limit_deg > 0.0 && grazing_limit_deg <= 90.0, "camera grazing_limit_deg",
+          "accepted: (0, 90] deg", grazing_limit_deg);
+  require(dark_fraction >= 0.0 && dark_fraction <= 1.0, "camera dark_fraction", "accepted: [0, 1]",
+          dark_fraction);
+  require(dark_patch_m > 0.0, "camera dark_patch_m", "accepted: > 0 m", dark_patch_m);
   require(pitch_deg >= -90.0 && pitch_deg <= 90.0, "camera pitch_deg", "accepted: [-90, 90] deg",
           pitch_deg);
 }
@@ -213,11 +235,44 @@ agent::DepthImage DepthCamera::render(const RayCaster& world,
   image.intrinsics = intrinsics_;
   image.world_from_camera = world_from_camera;
   image.depth.assign(optical_rays_.size(), 0.0f);
+  const auto valid = [&](std::size_t i) {
+    return ranges[i] >= config_.min_range && ranges[i] <= config_.max_range;
+  };
+  // Holes first, on the exact ranges: grazing incidence (the surface normal from the points of
+  // the right and lower neighbours) and dark patches.
+  thread_local std::vector<std::uint8_t> hole;
+  hole.assign(optical_rays_.size(), 0);
+  const bool grazing = config_.grazing_limit_deg < 90.0;
+  if (grazing || config_.dark_fraction > 0.0) {
+    const auto cos_limit =
+        static_cast<float>(std::cos(config_.grazing_limit_deg * internal::kDegToRad));
+    const auto w = static_cast<std::size_t>(config_.width);
+    const Eigen::Vector3f origin = world_from_camera.translation().cast<float>();
+    for (std::size_t i = 0; i < optical_rays_.size(); ++i) {
+      if (!valid(i)) continue;
+      const Eigen::Vector3f p = ranges[i] * directions[i];
+      if (config_.dark_fraction > 0.0 &&
+          internal::dark(origin + p, config_.dark_patch_m, config_.dark_fraction)) {
+        hole[i] = 1;
+        continue;
+      }
+      if (!grazing) continue;
+      const std::size_t u = i % w;
+      const std::size_t right = u + 1 < w ? i + 1 : i - 1;
+      const std::size_t down = i + w < optical_rays_.size() ? i + w : i - w;
+      if (!valid(right) || !valid(down)) continue;
+      const Eigen::Vector3f n =
+          (ranges[right] * directions[right] - p).cross(ranges[down] * directions[down] - p);
+      const float norm = n.norm();
+      if (norm > 0.0f && std::abs(n.dot(directions[i])) < cos_limit * norm) hole[i] = 1;
+    }
+  }
   internal::GaussianNoise noise(rng);
   for (std::size_t i = 0; i < optical_rays_.size(); ++i) {
-    if (!(ranges[i] >= config_.min_range && ranges[i] <= config_.max_range)) continue;
+    if (!valid(i) || hole[i] != 0) continue;
     double z = ranges[i] * optical_rays_[i].z();
-    if (config_.depth_noise_std > 0.0) z = std::max(1e-3, z + config_.depth_noise_std * noise());
+    const double sigma = config_.depth_noise_std + config_.depth_noise_quadratic * z * z;
+    if (sigma > 0.0) z = std::max(1e-3, z + sigma * noise());
     image.depth[i] = static_cast<float>(z);
   }
   return image;

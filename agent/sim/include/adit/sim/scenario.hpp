@@ -7,6 +7,7 @@
 #include "adit/core/polygon.hpp"
 #include "adit/mapping/occupancy_map.hpp"
 #include "adit/sim/mesh.hpp"
+#include "adit/sim/sensors.hpp"
 
 #include <cstdint>
 #include <filesystem>
@@ -39,6 +40,21 @@ struct ScenarioRobot {
   core::ViewPose start;         ///< camera mount pose; a ground robot's z is its camera height
 };
 
+/// The depth-camera effects a scenario turns on (agent/sim/SCENARIOS.md, "Sensors"); the
+/// defaults leave the camera as it is (constant noise, no holes).
+struct ScenarioSensors {
+  double depth_noise_quadratic{0.0};  ///< DepthCameraConfig::depth_noise_quadratic, 1/m
+  double grazing_limit_deg{90.0};     ///< DepthCameraConfig::grazing_limit_deg
+  double dark_fraction{0.0};          ///< DepthCameraConfig::dark_fraction
+
+  /// `camera` with these effects (validated there).
+  void apply(DepthCameraConfig& camera) const {
+    camera.depth_noise_quadratic = depth_noise_quadratic;
+    camera.grazing_limit_deg = grazing_limit_deg;
+    camera.dark_fraction = dark_fraction;
+  }
+};
+
 /// A scenario: a historical world (what the map knows), the true world (what the robots
 /// meet), tasks and robots. See agent/sim/SCENARIOS.md for the file format.
 struct Scenario {
@@ -51,6 +67,7 @@ struct Scenario {
   core::Path survey;                  ///< path of the survey that made the historical map, m
   double map_resolution{0.1};         ///< voxel size of the historical OctoMap, m
   std::uint64_t seed{1};              ///< seed the generator used
+  ScenarioSensors sensors;            ///< depth-camera effects the robots' cameras get
   /// The historical OctoMap file: set by `write_scenario` and `load_scenario`.
   std::filesystem::path historical_map_path;
 };

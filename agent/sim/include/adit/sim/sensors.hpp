@@ -36,8 +36,18 @@ struct DepthCameraConfig {
   double min_range{0.2};          ///< m
   double max_range{10.0};         ///< m
   double rate_hz{5.0};            ///< images per second
-  double depth_noise_std{0.005};  ///< Gaussian depth noise, m (0 = exact)
-  double pitch_deg{0.0};          ///< camera tilt about the body y axis, deg (+ = up)
+  double depth_noise_std{0.005};  ///< Gaussian depth noise at zero depth, m (0 = exact)
+  /// Growth of the depth noise with depth, 1/m: sigma(z) = depth_noise_std +
+  /// depth_noise_quadratic * z^2 (structured light / stereo; 0 = constant, as before).
+  double depth_noise_quadratic{0.0};
+  /// Pixels that see the surface at an incidence (angle between ray and surface normal, from
+  /// the neighbouring pixels' points) above this return no depth, deg; 90 = no grazing holes.
+  double grazing_limit_deg{90.0};
+  /// Share of the surface, in world-fixed cubes of `dark_patch_m`, that returns no depth
+  /// (dark or wet rock), [0, 1]; 0 = none.
+  double dark_fraction{0.0};
+  double dark_patch_m{0.3};  ///< edge of the dark patches' cubes, m (> 0)
+  double pitch_deg{0.0};     ///< camera tilt about the body y axis, deg (+ = up)
 
   /// Throws std::invalid_argument naming the first out-of-range field.
   void validate() const;
