@@ -467,5 +467,39 @@ TEST(SubtCave, TilesJoinRoisLieOnTheWallsAndTheSlabFaceReceded) {
                        "straight.obj");
 }
 
+// The Jinchuan scan as splats: ROIs on its walls, the slab face receded 1 m in the true world,
+// the start on the real floor, files that load back.
+TEST(Jinchuan, RoisLieOnTheScannedWallsAndTheSlabFaceReceded) {
+  ADIT_REQUIRE_DATA(scan, "maps/jinchuan_mine/21_all_25_all_downsampled.pcd");
+  const auto data = scan.parent_path().parent_path().parent_path();
+  Scenario s = generate_scenario("jinchuan", 1, data);
+  ASSERT_EQ(s.tasks.size(), 3U);
+  const World truth{s.truth};
+  const World history{s.historical};
+  for (const auto& r : s.robots) {
+    EXPECT_FALSE(truth.in_collision(r.start.position, r.limits)) << r.name;
+    EXPECT_NEAR(r.start.position.z() - *truth.floor_below(r.start.position), 0.8, 1e-6);
+  }
+  const auto depth = [](const World& w, const ScenarioTask& t) {
+    const core::Vec3 n = t.roi.normal();
+    return w.caster().cast(t.roi.centroid() + 2.0 * n, -n, 10.0).value_or(1e9);
+  };
+  for (const auto& t : s.tasks) {
+    EXPECT_NEAR(depth(history, t), 2.0, 0.3) << t.name;  // on the scanned (or slab) surface
+    EXPECT_GT(history.clearance(t.roi.centroid() + 1.0 * t.roi.normal()), 0.5) << t.name;
+  }
+  EXPECT_NEAR(depth(truth, s.tasks[2]), 3.0, 0.3);  // J-slab: the scanned wall 1 m behind
+  // Every survey vertex is in free space.
+  for (const auto& p : s.survey) EXPECT_GT(truth.clearance(p), 0.5) << p.transpose();
+  const test::TempDir dir;
+  write_scenario(s, dir / "jinchuan");
+  const Scenario l = load_scenario(dir / "jinchuan");
+  EXPECT_EQ(l.truth.triangles, s.truth.triangles);
+  EXPECT_DOUBLE_EQ(l.sensors.grazing_limit_deg, s.sensors.grazing_limit_deg);
+  EXPECT_DOUBLE_EQ(l.sensors.depth_noise_quadratic, 0.0025);
+  test::expect_invalid([&] { (void)generate_scenario("jinchuan", 1, dir.path()); },
+                       "21_all_25_all_downsampled.pcd");
+}
+
 }  // namespace
 }  // namespace adit::sim

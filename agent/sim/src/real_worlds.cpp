@@ -1,12 +1,18 @@
 // Scenarios built from real geometry nobody here made, read from the data folder (never copied
-// into the repository): the DARPA SubT cave tiles joined into a tunnel (subt_cave).
+// into the repository): the DARPA SubT cave tiles joined into a tunnel (subt_cave) and a part
+// of the Jinchuan mine scan as oriented disc splats (jinchuan).
 
 #include "scenario_parts.hpp"
+
+#include "adit/mapping/map_import.hpp"
+
+#include <nanoflann.hpp>
 
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -63,24 +69,26 @@ void join(TriangleMesh& tunnel, TriangleMesh tile, const core::Vec3& seam, const
   tunnel.append(tile);
 }
 
-double floor_at(const RayCaster& caster, double x, double y) {
-  const auto up = caster.cast(core::Vec3(x, y, -3.0), core::Vec3::UnitZ(), 10.0);
+// The first surface above (x, y, `below`): the floor where nothing lies under it.
+double floor_at(const RayCaster& caster, double x, double y, double below = -3.0) {
+  const auto up = caster.cast(core::Vec3(x, y, below), core::Vec3::UnitZ(), 20.0);
   if (!up) {
-    throw std::logic_error("subt_cave: no floor at (" + std::to_string(x) + ", " +
+    throw std::logic_error("real world: no floor at (" + std::to_string(x) + ", " +
                            std::to_string(y) + ")");
   }
-  return -3.0 + *up;
+  return below + *up;
 }
 
 // An ROI on a real wall: rays cast from the standoff point (`x`, `y`, heights above its floor)
 // along `toward` (horizontal, unit) over a `width` x [z0, z1] grid find the wall; the ROI is
 // the rectangle on the plane fitted to the hits (least squares), moved along its normal so
-// that it passes through the centre ray's hit, vertical when `vertical`. `offset` moves it
+// that it passes through the centre ray's hit (the hits' median depth where that ray finds a
+// hole), vertical when `vertical`. `offset` moves it
 // that much back toward the standoff point (a slab's face).
 core::Polygon real_wall_roi(const RayCaster& caster, double x, double y, const core::Vec3& toward,
-                            double width, double z0, double z1, bool vertical,
-                            double offset = 0.0) {
-  const double floor = floor_at(caster, x, y);
+                            double width, double z0, double z1, bool vertical, double offset = 0.0,
+                            double below = -3.0) {
+  const double floor = floor_at(caster, x, y, below);
   const core::Vec3 side = toward.cross(core::Vec3::UnitZ()).normalized();
   const core::Vec3 origin(x, y, floor);
   std::vector<core::Vec3> hits;
@@ -92,11 +100,20 @@ core::Polygon real_wall_roi(const RayCaster& caster, double x, double y, const c
       if (const auto d = caster.cast(o, toward, 15.0)) hits.push_back(o + *d * toward);
     }
   }
-  const core::Vec3 centre_ray = origin + 0.5 * (z0 + z1) * core::Vec3::UnitZ();
-  const auto centre = caster.cast(centre_ray, toward, 15.0);
-  if (!centre || hits.size() < 20) {
-    throw std::logic_error("subt_cave: no wall along the ROI's rays at (" + std::to_string(x) +
+  if (hits.size() < 20) {
+    throw std::logic_error("real world: no wall along the ROI's rays at (" + std::to_string(x) +
                            ", " + std::to_string(y) + ")");
+  }
+  // Depth of the wall: the centre ray's hit, or the median of the hits where it finds a hole.
+  const core::Vec3 centre_ray = origin + 0.5 * (z0 + z1) * core::Vec3::UnitZ();
+  double depth = 0.0;
+  if (const auto centre = caster.cast(centre_ray, toward, 15.0)) {
+    depth = *centre;
+  } else {
+    std::vector<double> d;
+    for (const auto& h : hits) d.push_back((h - centre_ray).dot(toward));
+    std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+    depth = d[d.size() / 2];
   }
   core::Vec3 normal = -toward;
   if (!vertical) {
@@ -108,7 +125,7 @@ core::Polygon real_wall_roi(const RayCaster& caster, double x, double y, const c
     normal = eig.eigenvectors().col(0);
     if (normal.dot(toward) > 0.0) normal = -normal;
   }
-  const core::Vec3 on_wall = centre_ray + *centre * toward + offset * normal;
+  const core::Vec3 on_wall = centre_ray + depth * toward + offset * normal;
   const core::Vec3 u = core::Vec3::UnitZ().cross(normal).normalized();  // along the wall
   const core::Vec3 v = normal.cross(u);                                 // up the wall
   const double h = 0.5 * (z1 - z0);
@@ -135,7 +152,139 @@ TriangleMesh slab_against(const core::Polygon& roi, double thickness, double hei
                            std::atan2(n.y(), n.x()));
 }
 
+// The Jinchuan scan (maps/jinchuan_mine/21_all_25_all_downsampled.pcd: 41,238 points, ~0.37 m
+// apart, z up, metres) within `box`, as a splat mesh: every point a hexagon (6 triangles) in
+// the plane fitted to its 12 nearest neighbours (PCA), of radius the distance to its 6th
+// neighbour (at least 0.15 m), so neighbouring splats overlap and close the surface (the
+// downsampled scan's walls have gaps of a metre between points); points whose 6th neighbour
+// is over 0.9 m away are stray returns and get none.
+TriangleMesh jinchuan_splats(const std::filesystem::path& data, const Eigen::AlignedBox3d& box,
+                             std::vector<core::Vec3>& points) {  // out: the splats' centres
+  const std::filesystem::path path =
+      data / "maps" / "jinchuan_mine" / "21_all_25_all_downsampled.pcd";
+  if (!std::filesystem::is_regular_file(path)) {
+    throw std::invalid_argument("scenario 'jinchuan' needs the Jinchuan scan " + path.string() +
+                                " (not found); pass the data folder holding maps/jinchuan_mine/");
+  }
+  using Matrix = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+  points.clear();
+  for (const core::Vec3& p : mapping::parse_pcd(mapping::read_file_bytes(path))) {
+    if (box.contains(p)) points.push_back(p);
+  }
+  constexpr std::size_t kNeighbours = 12;
+  if (points.size() <= kNeighbours) {
+    throw std::invalid_argument(path.string() + ": fewer than 13 points in the scenario's window");
+  }
+  Matrix m(static_cast<Eigen::Index>(points.size()), 3);
+  for (std::size_t i = 0; i < points.size(); ++i) m.row(static_cast<Eigen::Index>(i)) = points[i];
+  const nanoflann::KDTreeEigenMatrixAdaptor<Matrix, 3> tree(3, std::cref(m), 10);
+  constexpr int kSides = 6;
+  constexpr double kMaxSpacing = 0.9;  // m
+  TriangleMesh mesh;
+  std::vector<core::Vec3> kept;
+  std::vector<Eigen::Index> nearest(kNeighbours + 1);
+  std::vector<double> d2(kNeighbours + 1);
+  for (const core::Vec3& p : points) {
+    tree.query(p.data(), kNeighbours + 1, nearest.data(), d2.data());
+    const std::size_t n = kNeighbours + 1;  // the point itself first
+    core::Vec3 mean = core::Vec3::Zero();
+    for (std::size_t k = 0; k < n; ++k) mean += m.row(nearest[k]).transpose() / double(n);
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (std::size_t k = 0; k < n; ++k) {
+      const core::Vec3 d = m.row(nearest[k]).transpose() - mean;
+      cov += d * d.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+    const core::Vec3 normal = eig.eigenvectors().col(0);
+    const core::Vec3 u = eig.eigenvectors().col(2);
+    const core::Vec3 v = normal.cross(u);
+    const double spacing = std::sqrt(d2[6]);
+    if (spacing > kMaxSpacing) continue;  // a stray return (dust, a person), no surface
+    kept.push_back(p);
+    const double radius = std::max(spacing, 0.15);
+    const auto centre = static_cast<std::uint32_t>(mesh.vertices.size());
+    mesh.vertices.push_back(p);
+    for (int k = 0; k < kSides; ++k) {
+      const double a = 2.0 * std::numbers::pi * k / kSides;
+      mesh.vertices.push_back(p + radius * (std::cos(a) * u + std::sin(a) * v));
+    }
+    for (std::uint32_t k = 0; k < kSides; ++k) {
+      mesh.triangles.push_back({centre, centre + 1 + k, centre + 1 + (k + 1) % kSides});
+    }
+  }
+  points = std::move(kept);
+  return mesh;
+}
+
 }  // namespace
+
+Scenario jinchuan(const std::filesystem::path& data, std::uint64_t seed) {
+  // The western part of the scan: a main drift along y ~ 0 (x -16 to 40, floor rising from
+  // -3 m to +2 m), a cross drift north at x ~ 18 and one south at x ~ 32.
+  const Eigen::AlignedBox3d window(core::Vec3(-16.0, -31.0, -10.0), core::Vec3(40.0, 17.0, 15.0));
+  Scenario s;
+  s.name = "jinchuan";
+  s.description =
+      "A part of the Jinchuan mine LiDAR scan (real drifts: a 56 m main drift whose floor rises "
+      "5 m, a cross drift north and one south) ray-cast as oriented disc splats (one hexagon per "
+      "scan point, normal from PCA of its neighbours); ROIs J-main-north and J-south-east on the "
+      "real walls of "
+      "the main drift and the south cross drift, ROI J-slab on a 1 m slab the historical map has "
+      "against the west "
+      "wall of the north cross drift (gone in the true world).";
+  s.seed = seed;
+  s.map_resolution = kCaveResolution;
+  s.sensors = real_camera_effects();
+  std::vector<core::Vec3> scan;
+  s.truth = jinchuan_splats(data, window, scan);
+  const RayCaster caster(s.truth);
+  // The floor at (x, y): the first splat below 1.2 m above the lowest scan point within 1 m
+  // (the window holds one level; splats of the walls reach under the floor's edges).
+  const auto floor = [&](const RayCaster& c, double x, double y) {
+    double lowest = std::numeric_limits<double>::infinity();
+    for (const auto& p : scan) {
+      if (std::hypot(p.x() - x, p.y() - y) < 1.0) lowest = std::min(lowest, p.z());
+    }
+    if (!std::isfinite(lowest)) {
+      throw std::logic_error("jinchuan: no scan point near (" + std::to_string(x) + ", " +
+                             std::to_string(y) + ")");
+    }
+    const auto down = c.cast(core::Vec3(x, y, lowest + 1.2), -core::Vec3::UnitZ(), 3.0);
+    return down ? lowest + 1.2 - *down : lowest;  // a hole between the splats: the points' floor
+  };
+  // real_wall_roi's floor search from below, from under the floor found here.
+  const auto below = [&](double x, double y) { return floor(caster, x, y) - 0.05; };
+  s.tasks.push_back(
+      ground_task("J-main-north", real_wall_roi(caster, 28.0, -0.5, core::Vec3::UnitY(), 3.0, 0.4,
+                                                1.4, true, 0.0, below(28.0, -0.5))));
+  s.tasks.push_back(
+      ground_task("J-south-east", real_wall_roi(caster, 33.5, -15.0, core::Vec3::UnitX(), 3.0, 0.4,
+                                                1.6, true, 0.0, below(33.5, -15.0))));
+  const core::Polygon wall = real_wall_roi(caster, 19.0, 11.0, -core::Vec3::UnitX(), 3.0, 0.4, 1.6,
+                                           true, 0.0, below(19.0, 11.0));
+  constexpr double kSlab = 1.0;  // m
+  s.historical = s.truth;
+  s.historical.append(slab_against(wall, kSlab, 2.5));
+  std::vector<core::Vec3> face;
+  for (const auto& p : wall.vertices()) face.push_back(p + kSlab * wall.normal());
+  s.tasks.push_back(ground_task("J-slab", core::Polygon(face)));
+  const RayCaster history(s.historical);
+  for (const auto& [x, y] : std::vector<std::pair<double, double>>{{-12.0, 1.0},
+                                                                   {18.3, 1.0},
+                                                                   {18.3, 12.5},
+                                                                   {18.3, 1.0},
+                                                                   {32.5, -0.5},
+                                                                   {32.5, -18.0},
+                                                                   {32.5, -0.5},
+                                                                   {38.0, -0.5}}) {
+    s.survey.emplace_back(x, y, floor(history, x, y) + kCaveSurveyZ);
+  }
+  const double start_floor = floor(caster, 24.0, 0.0);
+  s.robots.push_back(
+      ScenarioRobot{"quadruped-1", core::PlatformLimits::quadruped(),
+                    core::ViewPose{core::Vec3(24.0, 0.0, start_floor + kStartHeight), 0.0}});
+  return s;
+}
 
 Scenario subt_cave(const std::filesystem::path& data, std::uint64_t seed) {
   const TriangleMesh straight = read_cave_tile(data, "straight.obj");

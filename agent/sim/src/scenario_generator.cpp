@@ -262,7 +262,7 @@ std::vector<std::string> scenario_names() {
   return {"nominal", "receding", "rockfall", "rockfall_dead_end", "obstacle", "mine"};
 }
 
-std::vector<std::string> data_scenario_names() { return {"subt_cave"}; }
+std::vector<std::string> data_scenario_names() { return {"subt_cave", "jinchuan"}; }
 
 Scenario generate_scenario(std::string_view name, std::uint64_t seed,
                            const std::filesystem::path& data) {
@@ -273,6 +273,7 @@ Scenario generate_scenario(std::string_view name, std::uint64_t seed,
   if (name == "obstacle") return internal::obstacle(seed);
   if (name == "mine") return internal::mine(seed);
   if (name == "subt_cave") return internal::subt_cave(data, seed);
+  if (name == "jinchuan") return internal::jinchuan(data, seed);
   std::string accepted;
   for (const auto& n : scenario_names()) accepted += (accepted.empty() ? "" : ", ") + n;
   for (const auto& n : data_scenario_names()) accepted += ", " + n + " (with its data folder)";

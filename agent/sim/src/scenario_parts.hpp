@@ -31,7 +31,9 @@ inline constexpr double kStartHeight = 0.8;
 }
 
 /// The scenarios built from real geometry in the data folder (`data` is the folder holding
-/// `maps/`): subt_cave (real_worlds.cpp). Throw std::invalid_argument naming the missing file.
+/// `maps/`): subt_cave and jinchuan (real_worlds.cpp). Throw std::invalid_argument naming the
+/// missing file.
 [[nodiscard]] Scenario subt_cave(const std::filesystem::path& data, std::uint64_t seed);
+[[nodiscard]] Scenario jinchuan(const std::filesystem::path& data, std::uint64_t seed);
 
 }  // namespace adit::sim::internal

@@ -77,7 +77,8 @@ struct Scenario {
 [[nodiscard]] std::vector<std::string> scenario_names();
 
 /// Names of the scenarios built from real geometry in the data folder (`generate_scenario`'s
-/// `data`): subt_cave (maps/subt_cave/straight.obj, corner01.obj).
+/// `data`): subt_cave (maps/subt_cave/straight.obj, corner01.obj), jinchuan
+/// (maps/jinchuan_mine/21_all_25_all_downsampled.pcd).
 [[nodiscard]] std::vector<std::string> data_scenario_names();
 
 /// Generates a scenario deterministically from `seed` (wall roughness, rock shapes); the
