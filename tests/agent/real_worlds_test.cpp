@@ -39,4 +39,20 @@ TEST(RealWorlds, SubtCaveFirstTaskIsReachedAndInspected) {
   EXPECT_GT(inspecting, 0U);
 }
 
+// The rough procedural drift: stepped until the first view is taken (the whole 6 x 2 m ROI
+// would take twice as long); the progress samples say so while inspecting.
+TEST(RealWorlds, MineRoughFirstViewIsTaken) {
+  MissionHarness h(scenario_data("mine_rough"), HarnessOptions{});
+  ASSERT_TRUE(h.start());
+  const auto first_view = [&] {
+    for (const auto& [seq, s] : h.dispatcher().record(h.assignment(0).assignment_id).progress) {
+      if (s.phase == TaskPhase::kInspecting && s.views_visited >= 1) return true;
+    }
+    return false;
+  };
+  while (h.now() < 120.0 && !first_view()) h.step();
+  EXPECT_TRUE(first_view()) << "no view taken within 120 simulated seconds";
+  EXPECT_EQ(h.robot(0).robot->contacts(), 0U) << "the body touched the world";
+}
+
 }  // namespace

@@ -69,8 +69,10 @@ void join(TriangleMesh& tunnel, TriangleMesh tile, const core::Vec3& seam, const
   tunnel.append(tile);
 }
 
+}  // namespace
+
 // The first surface above (x, y, `below`): the floor where nothing lies under it.
-double floor_at(const RayCaster& caster, double x, double y, double below = -3.0) {
+double floor_at(const RayCaster& caster, double x, double y, double below) {
   const auto up = caster.cast(core::Vec3(x, y, below), core::Vec3::UnitZ(), 20.0);
   if (!up) {
     throw std::logic_error("real world: no floor at (" + std::to_string(x) + ", " +
@@ -86,8 +88,8 @@ double floor_at(const RayCaster& caster, double x, double y, double below = -3.0
 // hole), vertical when `vertical`. `offset` moves it
 // that much back toward the standoff point (a slab's face).
 core::Polygon real_wall_roi(const RayCaster& caster, double x, double y, const core::Vec3& toward,
-                            double width, double z0, double z1, bool vertical, double offset = 0.0,
-                            double below = -3.0) {
+                            double width, double z0, double z1, bool vertical, double offset,
+                            double below) {
   const double floor = floor_at(caster, x, y, below);
   const core::Vec3 side = toward.cross(core::Vec3::UnitZ()).normalized();
   const core::Vec3 origin(x, y, floor);
@@ -134,6 +136,8 @@ core::Polygon real_wall_roi(const RayCaster& caster, double x, double y, const c
   return core::Polygon({on_wall - w * u - h * v, on_wall + w * u - h * v, on_wall + w * u + h * v,
                         on_wall - w * u + h * v});
 }
+
+namespace {
 
 // A slab of rock against the wall of `roi` (a vertical ROI on the wall): from `thickness` m
 // in front of it to 1 m into the rock, floor to `height` above the ROI's bottom.

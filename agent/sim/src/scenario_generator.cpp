@@ -179,6 +179,81 @@ Scenario rockfall(bool bypass, std::uint64_t seed) {
   return s;
 }
 
+// Rock relief, floor slope and rubble for a generated world (mine_rough).
+struct RockRelief {
+  /// (wavelength, amplitude) octaves of a smooth 3D displacement field, m: cm to m.
+  std::vector<std::pair<double, double>> octaves{{6.0, 0.20}, {1.5, 0.06}, {0.5, 0.02}};
+  double floor_share{0.25};  ///< the field's vertical part on the floor is scaled by this
+  double slope{0.05};        ///< floor (and everything) rises this much per metre of x
+  int rubble{10};            ///< rubble blocks (0.1-0.35 m half-size) along the south wall
+};
+
+// Moves every vertex of `m` (a DriftGrid mesh, floor at z = 0) by the relief field (a sum of
+// seeded plane waves per octave, continuous, so the mesh stays closed), then shears z by the
+// slope; appends the rubble (on the sloped floor) between x_min and x_max.
+void roughen(TriangleMesh& m, const RockRelief& relief, double x_min, double x_max,
+             std::uint64_t seed) {
+  std::mt19937_64 rng(seed ^ 0x5EEDULL);
+  std::uniform_real_distribution<double> angle(0.0, 2.0 * std::numbers::pi);
+  struct Wave {
+    core::Vec3 k;
+    double phase;
+    double amplitude;
+    int axis;
+  };
+  std::vector<Wave> waves;
+  for (const auto& [wavelength, amplitude] : relief.octaves) {
+    for (int axis = 0; axis < 3; ++axis) {
+      for (int w = 0; w < 2; ++w) {  // two waves per axis and octave
+        const double a = angle(rng);
+        const double b = angle(rng);
+        const core::Vec3 dir(std::cos(a) * std::cos(b), std::sin(a) * std::cos(b), std::sin(b));
+        waves.push_back(
+            {dir * (2.0 * std::numbers::pi / wavelength), angle(rng), amplitude / 2.0, axis});
+      }
+    }
+  }
+  for (core::Vec3& v : m.vertices) {
+    core::Vec3 d = core::Vec3::Zero();
+    for (const Wave& w : waves) d[w.axis] += w.amplitude * std::sin(w.k.dot(v) + w.phase);
+    if (v.z() < 1e-6) d.z() *= relief.floor_share;
+    v += d;
+  }
+  std::uniform_real_distribution<double> along(x_min, x_max);
+  std::uniform_real_distribution<double> size(0.1, 0.35);
+  std::uniform_real_distribution<double> across(-kHalfWidth + 0.3, -kHalfWidth + 0.9);
+  for (int i = 0; i < relief.rubble; ++i) {
+    const core::Vec3 half(size(rng), size(rng), 0.6 * size(rng));
+    m.append(
+        make_oriented_box(core::Vec3(along(rng), across(rng), half.z() - 0.1), half, angle(rng)));
+  }
+  for (core::Vec3& v : m.vertices) v.z() += relief.slope * v.x();
+}
+
+// The nominal drift with rock relief (20 cm at 6 m, 6 cm at 1.5 m, 2 cm at 0.5 m), a floor
+// rising 5 % along x and rubble along the south wall; R1 on the north wall through the relief
+// at its centre; the depth-camera effects on.
+Scenario mine_rough(std::uint64_t seed) {
+  Scenario s = straight_drift(
+      "mine_rough",
+      "The nominal drift made rough: rock relief at several scales (20 cm at 6 m, 6 cm at "
+      "1.5 m, 2 cm at 0.5 m wavelength), a floor rising 5 % along the drift, rubble along the "
+      "south wall; depth noise growing with z^2, grazing holes and dark patches.",
+      seed);
+  roughen(s.historical, RockRelief{}, 4.0, 38.0, seed);
+  s.truth = s.historical;
+  s.sensors = real_camera_effects();
+  const RayCaster caster(s.historical);
+  s.tasks.push_back(ground_task(
+      "R1", real_wall_roi(caster, 21.0, 0.0, core::Vec3::UnitY(), 6.0, 0.5, 2.5, true)));
+  for (core::Vec3& p : s.survey) p.z() += RockRelief{}.slope * p.x();
+  for (auto& r : s.robots) {
+    r.start.position.z() =
+        floor_at(caster, r.start.position.x(), r.start.position.y()) + kStartHeight;
+  }
+  return s;
+}
+
 // A small mine: a 124 m main drift, four 82 m cross drifts and a 94 m parallel drift
 // (loops), 12 ROIs; a slab removed at one ROI, a rock fall in one cross drift (bypassed by
 // the loops) and one closing the dead-end south of another (beyond its ROIs).
@@ -259,7 +334,7 @@ Scenario mine(std::uint64_t seed) {
 }  // namespace internal
 
 std::vector<std::string> scenario_names() {
-  return {"nominal", "receding", "rockfall", "rockfall_dead_end", "obstacle", "mine"};
+  return {"nominal", "receding", "rockfall", "rockfall_dead_end", "obstacle", "mine", "mine_rough"};
 }
 
 std::vector<std::string> data_scenario_names() { return {"subt_cave", "jinchuan"}; }
@@ -272,6 +347,7 @@ Scenario generate_scenario(std::string_view name, std::uint64_t seed,
   if (name == "rockfall_dead_end") return internal::rockfall(false, seed);
   if (name == "obstacle") return internal::obstacle(seed);
   if (name == "mine") return internal::mine(seed);
+  if (name == "mine_rough") return internal::mine_rough(seed);
   if (name == "subt_cave") return internal::subt_cave(data, seed);
   if (name == "jinchuan") return internal::jinchuan(data, seed);
   std::string accepted;

@@ -23,6 +23,20 @@ inline constexpr double kStartHeight = 0.8;
     std::string name, core::Polygon roi,
     core::ResultStatus expected = core::ResultStatus::kCompleted);
 
+/// The first surface above (x, y, `below`) in `caster`'s world (the floor where nothing lies
+/// under it), m; throws std::logic_error when there is none.
+[[nodiscard]] double floor_at(const RayCaster& caster, double x, double y, double below = -3.0);
+
+/// An ROI on a real (irregular) wall: rays cast from the standoff point (`x`, `y`, heights
+/// [z0, z1] above its floor) along `toward` (horizontal, unit) over a `width` grid find the
+/// wall; the ROI is the rectangle through the centre ray's hit (the hits' median depth where
+/// that ray meets a hole), vertical when `vertical` (else in the hits' least-squares plane),
+/// moved `offset` m along its normal. Throws std::logic_error when the rays find no wall.
+[[nodiscard]] core::Polygon real_wall_roi(const RayCaster& caster, double x, double y,
+                                          const core::Vec3& toward, double width, double z0,
+                                          double z1, bool vertical, double offset = 0.0,
+                                          double below = -3.0);
+
 /// The depth-camera effects of the newer scenarios (SCENARIOS.md, "Sensors"): a
 /// stereo-like sigma(z) = 5 mm + 0.0025 z^2 (1 cm at 2 m, 4.5 cm at 4 m), no depth beyond
 /// 80 deg incidence, 3 % of the surface dark.

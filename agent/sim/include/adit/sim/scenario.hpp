@@ -73,7 +73,7 @@ struct Scenario {
 };
 
 /// Names of the procedural scenarios (`generate_scenario` needs nothing else): nominal,
-/// receding, rockfall, rockfall_dead_end, obstacle, mine.
+/// receding, rockfall, rockfall_dead_end, obstacle, mine, mine_rough.
 [[nodiscard]] std::vector<std::string> scenario_names();
 
 /// Names of the scenarios built from real geometry in the data folder (`generate_scenario`'s
