@@ -8,6 +8,7 @@ adit_add_test(test_agent
     observed_map_test.cpp
     phases_test.cpp
     process_test.cpp
+    real_worlds_test.cpp
     robustness_test.cpp
     scenario_test.cpp
     server_process_test.cpp
