@@ -44,10 +44,15 @@ std::pair<double, double> time_range(const ApiRequest& req) {
   return {from, to};
 }
 
-std::int64_t existing_task(const storage::SqliteStore& store, const ApiRequest& req) {
-  const std::int64_t id = req.id_param("id");
-  if (!store.task(id)) throw ApiError::not_found("no task " + std::to_string(id), "id");
-  return id;
+// A page of a task's history; 404 when the task does not exist. Every item references its
+// task, so only an empty page needs the look-up.
+template <typename T>
+const storage::PageOf<T>& of_existing_task(const storage::SqliteStore& store, std::int64_t id,
+                                           const storage::PageOf<T>& page) {
+  if (page.items.empty() && !store.task(id)) {
+    throw ApiError::not_found("no task " + std::to_string(id), "id");
+  }
+  return page;
 }
 
 ApiResponse listed(std::string page) {
@@ -91,17 +96,19 @@ storage::SpatialQuery spatial_query_of(const ApiRequest& req) {
 void add_history_routes(HttpApi& api, const storage::SqliteStore& store) {
   const storage::SqliteStore* s = &store;
   api.route("GET", "/api/v1/history/tasks/{id}/runs", [s](const ApiRequest& req) {
-    const std::int64_t id = existing_task(*s, req);
-    return listed(page_json(s->task_runs(id, req.page()), written));
+    const std::int64_t id = req.id_param("id");
+    return listed(page_json(of_existing_task(*s, id, s->task_runs(id, req.page())), written));
   });
   api.route("GET", "/api/v1/history/tasks/{id}/series", [s](const ApiRequest& req) {
-    const std::int64_t id = existing_task(*s, req);
+    const std::int64_t id = req.id_param("id");
     const auto [from, to] = time_range(req);
-    return listed(page_json(s->task_series(id, from, to, req.page()), written));
+    return listed(
+        page_json(of_existing_task(*s, id, s->task_series(id, from, to, req.page())), written));
   });
   api.route("GET", "/api/v1/history/tasks/{id}/dropped", [s](const ApiRequest& req) {
-    const std::int64_t id = existing_task(*s, req);
-    return listed(page_json(s->task_dropped_views(id, req.page()), written));
+    const std::int64_t id = req.id_param("id");
+    return listed(
+        page_json(of_existing_task(*s, id, s->task_dropped_views(id, req.page())), written));
   });
   api.route("GET", "/api/v1/history/robots/{id}/runs", [s](const ApiRequest& req) {
     const std::string& id = req.param("id");

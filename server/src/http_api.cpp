@@ -657,6 +657,16 @@ int HttpApi::start() {
   // A response goes out as two writes (headers, then body): with Nagle's algorithm the body's
   // last segment waits for the client's delayed ACK of the headers, ~40 ms on Linux.
   s.set_tcp_nodelay(true);
+  // httplib's default sets SO_REUSEPORT, with which a second server on the same port would
+  // bind too and share its connections; SO_REUSEADDR only lets a restart take the port at
+  // once. A send buffer that holds a whole page (1 MiB; accepted sockets inherit it) writes it
+  // in one go instead of waking the thread each time the client has read a piece.
+  s.set_socket_options([](socket_t sock) {
+    const int yes = 1;
+    const int send_buffer = 1 << 20;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    ::setsockopt(sock, SOL_SOCKET, SO_SNDBUF, &send_buffer, sizeof send_buffer);
+  });
   const auto plain = [&i](const httplib::Request& req, httplib::Response& res) {
     i.serve(req, res, nullptr);
   };

@@ -290,8 +290,12 @@ DROP TABLE progress_segments;
 // before v6 read as taking one when inspecting: every inspecting tick counted then), the
 // coverage at spec so far and the view's GSD; results the coverage at spec, the mean and
 // largest GSD, the settle time and the steady RMS error. Rows stored before v6 read NULL for
-// these: NaN, not measured.
+// these: NaN, not measured. The index of a task's runs covers every assignment column a run
+// page reads (no look-up of the assignment row per run: history queries, issue 13).
 constexpr const char* kMigration6 = R"sql(
+DROP INDEX assignments_task;
+CREATE INDEX assignments_task ON assignments(task_id, created_s, id, assignment_id, mission_id,
+  robot_id, epoch, rank, distance, status, started_s, ended_s, reason);
 ALTER TABLE progress ADD COLUMN taking_view INTEGER NOT NULL DEFAULT 0;
 UPDATE progress SET taking_view = 1 WHERE phase = 2;
 ALTER TABLE progress ADD COLUMN coverage REAL;

@@ -5,7 +5,8 @@
 //   ADIT_BENCH_DB=/tmp/adit-history.db build/tests/bench/bench_api
 //
 // (ADIT_BENCH_DB keeps the database in that file and reuses it in later runs; without it
-// the database is built in a temporary folder, about a minute.)
+// the database is built in a temporary folder, about a minute. ADIT_BENCH_READERS sets the
+// store's read connections, default StoreOptions' 4.)
 //
 // - TaskRuns: `GET /api/v1/history/tasks/{id}/runs?limit=100` of a random task (one page,
 //   all 100 runs of the task).
@@ -66,7 +67,8 @@ constexpr int kRequestsPerClient = 200;  // per client and iteration
 constexpr std::size_t kLimit = 100;
 
 HistoryDb& history() {
-  static HistoryDb db;
+  static HistoryDb db(
+      std::getenv("ADIT_BENCH_READERS") ? std::stoul(std::getenv("ADIT_BENCH_READERS")) : 4);
   return db;
 }
 

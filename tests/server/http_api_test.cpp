@@ -225,6 +225,24 @@ TEST_F(HttpApiTest, ANonLoopbackBindWithoutATokenIsRefused) {
   EXPECT_FALSE(is_loopback_address("::"));
 }
 
+// A second server on a port that one is listening on does not share it (httplib's default
+// SO_REUSEPORT would let it bind and split the connections): start() says the port is in use.
+TEST_F(HttpApiTest, ASecondServerOnAPortInUseIsRefused) {
+  serve();
+  HttpOptions options;
+  options.port = port_;
+  HttpApi second(options);
+  try {
+    (void)second.start();
+    ADD_FAILURE() << "a second server listens on port " << port_;
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("in use"), std::string::npos) << e.what();
+  }
+  const auto health = client_->Get("/api/v1/health");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->status, 200);
+}
+
 TEST_F(HttpApiTest, AStreamedResponseArrivesInOrderAndEnds) {
   serve();
   std::string got;
