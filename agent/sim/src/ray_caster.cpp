@@ -124,8 +124,11 @@ RayCaster& RayCaster::operator=(RayCaster&& other) noexcept = default;
 
 std::size_t RayCaster::triangle_count() const { return impl_->triangles.size(); }
 
-std::optional<double> RayCaster::cast(const core::Vec3& origin, const core::Vec3& direction,
-                                      double max_range) const {
+namespace {
+
+// The first intersection of the ray with `scene` within max_range (geomID invalid: none).
+RTCRayHit intersect(RTCScene scene, const core::Vec3& origin, const core::Vec3& direction,
+                    double max_range) {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   RTCRayHit rh{};
@@ -139,27 +142,22 @@ std::optional<double> RayCaster::cast(const core::Vec3& origin, const core::Vec3
   rh.ray.tfar = static_cast<float>(max_range);
   rh.ray.mask = 0xFFFFFFFFu;
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(impl_->scene, &context, &rh);
+  rtcIntersect1(scene, &context, &rh);
+  return rh;
+}
+
+}  // namespace
+
+std::optional<double> RayCaster::cast(const core::Vec3& origin, const core::Vec3& direction,
+                                      double max_range) const {
+  const RTCRayHit rh = intersect(impl_->scene, origin, direction, max_range);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
   return static_cast<double>(rh.ray.tfar);
 }
 
 std::optional<RayCaster::Hit> RayCaster::hit(const core::Vec3& origin, const core::Vec3& direction,
                                              double max_range) const {
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  RTCRayHit rh{};
-  rh.ray.org_x = static_cast<float>(origin.x());
-  rh.ray.org_y = static_cast<float>(origin.y());
-  rh.ray.org_z = static_cast<float>(origin.z());
-  rh.ray.dir_x = static_cast<float>(direction.x());
-  rh.ray.dir_y = static_cast<float>(direction.y());
-  rh.ray.dir_z = static_cast<float>(direction.z());
-  rh.ray.tnear = 0.0f;
-  rh.ray.tfar = static_cast<float>(max_range);
-  rh.ray.mask = 0xFFFFFFFFu;
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(impl_->scene, &context, &rh);
+  const RTCRayHit rh = intersect(impl_->scene, origin, direction, max_range);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
   core::Vec3 n(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
   if (!(n.norm() > 0.0)) return std::nullopt;  // a degenerate triangle
