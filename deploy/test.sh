@@ -8,6 +8,9 @@ cd "$root"
 bash deploy/bootstrap.sh
 
 build="${ADIT_BUILD_DIR:-$root/build}"
+# ccache (when installed) keys compilations by paths relative to the checkout, so a fresh clone
+# elsewhere reuses what an earlier build of the same sources compiled.
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$root}"
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DADIT_WERROR=ON >/dev/null
 cmake --build "$build" -j"$(nproc)"
 

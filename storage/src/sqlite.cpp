@@ -156,7 +156,24 @@ std::vector<std::uint8_t> Query::blob(int col) const {
   return {p, p + n};
 }
 
+namespace {
+
+// Once per process, before the first connection: SQLite's memory statistics off. With them on
+// (the default) every allocation of every connection takes one process-wide mutex, which the
+// read connections of a busy server then queue on. Fails (SQLITE_MISUSE) only when SQLite was
+// initialised already by other code of the process: harmless, the statistics stay on then.
+void configure_sqlite_once() {
+  static const int rc = sqlite3_config(SQLITE_CONFIG_MEMSTATUS, 0);
+  if (rc != SQLITE_OK && rc != SQLITE_MISUSE) {
+    throw StorageError(StorageErrorKind::kInternal,
+                       std::string("configuring SQLite: ") + sqlite3_errstr(rc));
+  }
+}
+
+}  // namespace
+
 Connection::Connection(const std::filesystem::path& path, bool read_only, int busy_timeout_ms) {
+  configure_sqlite_once();
   const int flags =
       (read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) |
       SQLITE_OPEN_NOMUTEX | SQLITE_OPEN_EXRESCODE;
