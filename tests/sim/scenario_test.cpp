@@ -416,6 +416,20 @@ TEST(ScenarioCli, CheckFailsOnATruncatedOrCorruptMap) {
   test::expect_invalid([&] { (void)read_historical_map(half / "historical.bt"); }, "historical.bt");
 }
 
+// Every robot of a real-geometry scenario starts clear of the rock, 0.8 m over the real floor.
+void expect_starts_on_the_floor(const Scenario& s, const World& truth) {
+  for (const auto& r : s.robots) {
+    EXPECT_FALSE(truth.in_collision(r.start.position, r.limits)) << r.name;
+    EXPECT_NEAR(r.start.position.z() - *truth.floor_below(r.start.position), 0.8, 1e-6);
+  }
+}
+
+// How far behind a point 2 m in front of the ROI (along its normal) the surface of `w` is, m.
+double depth(const World& w, const ScenarioTask& t) {
+  const core::Vec3 n = t.roi.normal();
+  return w.caster().cast(t.roi.centroid() + 2.0 * n, -n, 10.0).value_or(1e9);
+}
+
 // The SubT cave tunnel: real tiles joined without gaps, ROIs on its walls, the slab face
 // receded 1 m in the true world, files that load back (the data folder is an input).
 TEST(SubtCave, TilesJoinRoisLieOnTheWallsAndTheSlabFaceReceded) {
@@ -425,14 +439,7 @@ TEST(SubtCave, TilesJoinRoisLieOnTheWallsAndTheSlabFaceReceded) {
   ASSERT_EQ(s.tasks.size(), 2U);
   const World truth{s.truth};
   const World history{s.historical};
-  for (const auto& r : s.robots) {
-    EXPECT_FALSE(truth.in_collision(r.start.position, r.limits)) << r.name;
-    EXPECT_NEAR(r.start.position.z() - *truth.floor_below(r.start.position), 0.8, 1e-6);
-  }
-  const auto depth = [](const World& w, const ScenarioTask& t) {
-    const core::Vec3 n = t.roi.normal();
-    return w.caster().cast(t.roi.centroid() + 2.0 * n, -n, 10.0).value_or(1e9);
-  };
+  expect_starts_on_the_floor(s, truth);
   for (const auto& t : s.tasks) {
     EXPECT_NEAR(depth(history, t), 2.0, 0.05) << t.name;  // on the historical surface
     EXPECT_GT(history.clearance(t.roi.centroid() + 1.0 * t.roi.normal()), 0.5) << t.name;
@@ -476,14 +483,7 @@ TEST(Jinchuan, RoisLieOnTheScannedWallsAndTheSlabFaceReceded) {
   ASSERT_EQ(s.tasks.size(), 3U);
   const World truth{s.truth};
   const World history{s.historical};
-  for (const auto& r : s.robots) {
-    EXPECT_FALSE(truth.in_collision(r.start.position, r.limits)) << r.name;
-    EXPECT_NEAR(r.start.position.z() - *truth.floor_below(r.start.position), 0.8, 1e-6);
-  }
-  const auto depth = [](const World& w, const ScenarioTask& t) {
-    const core::Vec3 n = t.roi.normal();
-    return w.caster().cast(t.roi.centroid() + 2.0 * n, -n, 10.0).value_or(1e9);
-  };
+  expect_starts_on_the_floor(s, truth);
   for (const auto& t : s.tasks) {
     EXPECT_NEAR(depth(history, t), 2.0, 0.3) << t.name;  // on the scanned (or slab) surface
     EXPECT_GT(history.clearance(t.roi.centroid() + 1.0 * t.roi.normal()), 0.5) << t.name;
