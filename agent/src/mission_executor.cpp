@@ -459,7 +459,7 @@ void MissionExecutor::inspect(ExecutorOutput& out, const Odometry& odom) {
   t.taking_view = !t.inspection.detouring();  // as the tick begins
   if (const auto depth = robot_.latest_depth(); depth && depth->sequence != t.depth_sequence) {
     t.depth_sequence = depth->sequence;
-    const core::DepthImage image = internal::to_core(*depth);
+    const core::DepthImage image = depth->to_core();
     const core::ViewpointUtility u = core::viewpoint_utility(image, depth->intrinsics.max_range);
     t.utility = u.utility;
     t.viewing_distance = internal::central_depth(*depth);

@@ -7,18 +7,6 @@
 
 namespace adit::agent::internal {
 
-core::DepthImage to_core(const DepthImage& image) {
-  core::DepthImage out;
-  out.width = image.intrinsics.width;
-  out.height = image.intrinsics.height;
-  out.depth = image.depth;
-  out.fx = image.intrinsics.fx;
-  out.fy = image.intrinsics.fy;
-  out.cx = image.intrinsics.cx;
-  out.cy = image.intrinsics.cy;
-  return out;
-}
-
 double central_depth(const DepthImage& image) {
   const int w = image.intrinsics.width;
   const int h = image.intrinsics.height;

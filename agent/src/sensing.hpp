@@ -5,9 +5,6 @@
 
 namespace adit::agent::internal {
 
-/// The backend's depth image as the core library's (same pixels and intrinsics).
-[[nodiscard]] core::DepthImage to_core(const DepthImage& image);
-
 /// Viewing distance of an image, m: the median depth of the valid pixels in the central
 /// window (a fifth of the width and height) - the distance along the optical axis to the
 /// surface the camera looks at. NaN when that window has no valid pixel.

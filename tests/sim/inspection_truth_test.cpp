@@ -50,20 +50,8 @@ TEST(InspectionTruth, TheAgentsEstimateFromNoisyImagesMatchesIt) {
   core::InspectionQuality estimate(kRoi, core::CameraModel{});
   for (const auto& [x, y] : {std::pair{8.0, 1.6}, {8.0, 2.0}, {6.7, 3.6}}) {
     const auto pose = camera.world_from_camera({x, y, 1.5}, 0.0);
-    (void)estimate.add_image(
-        [&] {
-          const agent::DepthImage im = camera.render(world, pose, 0.0, 1, rng);
-          core::DepthImage out;
-          out.width = im.intrinsics.width;
-          out.height = im.intrinsics.height;
-          out.depth = im.depth;
-          out.fx = im.intrinsics.fx;
-          out.fy = im.intrinsics.fy;
-          out.cx = im.intrinsics.cx;
-          out.cy = im.intrinsics.cy;
-          return out;
-        }(),
-        pose, camera.config().max_range, 0.0);
+    (void)estimate.add_image(camera.render(world, pose, 0.0, 1, rng).to_core(), pose,
+                             camera.config().max_range, 0.0);
   }
   const auto truth = true_inspection_quality(world, kRoi, core::CameraModel{},
                                              camera.config().intrinsics(), estimate.views());

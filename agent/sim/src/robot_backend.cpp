@@ -9,6 +9,18 @@ Eigen::Vector3d CameraIntrinsics::ray(double u, double v) const {
   return Eigen::Vector3d((u - cx) / fx, (v - cy) / fy, 1.0).normalized();
 }
 
+core::DepthImage DepthImage::to_core() const {
+  core::DepthImage out;
+  out.width = intrinsics.width;
+  out.height = intrinsics.height;
+  out.depth = depth;
+  out.fx = intrinsics.fx;
+  out.fy = intrinsics.fy;
+  out.cx = intrinsics.cx;
+  out.cy = intrinsics.cy;
+  return out;
+}
+
 float DepthImage::at(int u, int v) const {
   if (u < 0 || v < 0 || u >= intrinsics.width || v >= intrinsics.height) {
     throw std::out_of_range("pixel (" + std::to_string(u) + ", " + std::to_string(v) +

@@ -2,6 +2,7 @@
 
 #include "adit/core/geometry.hpp"
 #include "adit/core/platform.hpp"
+#include "adit/core/utility.hpp"
 
 #include <Eigen/Geometry>
 
@@ -79,6 +80,8 @@ struct DepthImage {
   /// World-frame point of pixel (u, v), or nullopt where there is no return; throws
   /// std::out_of_range as `at`.
   [[nodiscard]] std::optional<core::Vec3> point(int u, int v) const;
+  /// The same pixels and intrinsics as the core library's depth image.
+  [[nodiscard]] core::DepthImage to_core() const;
 };
 
 /// Frame in which a velocity command is expressed.
